@@ -13,6 +13,10 @@ pub const OBLIQUITY_PAPER: f64 = (23.0 + 27.0 / 60.0) * std::f64::consts::PI / 1
 /// Montenbruck & Gill, sec. 3.3.2).
 pub const OBLIQUITY_J2000: f64 = 84381.448 / 3600.0 * std::f64::consts::PI / 180.0;
 
+/// The Sun's mean motion in right ascension: one tropical year of 365.2422 days [rad/s]; a
+/// Sun-synchronous orbit's node moves at this rate.
+pub const SUN_MEAN_MOTION: f64 = 2.0 * std::f64::consts::PI / (365.242_2 * 86_400.0);
+
 /// The astronomical unit [m] (IAU 2012 Resolution B2).
 pub const ASTRONOMICAL_UNIT: f64 = 1.495_978_707e11;
 
@@ -123,6 +127,49 @@ impl Body {
     pub fn period(&self, a: f64) -> f64 {
         2.0 * std::f64::consts::PI * (a * a * a / self.mu).sqrt()
     }
+
+    /// The inclination [rad] of a Sun-synchronous orbit with mean semi-major axis `a` [m] and
+    /// mean eccentricity `e`: the first-order secular J2 node rate
+    /// dOmega/dt = -(3/2) n J2 (R/p)² cos(i) (Vallado, eq. 9-41) set equal to
+    /// [`SUN_MEAN_MOTION`]. Retrograde, so above 90 deg.
+    ///
+    /// # Errors
+    /// [`BodyError::Invalid`] naming `a` or `e` when they are out of range, or `a` when no
+    /// inclination is fast enough (|cos i| would exceed 1: above about 12,350 km for Earth).
+    pub fn sun_synchronous_inclination(&self, a: f64, e: f64) -> Result<f64, BodyError> {
+        if !(a.is_finite() && a > self.radius) {
+            return Err(BodyError::Invalid {
+                field: "a",
+                value: a,
+                requirement: "above the body's radius [m]",
+            });
+        }
+        if !(e.is_finite() && (0.0..1.0).contains(&e)) {
+            return Err(BodyError::Invalid {
+                field: "e",
+                value: e,
+                requirement: "in [0, 1)",
+            });
+        }
+        if self.j2 <= 0.0 {
+            return Err(BodyError::Invalid {
+                field: "j2",
+                value: self.j2,
+                requirement: "> 0 for a Sun-synchronous orbit",
+            });
+        }
+        let p = a * (1.0 - e * e);
+        let n = (self.mu / (a * a * a)).sqrt();
+        let cos_i = -SUN_MEAN_MOTION / (1.5 * n * self.j2 * (self.radius / p).powi(2));
+        if cos_i < -1.0 {
+            return Err(BodyError::Invalid {
+                field: "a",
+                value: a,
+                requirement: "low enough for J2 to turn the node with the Sun (|cos i| <= 1)",
+            });
+        }
+        Ok(cos_i.acos())
+    }
 }
 
 #[cfg(test)]
@@ -146,6 +193,34 @@ mod tests {
         let err = Body::new(1.0, 1.0, f64::INFINITY).unwrap_err();
         assert!(err.to_string().contains("`j2` = inf"), "{err}");
         assert!(Body::new(3.986e14, 6.378e6, 1.08e-3).is_ok());
+    }
+
+    #[test]
+    fn sun_synchronous_inclinations_match_published_values() {
+        // The commonly tabulated values, 98.2 deg at 700 km altitude and 98.6 deg at 800 km
+        // (circular), to the second decimal as the closed form gives them when evaluated by
+        // hand: cos i = -(2 pi / 365.2422 d) / ((3/2) n J2 (R/a)²).
+        let b = Body::EARTH;
+        let i700 = b
+            .sun_synchronous_inclination(b.radius + 700e3, 0.0)
+            .unwrap()
+            .to_degrees();
+        assert!((i700 - 98.19).abs() < 0.02, "{i700}");
+        let i800 = b
+            .sun_synchronous_inclination(b.radius + 800e3, 0.0)
+            .unwrap()
+            .to_degrees();
+        assert!((i800 - 98.60).abs() < 0.02, "{i800}");
+        // The rate it gives is the Sun's.
+        let a = 7.0e6;
+        let i = b.sun_synchronous_inclination(a, 0.0).unwrap();
+        let n = (b.mu / a.powi(3)).sqrt();
+        let rate = -1.5 * n * b.j2 * (b.radius / a).powi(2) * i.cos();
+        assert!((rate / SUN_MEAN_MOTION - 1.0).abs() < 1e-12);
+        let err = b.sun_synchronous_inclination(2.0e7, 0.0).unwrap_err();
+        assert!(err.to_string().contains("`a`"), "{err}");
+        assert!(b.sun_synchronous_inclination(f64::NAN, 0.0).is_err());
+        assert!(b.sun_synchronous_inclination(7e6, 1.5).is_err());
     }
 
     #[test]

@@ -206,6 +206,10 @@ pub struct ViewMetrics {
     /// Largest deviation from the first revolution's relative orbit, |rel(u) - rel(u - 2 pi n)|
     /// [m].
     pub max_deviation: f64,
+    /// The envelope of that deviation, revolution by revolution (from the second): the
+    /// largest |component| of rel(u) - rel(u - 2 pi n) in (X1 along-track, X2 cross-track,
+    /// X3 radial) over each revolution of the chief [m].
+    pub deviation_envelope: Vec<[f64; 3]>,
 }
 
 /// One re-run of the design during a run (at t = 0, and at every deputy node passage when
@@ -769,6 +773,7 @@ fn simulate_with_chief(
                 shadow_fraction: p.shadow_fraction,
                 sun_normal_angle: normal.dot(&inp.sun_dir).clamp(-1.0, 1.0).acos(),
                 limits: p.limits,
+                arcs: Vec::new(),
             });
             // Arc edges from the planner's mean u to the osculating u the integration switches
             // on (this revolution starts at the osculating node, u = 0).
@@ -789,6 +794,9 @@ fn simulate_with_chief(
                 })
                 .collect();
             schedule = ArcSchedule::new(arcs).unwrap_or(p.schedule);
+            if let Some(e) = plan_events.last_mut() {
+                e.arcs = schedule.arcs().to_vec();
+            }
         }
         let control: &ArcSchedule = &schedule;
         let dynamics = Dynamics {
@@ -965,7 +973,16 @@ fn view_metrics(traj: &Trajectory, c: usize, node_rows: &[usize], spr: usize) ->
         if row >= spr {
             let r0 = traj.vec3(row % spr, c);
             if r0.iter().all(|x| x.is_finite()) {
-                m.max_deviation = m.max_deviation.max((v - r0).norm());
+                let d = v - r0;
+                m.max_deviation = m.max_deviation.max(d.norm());
+                let rev = row / spr - 1;
+                if m.deviation_envelope.len() <= rev {
+                    m.deviation_envelope.resize(rev + 1, [0.0; 3]);
+                }
+                let env = &mut m.deviation_envelope[rev];
+                for k in 0..3 {
+                    env[k] = env[k].max(d[k].abs());
+                }
             }
         }
     }

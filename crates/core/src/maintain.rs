@@ -90,6 +90,9 @@ pub struct PlanEvent {
     pub sun_normal_angle: f64,
     /// The planner's explanation of its residual, if any.
     pub limits: Vec<String>,
+    /// The profile flown over the revolution (arcs in the deputy's osculating u, each with
+    /// its attitude): the sail's duty and attitude history.
+    pub arcs: Vec<crate::control::Arc>,
 }
 
 /// Errors of the loop's estimation.

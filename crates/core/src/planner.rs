@@ -83,6 +83,9 @@ pub struct PlannerSettings {
     pub azimuths: usize,
     /// Price of sail use in the objective, in metres² per unit fraction (small).
     pub usage_weight: f64,
+    /// Largest change of the sail normal's direction from one revolution to the next [rad per
+    /// revolution], compared arc by arc in the Sun frame (None: unlimited).
+    pub max_slew: Option<f64>,
 }
 
 impl Default for PlannerSettings {
@@ -93,6 +96,7 @@ impl Default for PlannerSettings {
             tilts: 3,
             azimuths: 8,
             usage_weight: 1e-3,
+            max_slew: None,
         }
     }
 }
