@@ -35,7 +35,7 @@ use crate::maintain::{
 };
 use crate::mean::{EccentricityTarget, match_along_track_rate};
 use crate::perturbations::{Force, J2, Perturbation, Sail};
-use crate::planner::{SailLimits, SunPath, plan};
+use crate::planner::{OrbitPath, SailLimits, SunPath, plan_on};
 use crate::shadow::ShadowModel;
 
 /// What the deputy's sail does.
@@ -658,6 +658,7 @@ fn simulate_with_chief(
     let mut el = f.deputy;
     let mut loop_design: Option<DiffState> = None;
     let mut prev_along: Option<f64> = None;
+    let mut observer = crate::maintain::Observer::default();
     let sail_limits = SailLimits {
         area_to_mass: f.sail.area_to_mass.unwrap_or(0.0),
         reflectivity: f.sail.reflectivity,
@@ -733,14 +734,21 @@ fn simulate_with_chief(
             );
             let rate = prev_along.map(|p| s_raw - p);
             prev_along = Some(s_raw);
-            let goal = maintain_target(ms, &j2, &now, &design_state, rate);
+            observer.measure(ms.observer_gain, &now.elements);
+            let mut goal = maintain_target(ms, &j2, &now, &design_state, rate);
+            for (g, d) in goal.iter_mut().zip(observer.estimate) {
+                *g -= d;
+            }
             let inp = f.design_input(t, &c_el, &d_el);
             let rates = crate::mean::MeanRates::of(&f.env.body, &d_mean);
-            let p = plan(
+            let p = plan_on(
                 mu,
                 f.env.body.radius,
-                &d_mean,
-                rates.raan / rates.arg_lat,
+                &OrbitPath {
+                    mean: d_mean,
+                    raan_rate: rates.raan / rates.arg_lat,
+                    body: Some(&f.env.body),
+                },
                 &SunPath {
                     start: inp.sun_dir,
                     end: env.sun.direction(t + period),
@@ -752,6 +760,7 @@ fn simulate_with_chief(
                 &ms.planner,
             )
             .map_err(|e| FormationError::Controller(e.to_string()))?;
+            observer.predict(&now.elements, &j2, &p.achieved);
             let normal = Vector3::new(
                 d_el.raan.sin() * d_el.inc.sin(),
                 -d_el.raan.cos() * d_el.inc.sin(),
@@ -771,6 +780,7 @@ fn simulate_with_chief(
                 duty: p.duty,
                 mean_effective_area_to_mass: p.mean_effective_area_to_mass,
                 shadow_fraction: p.shadow_fraction,
+                slew: p.slew,
                 sun_normal_angle: normal.dot(&inp.sun_dir).clamp(-1.0, 1.0).acos(),
                 limits: p.limits,
                 arcs: Vec::new(),
@@ -920,9 +930,24 @@ fn fatal_code(code: &str) -> &'static str {
     }
 }
 
+/// The chief's sample nearest to `u_node` [rad]: the grid has one at every node, but after
+/// thousands of revolutions its u carries rounding of order 1e-8 rad, so "the first sample
+/// at or after u_node" could be the one after the node (a year-long run measured the
+/// along-track state a 24th of a revolution off and the closed loop fired on it).
 fn nearest_node_sample(chief: &ChiefSamples, u_node: f64) -> usize {
-    let j = chief.u.partition_point(|&u| u < u_node - 1e-9);
-    j.min(chief.u.len().saturating_sub(1))
+    let j = chief.u.partition_point(|&u| u < u_node);
+    let last = chief.u.len().saturating_sub(1);
+    if j == 0 {
+        return 0;
+    }
+    if j > last {
+        return last;
+    }
+    if (chief.u[j] - u_node).abs() < (u_node - chief.u[j - 1]).abs() {
+        j
+    } else {
+        j - 1
+    }
 }
 
 /// The sail acceleration in the deputy's OSC frame, its component along S, the illumination

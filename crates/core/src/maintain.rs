@@ -44,6 +44,10 @@ pub struct MaintainSettings {
     /// Re-initialise the deputy's mean semi-major axis at t = 0 so that the differential mean
     /// rate of the along-track phase is zero ([`crate::mean::match_along_track_rate`]).
     pub match_along_track: bool,
+    /// Gain in [0, 1] of the disturbance observer ([`Observer`]): the fraction of each
+    /// revolution's prediction error (measured change minus J2 drift minus the plan) taken
+    /// into the running estimate of what the averaged theory misses. 0 turns it off.
+    pub observer_gain: f64,
 }
 
 impl Default for MaintainSettings {
@@ -51,9 +55,10 @@ impl Default for MaintainSettings {
         MaintainSettings {
             planner: PlannerSettings::default(),
             tau_revs: 15.0,
-            tau_a_revs: 8.0,
-            tau_along_revs: 30.0,
+            tau_a_revs: 4.0,
+            tau_along_revs: 15.0,
             match_along_track: true,
+            observer_gain: 0.5,
         }
     }
 }
@@ -84,8 +89,11 @@ pub struct PlanEvent {
     pub duty: f64,
     /// Mean effective area-to-mass ratio flown [m²/kg].
     pub mean_effective_area_to_mass: f64,
-    /// Fraction of the orbit in shadow (planner bins).
+    /// Fraction of the orbit in shadow (the planner's cylindrical model on the mean orbit).
     pub shadow_fraction: f64,
+    /// Angle through which the sail normal turns over the revolution, arc to arc and back
+    /// to the first arc [rad] (bounded by [`PlannerSettings::max_slew`] when it is set).
+    pub slew: f64,
     /// Angle between S and the deputy's orbit normal [rad].
     pub sun_normal_angle: f64,
     /// The planner's explanation of its residual, if any.
@@ -170,6 +178,48 @@ pub fn j2_mean_drift(
         (-rd.argp * deputy.k + rc.argp * chief.k) * period,
         (rd.argp * deputy.q - rc.argp * chief.q) * period,
     ]
+}
+
+/// Estimates, revolution by revolution, the part of the change of the differential mean
+/// elements (Omega, i, a, q, k) that neither the J2 drift nor the planned sail profile
+/// predicts, and feeds it forward into the next target (integral action).
+///
+/// Why: the planner's sensitivities are first order (frozen elements, gamma = 1), so each
+/// (bin, normal) pair's change of a is right to about 1e-3 of itself. On the paper's orbit a
+/// full-area mirror bin moves a by tens of metres, the bins the plan combines cancel to
+/// centimetres, and 1e-3 of each leaves a bias of some 0.01-0.04 m of a per revolution,
+/// slowly varying with the Sun geometry (measured one revolution open loop against the
+/// integrated Gauss equations, closing note of issue 6). Through the along-track loop's
+/// double integration a constant bias b of a turns into a standing along-track error of
+/// 3 pi b tau_a tau_along (about 110 m for b = 0.05 m/rev): the observer removes it.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Observer {
+    /// The running estimate of the unpredicted change per revolution.
+    pub estimate: [f64; 5],
+    last: Option<([f64; 5], [f64; 5])>,
+}
+
+impl Observer {
+    /// Updates the estimate with the differential mean elements `now` measured at this node
+    /// passage (the gain as in [`MaintainSettings::observer_gain`]).
+    pub fn measure(&mut self, gain: f64, now: &[f64; 5]) {
+        if let Some((before, predicted)) = self.last {
+            for e in 0..5 {
+                let mut change = now[e] - before[e];
+                if e == 0 {
+                    change = wrap_pi(change);
+                }
+                self.estimate[e] += gain * (change - predicted[e] - self.estimate[e]);
+            }
+        }
+        self.last = None;
+    }
+
+    /// Records what the next revolution is predicted to do: the J2 drift `j2` plus the
+    /// plan's `achieved` change, from the state `now`.
+    pub fn predict(&mut self, now: &[f64; 5], j2: &[f64; 5], achieved: &[f64; 5]) {
+        self.last = Some((*now, std::array::from_fn(|e| j2[e] + achieved[e])));
+    }
 }
 
 /// The equal-time along-track separation at a node passage [m], from raw (osculating) data:

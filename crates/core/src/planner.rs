@@ -66,6 +66,9 @@ impl SunPath {
     }
 }
 
+/// Start of [`Plan::status`] when the QP solver failed twice and the sail stays off.
+pub const QP_FAILED: &str = "the QP solver failed";
+
 /// Names of the controlled differential elements, in order.
 pub const CHANNELS: [&str; 5] = ["raan", "inc", "a", "q", "k"];
 
@@ -83,8 +86,10 @@ pub struct PlannerSettings {
     pub azimuths: usize,
     /// Price of sail use in the objective, in metres² per unit fraction (small).
     pub usage_weight: f64,
-    /// Largest change of the sail normal's direction from one revolution to the next [rad per
-    /// revolution], compared arc by arc in the Sun frame (None: unlimited).
+    /// Largest angle [rad] through which the sail normal may turn over one revolution, summed
+    /// from arc to arc in order of u and back to the first arc (None: unlimited). When the
+    /// best profile turns more, the plan is re-solved with the normals restricted to a cone
+    /// about its dominant normal, halved until the profile fits (a single normal turns 0).
     pub max_slew: Option<f64>,
 }
 
@@ -126,8 +131,10 @@ pub struct Plan {
     /// Mean effective area-to-mass ratio over the revolution, sum of x (A/m) cos(beta) / bins
     /// [m²/kg].
     pub mean_effective_area_to_mass: f64,
-    /// Fraction of bins in shadow.
+    /// Fraction of the revolution in shadow (cylindrical model on the mean orbit).
     pub shadow_fraction: f64,
+    /// Angle through which the normal turns over the revolution, arc to arc [rad].
+    pub slew: f64,
     /// Why the residual is what it is, in words, when it is not negligible.
     pub limits: Vec<String>,
     /// Solver status.
@@ -183,11 +190,96 @@ fn weights(el: &OrbitElements) -> [f64; 5] {
     ]
 }
 
+/// The deputy's orbit over a planned revolution, as the planner sees it: mean elements whose
+/// node regresses at `raan_rate` [rad per rad of u] (the J2 secular rate), optionally turned
+/// into osculating elements point by point with the first-order J2 map.
+///
+/// The osculating view matters for the along-track channel: with the Sun near the orbit
+/// normal the sail's force lies along the normal, and its in-plane part comes from the
+/// J2 short-period wobble of the osculating plane (about J2 (R/p)² sin i cos i ~ 3e-4 rad,
+/// at 2u). Over a half-orbit arc that wobble changes a by some 0.02 m per revolution on the
+/// paper's orbit, which a frozen mean plane does not see and the along-track loop then has to
+/// chase (measured in the closing note of issue 6).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OrbitPath<'a> {
+    /// Mean elements at the start of the revolution (u = 0 at the mean node).
+    pub mean: OrbitElements,
+    /// Node rate [rad per rad of u].
+    pub raan_rate: f64,
+    /// The body for the mean-to-osculating map; None keeps the frozen mean orbit.
+    pub body: Option<&'a crate::body::Body>,
+}
+
+impl OrbitPath<'_> {
+    /// A frozen orbit whose node moves at `raan_rate` [rad per rad of u].
+    pub fn frozen(el: &OrbitElements, raan_rate: f64) -> Self {
+        OrbitPath {
+            mean: *el,
+            raan_rate,
+            body: None,
+        }
+    }
+
+    /// The elements at mean argument of latitude `u` [rad]: osculating ones (with their own,
+    /// osculating u) when a body is given, else the mean ones.
+    pub fn at(&self, u: f64) -> OrbitElements {
+        let m = OrbitElements {
+            raan: self.mean.raan + self.raan_rate * u,
+            u,
+            ..self.mean
+        };
+        match self.body {
+            Some(b) => crate::mean::mean_to_osculating(b, &m).unwrap_or(m),
+            None => m,
+        }
+    }
+}
+
+/// Gauss-Legendre nodes over one arc: (half-width times weight, mean u, elements there).
+type ArcNodes = [(f64, f64, OrbitElements); 8];
+
+fn arc_nodes(orbit: &OrbitPath, u1: f64, u2: f64) -> ArcNodes {
+    let (x, w) = gauss_legendre::<8>();
+    let h = u2 - u1;
+    std::array::from_fn(|j| {
+        let u = u1 + 0.5 * h * (x[j] + 1.0);
+        (0.5 * h * w[j], u, orbit.at(u))
+    })
+}
+
+fn nodes_sensitivity(
+    mu: f64,
+    nodes: &ArcNodes,
+    sun: &SunPath,
+    pressure: f64,
+    sail: &SailLimits,
+    attitude: &Attitude,
+) -> [f64; 5] {
+    let mut acc = [0.0; 5];
+    for (hw, u_mean, el_u) in nodes {
+        // The frame and the rates at the (osculating) elements and their own u; the Sun at the
+        // mean u, which stands for the time.
+        let m = osc_matrix(el_u.raan, el_u.inc, el_u.u);
+        let s = sun.at(*u_mean);
+        let n = attitude.normal(&s, &m);
+        let f = m * sail_acceleration(pressure, sail.area_to_mass, sail.reflectivity, &s, &n);
+        let r = gauss_rates_first_order(mu, el_u, el_u.u, &f);
+        // a from p, q, k point by point: da = (dp + 2 a (q dq + k dk)) / (1 - e²).
+        let e2 = el_u.q * el_u.q + el_u.k * el_u.k;
+        let a = el_u.p / (1.0 - e2);
+        let da = (r[2] + 2.0 * a * (el_u.q * r[3] + el_u.k * r[4])) / (1.0 - e2);
+        for (c, v) in [r[0], r[1], da, r[3], r[4]].into_iter().enumerate() {
+            acc[c] += hw * v;
+        }
+    }
+    acc
+}
+
 /// The averaged per-revolution change of (Omega, i, a, q, k) from a sail flying `attitude` at
 /// full area over [u1, u2] (u from the node), for elements `el` frozen but for the node,
 /// which moves at `raan_rate` [rad per rad of u] (the J2 regression), and Sun direction
 /// `sun` (first order; eq. 1 with gamma = 1; a from p, q, k by
-/// da = (dp + 2 a (q dq + k dk)) / (1 - e²)).
+/// da = (dp + 2 a (q dq + k dk)) / (1 - e²)). [`arc_sensitivity_on`] takes any [`OrbitPath`].
 pub fn arc_sensitivity(
     mu: f64,
     el: &OrbitElements,
@@ -199,31 +291,30 @@ pub fn arc_sensitivity(
     u1: f64,
     u2: f64,
 ) -> [f64; 5] {
-    let (x, w) = gauss_legendre::<8>();
-    let h = u2 - u1;
-    let mut acc = [0.0; 5];
-    for (xi, wi) in x.iter().zip(w.iter()) {
-        let u = u1 + 0.5 * h * (xi + 1.0);
-        // The node regresses under J2 while the sail acts: with the Sun near the normal the
-        // in-plane components of S that this creates within a revolution are as large as the
-        // ones the frozen geometry has (the kept design's secular p decay comes from it).
-        let el_u = OrbitElements {
-            raan: el.raan + raan_rate * u,
-            ..*el
-        };
-        let m = osc_matrix(el_u.raan, el.inc, u);
-        let s = sun.at(u);
-        let n = attitude.normal(&s, &m);
-        let f = m * sail_acceleration(pressure, sail.area_to_mass, sail.reflectivity, &s, &n);
-        let r = gauss_rates_first_order(mu, &el_u, u, &f);
-        for c in 0..5 {
-            acc[c] += 0.5 * h * wi * r[c];
-        }
-    }
-    let e2 = el.q * el.q + el.k * el.k;
-    let a = el.p / (1.0 - e2);
-    let da = (acc[2] + 2.0 * a * (el.q * acc[3] + el.k * acc[4])) / (1.0 - e2);
-    [acc[0], acc[1], da, acc[3], acc[4]]
+    arc_sensitivity_on(
+        mu,
+        &OrbitPath::frozen(el, raan_rate),
+        sun,
+        pressure,
+        sail,
+        attitude,
+        u1,
+        u2,
+    )
+}
+
+/// [`arc_sensitivity`] along `orbit` (u1, u2: mean argument of latitude [rad]).
+pub fn arc_sensitivity_on(
+    mu: f64,
+    orbit: &OrbitPath,
+    sun: &SunPath,
+    pressure: f64,
+    sail: &SailLimits,
+    attitude: &Attitude,
+    u1: f64,
+    u2: f64,
+) -> [f64; 5] {
+    nodes_sensitivity(mu, &arc_nodes(orbit, u1, u2), sun, pressure, sail, attitude)
 }
 
 /// Plans one revolution for the deputy with elements `el` (its own u representation; the node
@@ -246,6 +337,36 @@ pub fn plan(
     target: &[f64; 5],
     settings: &PlannerSettings,
 ) -> Result<Plan, PlanError> {
+    plan_on(
+        mu,
+        body_radius,
+        &OrbitPath::frozen(el, raan_rate),
+        sun,
+        pressure,
+        shadow,
+        sail,
+        target,
+        settings,
+    )
+}
+
+/// [`plan`] along `orbit` (the closed loop passes the osculating path of the deputy's mean
+/// elements, see [`OrbitPath`]).
+///
+/// # Errors
+/// [`PlanError`] for bad settings or a solver failure.
+pub fn plan_on(
+    mu: f64,
+    body_radius: f64,
+    orbit: &OrbitPath,
+    sun: &SunPath,
+    pressure: f64,
+    shadow: ShadowModel,
+    sail: &SailLimits,
+    target: &[f64; 5],
+    settings: &PlannerSettings,
+) -> Result<Plan, PlanError> {
+    let el = &orbit.mean;
     let bad = |field, value, requirement| {
         Err(PlanError::Invalid {
             field,
@@ -276,40 +397,188 @@ pub fn plan(
     let nb = settings.bins;
     let du = TAU / nb as f64;
     let wts = weights(el);
-    // Columns: (bin, candidate) for lit bins.
+    // Columns: (bin, candidate) for the lit part of each bin.
     let mut cols: Vec<(usize, usize, [f64; 5])> = Vec::with_capacity(nb * cands.len());
+    let mut lit_parts: Vec<Option<(f64, f64)>> = Vec::with_capacity(nb);
+    let mut lit_total = 0.0;
     let mut shadowed = 0usize;
     for b in 0..nb {
         let (u1, u2) = (b as f64 * du, (b + 1) as f64 * du);
-        let mid = OrbitElements {
-            u: 0.5 * (u1 + u2),
-            ..*el
+        let part = match shadow {
+            ShadowModel::None => Some((u1, u2)),
+            _ => lit_part(el, &sun.at(0.5 * (u1 + u2)), body_radius, u1, u2),
         };
-        let st = mid.to_state(mu);
-        let r = Vector3::new(st[0], st[1], st[2]);
-        let lit = match shadow {
-            ShadowModel::None => 1.0,
-            model => model.illumination(
-                &r,
-                &(sun.at(mid.u) * crate::body::ASTRONOMICAL_UNIT),
-                body_radius,
-            ),
-        };
-        if lit < 0.5 {
+        lit_parts.push(part);
+        let Some((l1, l2)) = part else {
             shadowed += 1;
             continue;
-        }
+        };
+        lit_total += l2 - l1;
+        let nodes = arc_nodes(orbit, l1, l2);
         for (c, att) in cands.iter().enumerate() {
-            let g = arc_sensitivity(mu, el, raan_rate, sun, pressure, sail, att, u1, u2);
+            let g = nodes_sensitivity(mu, &nodes, sun, pressure, sail, att);
             if g.iter().any(|x| x.abs() > 0.0) {
                 cols.push((b, c, g));
             }
         }
     }
+    // Fractions, then the schedule; with a slew limit, re-solved on a shrinking cone of
+    // candidate normals about the plan's dominant one until the normal's travel over the
+    // revolution fits.
+    let s0 = sun.at(0.0);
+    let ident = nalgebra::Matrix3::identity();
+    let normal_of = |c: usize| cands[c].normal(&s0, &ident);
+    let mut allowed: Option<(Vector3<f64>, f64)> = None;
+    let (x, status, arcs, duty, eff, slew) = loop {
+        let active: Vec<bool> = cols
+            .iter()
+            .map(|(_, c, _)| {
+                allowed.is_none_or(|(centre, half)| {
+                    normal_of(*c).dot(&centre).clamp(-1.0, 1.0).acos() <= half + 1e-12
+                })
+            })
+            .collect();
+        let used_cols: Vec<(usize, usize, [f64; 5])> = cols
+            .iter()
+            .zip(&active)
+            .filter(|(_, a)| **a)
+            .map(|(c, _)| *c)
+            .collect();
+        let (xu, status) =
+            solve_fractions(&used_cols, nb, &wts, target, settings, sail.area_to_mass)?;
+        let mut it = xu.iter();
+        let x: Vec<f64> = active
+            .iter()
+            .map(|a| {
+                if *a {
+                    *it.next().expect("one per active")
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let (arcs, duty, eff) = build_arcs(&cols, &x, &lit_parts, &cands, sail);
+        let slew = slew_travel(&arcs, &s0);
+        let fits = settings.max_slew.is_none_or(|m| slew <= m + 1e-12);
+        let half = allowed.map_or(settings.max_tilt, |(_, h)| 0.5 * h);
+        if fits || half < 1e-4 {
+            break (x, status, arcs, duty, eff, slew);
+        }
+        // The dominant normal: the candidate carrying the largest total fraction.
+        let mut per_cand = vec![0.0; cands.len()];
+        for ((_, c, _), xi) in cols.iter().zip(&x) {
+            per_cand[*c] += xi;
+        }
+        let dominant = (0..cands.len())
+            .max_by(|a, b| per_cand[*a].total_cmp(&per_cand[*b]))
+            .unwrap_or(0);
+        allowed = Some((normal_of(dominant), half));
+    };
+    let mut achieved = [0.0; 5];
+    for ((_, _, g), xi) in cols.iter().zip(&x) {
+        for e in 0..5 {
+            achieved[e] += xi * g[e];
+        }
+    }
+    let schedule =
+        ArcSchedule::new(arcs).map_err(|e| PlanError::Solver(format!("profile: {e}")))?;
+    let mut residual_m = [0.0; 5];
+    for e in 0..5 {
+        residual_m[e] = wts[e] * (achieved[e] - target[e]);
+    }
+    let mut limits = explain(
+        el,
+        &sun.at(0.0),
+        sail,
+        target,
+        &achieved,
+        &residual_m,
+        &wts,
+        duty,
+        shadowed,
+    );
+    if status.starts_with(QP_FAILED) {
+        limits.push(status.clone());
+    }
+    Ok(Plan {
+        schedule,
+        target: *target,
+        achieved,
+        residual_m,
+        duty,
+        mean_effective_area_to_mass: eff,
+        slew,
+        shadow_fraction: 1.0 - lit_total / TAU,
+        limits,
+        status,
+    })
+}
+
+/// The lit part [l1, l2] of the bin [u1, u2] of mean argument of latitude [rad], or None if
+/// the whole bin is in shadow, for the circular orbit of radius p of `el` and Sun direction
+/// `sun` in the cylindrical shadow of a body of radius `body_radius` [m] (also used for the
+/// conical model: its penumbra lasts some ten seconds at these heights, a fraction 2e-3 of
+/// the revolution). With P and Q the radial directions at u = 0 and u = pi/2, the orbit is in
+/// shadow where p (S.P cos u + S.Q sin u) < -sqrt(p² - R²) (behind the body, within R of the
+/// shadow axis): an arc centred on u = atan2(S.Q, S.P) + pi of half-width
+/// acos(sqrt(1 - (R/p)²) / |(S.P, S.Q)|). A shadow arc strictly inside the bin leaves two lit
+/// pieces; the larger is kept.
+fn lit_part(
+    el: &OrbitElements,
+    sun: &Vector3<f64>,
+    body_radius: f64,
+    u1: f64,
+    u2: f64,
+) -> Option<(f64, f64)> {
+    let (so, co) = el.raan.sin_cos();
+    let (si, ci) = el.inc.sin_cos();
+    let sp = sun.dot(&Vector3::new(co, so, 0.0));
+    let sq = sun.dot(&Vector3::new(-so * ci, co * ci, si));
+    let c = sp.hypot(sq);
+    let depth = (1.0 - (body_radius / el.p).powi(2)).max(0.0).sqrt();
+    if c <= depth {
+        return Some((u1, u2));
+    }
+    let half = (depth / c).acos();
+    let centre = sq.atan2(sp) + PI;
+    // The shadow arc [lo, lo + 2 half] with lo in [u1 - 2 pi, u1), and its next turn: the
+    // only two that can meet the bin.
+    let lo = u1 + (centre - half - u1).rem_euclid(TAU) - TAU;
+    let mut pieces = [(u1, u2); 3];
+    let mut cursor = u1;
+    let mut k = 0;
+    for start in [lo, lo + TAU] {
+        let (s0, s1) = (start.max(u1), (start + 2.0 * half).min(u2));
+        if s1 > s0 {
+            pieces[k] = (cursor, s0);
+            k += 1;
+            cursor = s1;
+        }
+    }
+    pieces[k] = (cursor, u2);
+    // The longest lit piece; a sliver under 1e-6 of the bin carries no usable force.
+    let (l1, l2) = pieces[..=k]
+        .iter()
+        .copied()
+        .max_by(|x, y| (x.1 - x.0).total_cmp(&(y.1 - y.0)))
+        .expect("at least one piece");
+    (l2 - l1 > 1e-6 * (u2 - u1)).then_some((l1, l2))
+}
+
+/// Solves the weighted least-squares QP over the columns `cols` (bin, candidate, sensitivity)
+/// and returns the fractions and the solver status.
+fn solve_fractions(
+    cols: &[(usize, usize, [f64; 5])],
+    nb: usize,
+    wts: &[f64; 5],
+    target: &[f64; 5],
+    settings: &PlannerSettings,
+    area_to_mass: f64,
+) -> Result<(Vec<f64>, String), PlanError> {
     let n = cols.len();
     let mut x = vec![0.0; n];
     let mut status = "no usable sail (no area, or the whole orbit in shadow)".to_string();
-    if n > 0 && sail.area_to_mass > 0.0 {
+    if n > 0 && area_to_mass > 0.0 {
         // Weighted least squares in its sparse form: variables (x, z) with z = W (G x - t),
         // objective 1/2 |z|² + rho sum(x); P = diag(0, I5) has rank 5, whatever the number of
         // (bin, normal) columns.
@@ -354,18 +623,32 @@ pub fn plan(
         bvec.extend(std::iter::repeat_n(0.0, n));
         bvec.extend(std::iter::repeat_n(1.0, nb));
         let cones = [ZeroConeT(5), NonnegativeConeT(n + nb)];
-        let qp_settings = DefaultSettingsBuilder::default()
-            .verbose(false)
-            .max_iter(200)
-            .build()
-            .map_err(|e| PlanError::Solver(format!("{e:?}")))?;
-        let mut solver =
-            DefaultSolver::new(&p_csc, q_vec.as_slice(), &a_csc, &bvec, &cones, qp_settings)
+        // Interior-point solvers can stall on this badly scaled problem (targets of 1e-9
+        // rad next to metres of a); a second attempt without presolve, with more iterations
+        // and stronger regularisation, rescues those revolutions. If both fail, the sail stays
+        // off for the revolution and the status says why (the loop's feedback takes over at
+        // the next node).
+        for attempt in 0..2 {
+            let mut builder = DefaultSettingsBuilder::default();
+            builder.verbose(false).max_iter(200);
+            if attempt == 1 {
+                builder
+                    .max_iter(1000)
+                    .presolve_enable(false)
+                    .static_regularization_constant(1e-6);
+            }
+            let qp_settings = builder
+                .build()
                 .map_err(|e| PlanError::Solver(format!("{e:?}")))?;
-        solver.solve();
-        status = format!("{:?}", solver.solution.status);
-        match solver.solution.status {
-            SolverStatus::Solved | SolverStatus::AlmostSolved => {
+            let mut solver =
+                DefaultSolver::new(&p_csc, q_vec.as_slice(), &a_csc, &bvec, &cones, qp_settings)
+                    .map_err(|e| PlanError::Solver(format!("{e:?}")))?;
+            solver.solve();
+            status = format!("{:?}", solver.solution.status);
+            if matches!(
+                solver.solution.status,
+                SolverStatus::Solved | SolverStatus::AlmostSolved
+            ) {
                 // Interior-point solutions sit a hair inside the bounds: snap fractions
                 // within 1e-3 of 0 or 1 (a 1e-3 change of a bin's duty is far below what
                 // the averaged theory resolves).
@@ -382,42 +665,50 @@ pub fn plan(
                         }
                     })
                     .collect();
+                return Ok((x, status));
             }
-            other => return Err(PlanError::Solver(format!("{other:?}"))),
         }
+        status = format!("{QP_FAILED} ({status}): the sail stays off this revolution");
     }
-    // Achieved change and the schedule.
-    let mut achieved = [0.0; 5];
-    for ((_, _, g), xi) in cols.iter().zip(&x) {
-        for e in 0..5 {
-            achieved[e] += xi * g[e];
-        }
-    }
+    Ok((x, status))
+}
+
+/// The profile of fractions `x` over the columns `cols`: arcs centred in each bin's lit
+/// part, with the duty (fraction of the revolution on) and the mean effective area-to-mass
+/// ratio sum of (A/m) cos(beta) x width / 2 pi [m²/kg].
+fn build_arcs(
+    cols: &[(usize, usize, [f64; 5])],
+    x: &[f64],
+    lit_parts: &[Option<(f64, f64)>],
+    cands: &[Attitude],
+    sail: &SailLimits,
+) -> (Vec<Arc>, f64, f64) {
     let mut arcs = Vec::new();
     let mut duty = 0.0;
     let mut eff = 0.0;
-    for b in 0..nb {
-        let u1 = b as f64 * du;
-        // The bin's sub-arcs are centred in it: the sensitivity of a fraction x of the bin is
-        // x times the whole bin's, which a centred sub-arc matches to second order in the bin
-        // width (one at the bin's start would be off at first order).
+    for (b, part) in lit_parts.iter().enumerate() {
+        let Some((u1, u2)) = *part else { continue };
+        let du = u2 - u1;
+        // The bin's sub-arcs are centred in its lit part: the sensitivity of a fraction x of
+        // it is x times the whole part's, which a centred sub-arc matches to second order in
+        // the width (one at the start would be off at first order).
         let used: f64 = cols
             .iter()
-            .zip(&x)
+            .zip(x)
             .filter(|((bb, _, _), _)| *bb == b)
             .map(|(_, xi)| *xi)
             .sum();
         let mut cursor = u1 + 0.5 * (1.0 - used.min(1.0)) * du;
-        for ((bb, c, _), xi) in cols.iter().zip(&x) {
+        for ((bb, c, _), xi) in cols.iter().zip(x) {
             if *bb != b || *xi == 0.0 {
                 continue;
             }
             let len = xi * du;
             let att = cands[*c];
             if let Attitude::SunCone { cos_beta, .. } = att {
-                eff += xi * sail.area_to_mass * cos_beta;
+                eff += xi * du / TAU * sail.area_to_mass * cos_beta;
             }
-            duty += xi;
+            duty += xi * du / TAU;
             arcs.push(Arc {
                 u_start: cursor,
                 u_end: (cursor + len).min(u1 + du),
@@ -427,35 +718,23 @@ pub fn plan(
             cursor += len;
         }
     }
-    let arcs = merge_arcs(arcs);
-    let schedule =
-        ArcSchedule::new(arcs).map_err(|e| PlanError::Solver(format!("profile: {e}")))?;
-    let mut residual_m = [0.0; 5];
-    for e in 0..5 {
-        residual_m[e] = wts[e] * (achieved[e] - target[e]);
+    (merge_arcs(arcs), duty, eff)
+}
+
+/// Total angle [rad] through which the sail normal turns over one revolution, from arc to
+/// arc in order of u and back to the first (the profile repeats), for Sun direction `s`.
+fn slew_travel(arcs: &[Arc], s: &Vector3<f64>) -> f64 {
+    let ident = nalgebra::Matrix3::identity();
+    let normals: Vec<Vector3<f64>> = arcs.iter().map(|a| a.attitude.normal(s, &ident)).collect();
+    if normals.len() < 2 {
+        return 0.0;
     }
-    let limits = explain(
-        el,
-        &sun.at(0.0),
-        sail,
-        target,
-        &achieved,
-        &residual_m,
-        &wts,
-        duty / nb as f64,
-        shadowed,
-    );
-    Ok(Plan {
-        schedule,
-        target: *target,
-        achieved,
-        residual_m,
-        duty: duty / nb as f64,
-        mean_effective_area_to_mass: eff / nb as f64,
-        shadow_fraction: shadowed as f64 / nb as f64,
-        limits,
-        status,
-    })
+    (0..normals.len())
+        .map(|k| {
+            let (a, b) = (normals[k], normals[(k + 1) % normals.len()]);
+            a.dot(&b).clamp(-1.0, 1.0).acos()
+        })
+        .sum()
 }
 
 /// Joins consecutive arcs with the same attitude.
