@@ -255,3 +255,48 @@ pub fn target(
     }
     t
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_observer_learns_a_constant_bias_and_removes_it() {
+        // A plant whose change per revolution is the J2 drift plus the plan plus a constant
+        // bias b that the model misses: the estimate converges to b geometrically, with ratio
+        // (1 - gain) per revolution.
+        let bias = [1e-8, -2e-9, 0.03, 5e-9, 0.0];
+        let j2 = [1.2e-5, 0.0, 0.0, 1e-9, -1e-9];
+        let mut obs = Observer::default();
+        let mut state = [0.0; 5];
+        let gain = 0.5;
+        for rev in 0..40 {
+            obs.measure(gain, &state);
+            // The plan cancels J2 and what the observer has learnt.
+            let achieved: [f64; 5] = std::array::from_fn(|e| -j2[e] - obs.estimate[e]);
+            obs.predict(&state, &j2, &achieved);
+            for e in 0..5 {
+                state[e] += j2[e] + achieved[e] + bias[e];
+            }
+            if rev == 0 {
+                assert_eq!(obs.estimate, [0.0; 5]);
+            }
+        }
+        for e in 0..5 {
+            assert!(
+                (obs.estimate[e] - bias[e]).abs() <= 1e-9 * bias[e].abs().max(1e-12),
+                "{e}: {} vs {}",
+                obs.estimate[e],
+                bias[e]
+            );
+        }
+        // With the estimate fed forward the state stops drifting.
+        let before = state;
+        obs.measure(gain, &state);
+        let achieved: [f64; 5] = std::array::from_fn(|e| -j2[e] - obs.estimate[e]);
+        for e in 0..5 {
+            let next = before[e] + j2[e] + achieved[e] + bias[e];
+            assert!((next - before[e]).abs() < 1e-9 * bias[e].abs().max(1e-12));
+        }
+    }
+}

@@ -445,7 +445,7 @@ pub fn plan_on(
             .map(|(c, _)| *c)
             .collect();
         let (xu, status) =
-            solve_fractions(&used_cols, nb, &wts, target, settings, sail.area_to_mass)?;
+            solve_polished(&used_cols, nb, &wts, target, settings, sail.area_to_mass)?;
         let mut it = xu.iter();
         let x: Vec<f64> = active
             .iter()
@@ -565,11 +565,87 @@ fn lit_part(
     (l2 - l1 > 1e-6 * (u2 - u1)).then_some((l1, l2))
 }
 
+/// [`solve_fractions`], then a polish: interior-point solutions sit a hair inside their
+/// bounds (fractions of 0.9998 where the answer is 1, slivers of 1e-6), which would leave
+/// gaps and stray arcs in the profile. Fractions within 1e-3 of 0 or 1 are fixed there and
+/// the rest re-solved with the fixed ones' effect moved into the target, so the profile is
+/// clean and the plan still meets the target as well as the free fractions can. (Snapping
+/// without the re-solve left up to 1e-3 of a bin's effect unplanned each revolution: at
+/// 60 m²/kg a full mirror bin moves a by some 150 m, so 0.15 m, more than the along-track
+/// loop absorbs.)
+fn solve_polished(
+    cols: &[(usize, usize, [f64; 5])],
+    nb: usize,
+    wts: &[f64; 5],
+    target: &[f64; 5],
+    settings: &PlannerSettings,
+    area_to_mass: f64,
+) -> Result<(Vec<f64>, String), PlanError> {
+    let ones = vec![1.0; nb];
+    let (mut x, status) = solve_fractions(cols, nb, &ones, wts, target, settings, area_to_mass)?;
+    if status.starts_with(QP_FAILED) {
+        return Ok((x, status));
+    }
+    let fixed: Vec<Option<f64>> = x
+        .iter()
+        .map(|&v| {
+            if v < 1e-3 {
+                Some(0.0)
+            } else if v > 1.0 - 1e-3 {
+                Some(1.0)
+            } else {
+                None
+            }
+        })
+        .collect();
+    let mut rest = *target;
+    let mut capacity = ones;
+    let mut free = Vec::new();
+    for ((col, f), xi) in cols.iter().zip(&fixed).zip(x.iter_mut()) {
+        match f {
+            Some(v) => {
+                *xi = *v;
+                for e in 0..5 {
+                    rest[e] -= v * col.2[e];
+                }
+                capacity[col.0] -= v;
+            }
+            None => free.push(*col),
+        }
+    }
+    if free.is_empty() {
+        return Ok((x, status));
+    }
+    for c in &mut capacity {
+        *c = c.max(0.0);
+    }
+    let (xf, st) = solve_fractions(&free, nb, &capacity, wts, &rest, settings, area_to_mass)?;
+    if st.starts_with(QP_FAILED) {
+        // Keep the first solution, snapped.
+        return Ok((x, status));
+    }
+    let mut it = xf.into_iter();
+    for (f, xi) in fixed.iter().zip(x.iter_mut()) {
+        if f.is_none() {
+            let v = it.next().expect("one per free fraction");
+            *xi = if v < 1e-6 {
+                0.0
+            } else if v > 1.0 - 1e-6 {
+                1.0
+            } else {
+                v
+            };
+        }
+    }
+    Ok((x, st))
+}
+
 /// Solves the weighted least-squares QP over the columns `cols` (bin, candidate, sensitivity)
 /// and returns the fractions and the solver status.
 fn solve_fractions(
     cols: &[(usize, usize, [f64; 5])],
     nb: usize,
+    capacity: &[f64],
     wts: &[f64; 5],
     target: &[f64; 5],
     settings: &PlannerSettings,
@@ -582,6 +658,27 @@ fn solve_fractions(
         // Weighted least squares in its sparse form: variables (x, z) with z = W (G x - t),
         // objective 1/2 |z|² + rho sum(x); P = diag(0, I5) has rank 5, whatever the number of
         // (bin, normal) columns.
+        // Conditioning: rows in units of the largest column entry (so that the matrix is of
+        // order 1), and each target clamped to twice what all bins together could reach in
+        // that element (a loop far from its design can ask for 1e5 times more than the sail
+        // gives; such targets made the interior-point solver report a feasible problem
+        // infeasible). The price of use scales with the square of the row scale.
+        let scale = cols
+            .iter()
+            .flat_map(|(_, _, g)| (0..5).map(move |e| (wts[e] * g[e]).abs()))
+            .fold(0.0, f64::max)
+            .max(1e-300);
+        let mut reach = [0.0f64; 5];
+        for b in 0..nb {
+            for e in 0..5 {
+                reach[e] += cols
+                    .iter()
+                    .filter(|(bb, _, _)| *bb == b)
+                    .map(|(_, _, g)| (wts[e] * g[e]).abs())
+                    .fold(0.0, f64::max);
+            }
+        }
+        let w: [f64; 5] = std::array::from_fn(|e| wts[e] / scale);
         let nv = n + 5;
         let mut colptr = vec![0usize; n + 1];
         let mut rowval = Vec::with_capacity(5);
@@ -592,7 +689,7 @@ fn solve_fractions(
             colptr.push(rowval.len());
         }
         let p_csc = CscMatrix::new(nv, nv, colptr, rowval, nzval);
-        let mut q_vec = vec![settings.usage_weight; n];
+        let mut q_vec = vec![settings.usage_weight / (scale * scale); n];
         q_vec.extend([0.0; 5]);
         // Rows: 5 equalities W G x - z = W t; n rows -x <= 0; nb rows of per-bin sums <= 1.
         let m = 5 + n + nb;
@@ -601,7 +698,7 @@ fn solve_fractions(
         let mut nzval = Vec::new();
         for (j, (b, _, g)) in cols.iter().enumerate() {
             for e in 0..5 {
-                let v = wts[e] * g[e];
+                let v = w[e] * g[e];
                 if v != 0.0 {
                     rowval.push(e);
                     nzval.push(v);
@@ -619,9 +716,11 @@ fn solve_fractions(
             colptr.push(rowval.len());
         }
         let a_csc = CscMatrix::new(m, nv, colptr, rowval, nzval);
-        let mut bvec: Vec<f64> = (0..5).map(|e| wts[e] * target[e]).collect();
+        let mut bvec: Vec<f64> = (0..5)
+            .map(|e| (wts[e] * target[e]).clamp(-2.0 * reach[e], 2.0 * reach[e]) / scale)
+            .collect();
         bvec.extend(std::iter::repeat_n(0.0, n));
-        bvec.extend(std::iter::repeat_n(1.0, nb));
+        bvec.extend_from_slice(capacity);
         let cones = [ZeroConeT(5), NonnegativeConeT(n + nb)];
         // Interior-point solvers can stall on this badly scaled problem (targets of 1e-9
         // rad next to metres of a); a second attempt without presolve, with more iterations
@@ -630,7 +729,14 @@ fn solve_fractions(
         // the next node).
         for attempt in 0..2 {
             let mut builder = DefaultSettingsBuilder::default();
-            builder.verbose(false).max_iter(200);
+            // Tight tolerances, so that fractions at their bounds come out within 1e-6 of
+            // them and the snap below finds them.
+            builder
+                .verbose(false)
+                .max_iter(200)
+                .tol_gap_abs(1e-12)
+                .tol_gap_rel(1e-12)
+                .tol_feas(1e-12);
             if attempt == 1 {
                 builder
                     .max_iter(1000)
@@ -649,21 +755,10 @@ fn solve_fractions(
                 solver.solution.status,
                 SolverStatus::Solved | SolverStatus::AlmostSolved
             ) {
-                // Interior-point solutions sit a hair inside the bounds: snap fractions
-                // within 1e-3 of 0 or 1 (a 1e-3 change of a bin's duty is far below what
-                // the averaged theory resolves).
+                // The polish in [`solve_polished`] finds the fractions at their bounds.
                 x = solver.solution.x[..n]
                     .iter()
-                    .map(|v| {
-                        let v = v.clamp(0.0, 1.0);
-                        if v < 1e-3 {
-                            0.0
-                        } else if v > 1.0 - 1e-3 {
-                            1.0
-                        } else {
-                            v
-                        }
-                    })
+                    .map(|v| v.clamp(0.0, 1.0))
                     .collect();
                 return Ok((x, status));
             }

@@ -159,3 +159,104 @@ fn black_sail_off_the_normal_reports_the_coupling() {
         p.residual_m
     );
 }
+
+#[test]
+fn the_slew_limit_bounds_the_normal_s_travel_over_a_revolution() {
+    // The mirror of the previous test, off the normal, turns its normal from arc to arc; with
+    // a slew limit the plan keeps within it (a limit of 0 leaves a single normal), and with
+    // less freedom it cannot do better than the unlimited plan.
+    let th = 60.0 * DEG;
+    let raan = sailform_core::design::raan_from_13a(th, OBLIQUITY_PAPER)[0];
+    let inc = inc_from_13b(th, OBLIQUITY_PAPER, raan);
+    let deputy = OrbitElements::circular(raan, inc, 7.4e6, 0.0).unwrap();
+    let chief = OrbitElements::circular(raan, inc - 0.1 * DEG, 7.4e6, 0.0).unwrap();
+    let s = direction_from_longitude(th + 20.0 * DEG, OBLIQUITY_PAPER);
+    let body = Body::EARTH;
+    let d_omega = differential_j2_drift(&body, &chief, &deputy).raan;
+    let target = [-d_omega, 0.0, 0.0, 0.0, 0.0];
+    let mirror = SailLimits {
+        area_to_mass: 30.0,
+        reflectivity: 1.0,
+    };
+    let run = |max_slew: Option<f64>| {
+        plan(
+            body.mu,
+            body.radius,
+            &deputy,
+            0.0,
+            &SunPath::fixed(s),
+            SOLAR_PRESSURE,
+            ShadowModel::None,
+            &mirror,
+            &target,
+            &PlannerSettings {
+                max_slew,
+                ..PlannerSettings::default()
+            },
+        )
+        .unwrap()
+    };
+    let free = run(None);
+    assert!(free.slew > 30.0 * DEG, "unlimited slew {}", free.slew);
+    let norm = |r: &[f64; 5]| r.iter().map(|x| x * x).sum::<f64>().sqrt();
+    for limit in [40.0 * DEG, 10.0 * DEG, 0.0] {
+        let p = run(Some(limit));
+        assert!(p.slew <= limit + 1e-9, "limit {limit} slew {}", p.slew);
+        assert!(norm(&p.residual_m) >= norm(&free.residual_m) - 1e-6);
+    }
+    let single = run(Some(0.0));
+    let first = single.schedule.arcs()[0].attitude;
+    assert!(single.schedule.arcs().iter().all(|a| a.attitude == first));
+}
+
+#[test]
+fn shadowed_parts_of_the_orbit_get_no_force() {
+    // The Sun 80 deg from the deputy's normal, far past the eclipse onset at 7400 km
+    // (acos(R/r) = 30.5 deg from the normal): about a third of the orbit is in the
+    // cylindrical shadow. Asking for a change of a, which needs in-plane force all round the
+    // orbit, the plan must still keep every arc in sunlight: checked at 21 points per arc
+    // with the shadow model's own illumination function, independent of the planner's
+    // closed-form shadow arc.
+    let th = 60.0 * DEG;
+    let raan = sailform_core::design::raan_from_13a(th, OBLIQUITY_PAPER)[0];
+    let inc = inc_from_13b(th, OBLIQUITY_PAPER, raan);
+    let deputy = OrbitElements::circular(raan, inc, 7.4e6, 0.0).unwrap();
+    let body = Body::EARTH;
+    let s = direction_from_longitude(th + 80.0 * DEG, OBLIQUITY_PAPER);
+    let mirror = SailLimits {
+        area_to_mass: 30.0,
+        reflectivity: 1.0,
+    };
+    // Ask for a change of a that needs in-plane force all round the orbit.
+    let p = plan(
+        body.mu,
+        body.radius,
+        &deputy,
+        0.0,
+        &SunPath::fixed(s),
+        SOLAR_PRESSURE,
+        ShadowModel::Cylindrical,
+        &mirror,
+        &[0.0, 0.0, 50.0, 0.0, 0.0],
+        &PlannerSettings::default(),
+    )
+    .unwrap();
+    assert!(
+        p.shadow_fraction > 0.2 && p.shadow_fraction < 0.5,
+        "{}",
+        p.shadow_fraction
+    );
+    let r_sun = s * sailform_core::body::ASTRONOMICAL_UNIT;
+    let mut on = 0.0;
+    for a in p.schedule.arcs() {
+        for k in 0..=20 {
+            let u = a.u_start + (a.u_end - a.u_start) * k as f64 / 20.0;
+            let st = OrbitElements { u, ..deputy }.to_state(body.mu);
+            let r = nalgebra::Vector3::new(st[0], st[1], st[2]);
+            let lit = ShadowModel::Cylindrical.illumination(&r, &r_sun, body.radius);
+            assert!(lit > 0.5, "arc {a:?} is in shadow at u = {u}");
+        }
+        on += a.u_end - a.u_start;
+    }
+    assert!(on > 0.0);
+}
