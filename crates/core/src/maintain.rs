@@ -282,12 +282,10 @@ mod tests {
                 assert_eq!(obs.estimate, [0.0; 5]);
             }
         }
-        for e in 0..5 {
+        for (e, (est, b)) in obs.estimate.iter().zip(bias).enumerate() {
             assert!(
-                (obs.estimate[e] - bias[e]).abs() <= 1e-9 * bias[e].abs().max(1e-12),
-                "{e}: {} vs {}",
-                obs.estimate[e],
-                bias[e]
+                (est - b).abs() <= 1e-9 * b.abs().max(1e-12),
+                "{e}: {est} vs {b}"
             );
         }
         // With the estimate fed forward the state stops drifting.

@@ -605,8 +605,8 @@ fn solve_polished(
         match f {
             Some(v) => {
                 *xi = *v;
-                for e in 0..5 {
-                    rest[e] -= v * col.2[e];
+                for (r, g) in rest.iter_mut().zip(col.2) {
+                    *r -= v * g;
                 }
                 capacity[col.0] -= v;
             }
