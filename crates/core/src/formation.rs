@@ -592,6 +592,54 @@ pub fn simulate_all(
     Ok(runs)
 }
 
+/// One run of a comparison: a strategy, the sail it flies and its label in the results. It
+/// lets one comparison fly the closed loop with a black and with a reflective sail.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunSpec {
+    /// The run's label ([`Run::strategy`]), e.g. `maintain_black`.
+    pub label: String,
+    /// The strategy.
+    pub strategy: Strategy,
+    /// The deputy's sail for this run (replaces the formation's).
+    pub sail: SailSpec,
+}
+
+/// Like [`simulate_all`], but each run flies its own sail and carries its own label; the
+/// chief is propagated once (its motion does not depend on the deputy's sail).
+///
+/// # Errors
+/// As [`simulate`].
+pub fn simulate_runs(
+    f: &Formation,
+    runs: &[RunSpec],
+    keep_trajectory: bool,
+    progress: Progress<'_>,
+) -> Result<Vec<Run>, FormationError> {
+    f.validate()?;
+    let n = runs.len().max(1) as f64;
+    let mut done = 0.0;
+    let chief = {
+        let mut p = |x: f64| progress(x / n);
+        sample_chief(f, &mut p)?
+    };
+    let mut out = Vec::with_capacity(runs.len());
+    for spec in runs {
+        let fs = Formation {
+            sail: spec.sail,
+            ..f.clone()
+        };
+        fs.validate()?;
+        let started = std::time::Instant::now();
+        let mut p = |x: f64| progress((done + x) / n);
+        let mut run = simulate_with_chief(&fs, &spec.strategy, keep_trajectory, &chief, &mut p)?;
+        run.wall_time = started.elapsed().as_secs_f64();
+        run.strategy.clone_from(&spec.label);
+        out.push(run);
+        done += 1.0;
+    }
+    Ok(out)
+}
+
 struct Served {
     /// Rows with both views filled.
     data: Vec<f64>,

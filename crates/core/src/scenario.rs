@@ -13,8 +13,9 @@ use crate::body::{Body, OBLIQUITY_J2000, OBLIQUITY_PAPER, SOLAR_PRESSURE};
 use crate::design::longitudes_from_13a;
 use crate::dynamics::Environment;
 use crate::elements::OrbitElements;
-use crate::formation::{Formation, SailSpec, Strategy};
+use crate::formation::{Formation, RunSpec, SailSpec, Strategy};
 use crate::integrators::{Method, Settings};
+use crate::maintain::MaintainSettings;
 use crate::shadow::ShadowModel;
 use crate::sun::{MEAN_SOLAR_RATE, SunModel, julian_date};
 
@@ -180,7 +181,8 @@ pub struct SimulationFile {
     /// Samples per revolution of the chief's u.
     #[serde(default = "default_spr")]
     pub samples_per_rev: usize,
-    /// Strategies to run: `no_sail`, `kept`, `retargeted`.
+    /// Strategies to run: `no_sail`, `kept`, `retargeted`, `maintain` (the closed loop, set up
+    /// by the `[maintain]` table; it needs `sail.area_to_mass`).
     #[serde(default = "default_strategies")]
     pub strategies: Vec<String>,
     /// Whether J2 acts (default true).
@@ -208,6 +210,193 @@ impl Default for SimulationFile {
             strategies: default_strategies(),
             j2: true,
         }
+    }
+}
+
+/// The closed loop's settings in a file (`[maintain]`, mapping to [`MaintainSettings`] and its
+/// [`crate::planner::PlannerSettings`]), with degrees at the edge. Every field is optional:
+/// omitted ones take [`MaintainSettings::default`]'s values. Used only when
+/// `simulation.strategies` lists `maintain`.
+///
+/// `sails` runs the closed loop once per listed sail in the same comparison, each run
+/// labelled `maintain_<sail>`:
+/// - `"black"`: reflectivity 0 (eq. 7);
+/// - `"reflective"`: the scenario's `sail.reflectivity` if it is > 0, else 1 (a perfect
+///   mirror, eq. 6).
+///
+/// Both keep `sail.area_to_mass`. Omitted, the loop runs once, labelled `maintain`, with the
+/// scenario's sail as it is.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct MaintainFile {
+    /// Equal bins of u per revolution in the planner (default 24).
+    pub bins: Option<usize>,
+    /// Largest tilt of the sail normal from the Sun direction [deg] (reflective sails;
+    /// default 60, must be in [0, 90)).
+    pub max_tilt_deg: Option<f64>,
+    /// Tilt values in (0, max_tilt] besides 0 (reflective sails; default 3).
+    pub tilts: Option<usize>,
+    /// Azimuths about the Sun direction per tilt (reflective sails; default 8, >= 1).
+    pub azimuths: Option<usize>,
+    /// Price of sail use in the planner's objective [m² per unit fraction] (default 1e-3).
+    pub usage_weight: Option<f64>,
+    /// Largest change of the sail normal from one revolution to the next [deg/rev]
+    /// (default: unlimited).
+    pub max_slew_deg_per_rev: Option<f64>,
+    /// Time constant of the Omega, i, q, k loops [revolutions] (default 15).
+    pub tau_revs: Option<f64>,
+    /// Time constant of the mean-a loop [revolutions] (default 8).
+    pub tau_a_revs: Option<f64>,
+    /// Time constant of the along-track loop [revolutions] (default 30).
+    pub tau_along_revs: Option<f64>,
+    /// Re-initialise the deputy's mean a at t = 0 to match the along-track rates (default
+    /// true).
+    pub match_along_track: Option<bool>,
+    /// Sails to fly the loop with: `"black"`, `"reflective"` (each at most once).
+    pub sails: Option<Vec<String>>,
+}
+
+/// The `[maintain]` table, with serde's "unknown field `x`" turned into the dotted
+/// "unknown field `maintain.x`".
+fn maintain_table<'de, D>(d: D) -> Result<MaintainFile, D::Error>
+where
+    D: serde::Deserializer<'de>,
+{
+    MaintainFile::deserialize(d).map_err(|e| {
+        let msg = e.to_string();
+        let msg = match msg.strip_prefix("unknown field `") {
+            Some(rest) => format!("unknown field `maintain.{rest}"),
+            None => format!("`maintain`: {msg}"),
+        };
+        serde::de::Error::custom(msg)
+    })
+}
+
+impl MaintainFile {
+    /// The settings in SI units and radians, each value checked.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Invalid`] naming the field (`maintain.<name>`) and the value.
+    pub fn settings(&self) -> Result<MaintainSettings, ScenarioError> {
+        let mut m = MaintainSettings::default();
+        if let Some(b) = self.bins {
+            if !(4..=720).contains(&b) {
+                return Err(invalid("maintain.bins", b, "must be in [4, 720]"));
+            }
+            m.planner.bins = b;
+        }
+        if let Some(t) = self.max_tilt_deg {
+            if !(t.is_finite() && (0.0..90.0).contains(&t)) {
+                return Err(invalid(
+                    "maintain.max_tilt_deg",
+                    t,
+                    "must be in [0, 90) deg",
+                ));
+            }
+            m.planner.max_tilt = t * D2R;
+        }
+        if let Some(n) = self.tilts {
+            if n > 90 {
+                return Err(invalid("maintain.tilts", n, "must be in [0, 90]"));
+            }
+            m.planner.tilts = n;
+        }
+        if let Some(n) = self.azimuths {
+            if !(1..=360).contains(&n) {
+                return Err(invalid("maintain.azimuths", n, "must be in [1, 360]"));
+            }
+            m.planner.azimuths = n;
+        }
+        if let Some(w) = self.usage_weight {
+            if !(w.is_finite() && w >= 0.0) {
+                return Err(invalid(
+                    "maintain.usage_weight",
+                    w,
+                    "must be finite and >= 0 m^2",
+                ));
+            }
+            m.planner.usage_weight = w;
+        }
+        if let Some(r) = self.max_slew_deg_per_rev {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(invalid(
+                    "maintain.max_slew_deg_per_rev",
+                    r,
+                    "must be finite and > 0 deg/rev (omit it for no limit)",
+                ));
+            }
+            m.planner.max_slew = Some(r * D2R);
+        }
+        for (field, value, slot) in [
+            ("maintain.tau_revs", self.tau_revs, &mut m.tau_revs),
+            ("maintain.tau_a_revs", self.tau_a_revs, &mut m.tau_a_revs),
+            (
+                "maintain.tau_along_revs",
+                self.tau_along_revs,
+                &mut m.tau_along_revs,
+            ),
+        ] {
+            if let Some(v) = value {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(invalid(field, v, "must be finite and > 0 revolutions"));
+                }
+                *slot = v;
+            }
+        }
+        if let Some(b) = self.match_along_track {
+            m.match_along_track = b;
+        }
+        Ok(m)
+    }
+
+    /// The sails to fly the loop with, as (label suffix, reflectivity), from the scenario's
+    /// sail reflectivity `scenario_reflectivity`; empty when `sails` is omitted.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Invalid`] for an unknown, repeated or empty list.
+    pub fn sail_variants(
+        &self,
+        scenario_reflectivity: f64,
+    ) -> Result<Vec<(&'static str, f64)>, ScenarioError> {
+        let Some(names) = &self.sails else {
+            return Ok(Vec::new());
+        };
+        if names.is_empty() {
+            return Err(invalid(
+                "maintain.sails",
+                "[]",
+                "must list at least one of \"black\", \"reflective\" (or be omitted)",
+            ));
+        }
+        let mut out = Vec::with_capacity(names.len());
+        for (k, name) in names.iter().enumerate() {
+            if names[..k].contains(name) {
+                return Err(invalid(
+                    "maintain.sails",
+                    format!("{name:?}"),
+                    "each sail may appear once",
+                ));
+            }
+            out.push(match name.as_str() {
+                "black" => ("black", 0.0),
+                "reflective" => (
+                    "reflective",
+                    if scenario_reflectivity > 0.0 {
+                        scenario_reflectivity
+                    } else {
+                        1.0
+                    },
+                ),
+                other => {
+                    return Err(invalid(
+                        "maintain.sails",
+                        format!("{other:?}"),
+                        "each must be \"black\" or \"reflective\"",
+                    ));
+                }
+            });
+        }
+        Ok(out)
     }
 }
 
@@ -242,6 +431,9 @@ pub struct Scenario {
     /// Integrator settings.
     #[serde(default)]
     pub integrator: Settings,
+    /// The closed loop (`maintain` strategy).
+    #[serde(default, deserialize_with = "maintain_table")]
+    pub maintain: MaintainFile,
 }
 
 /// The paper's case, `scenarios/paper-2009.toml`, embedded.
@@ -254,8 +446,11 @@ pub struct Resolved {
     pub name: String,
     /// The formation.
     pub formation: Formation,
-    /// The strategies to run.
+    /// The strategies to run, one per name of `simulation.strategies`.
     pub strategies: Vec<Strategy>,
+    /// The runs of the comparison, in order: the strategies, with `maintain` expanded into one
+    /// run per sail of `maintain.sails` (labelled `maintain_black`, `maintain_reflective`).
+    pub runs: Vec<RunSpec>,
 }
 
 fn parse_epoch(s: &str) -> Result<f64, ScenarioError> {
@@ -310,8 +505,21 @@ impl Scenario {
             // One line: "TOML parse error at line L, column C: <message>".
             let full = e.to_string();
             let head = full.lines().next().unwrap_or("TOML parse error").trim();
-            let msg = full.lines().last().unwrap_or("").trim();
-            let msg = msg.trim_start_matches(|c: char| c == '|' || c == '^' || c.is_whitespace());
+            // The message is what follows the source snippet (its lines start with a line
+            // number or `|`), possibly on several lines ("in `field`" for nested tables).
+            let body: Vec<&str> = full
+                .lines()
+                .skip(1)
+                .map(str::trim)
+                .filter(|l| {
+                    !l.is_empty()
+                        && !l.starts_with('|')
+                        && !l.split_once(" |").is_some_and(|(n, _)| {
+                            !n.is_empty() && n.chars().all(|c| c.is_ascii_digit())
+                        })
+                })
+                .collect();
+            let msg = body.join(", ");
             ScenarioError::Parse(format!("{head}: {msg}"))
         })
     }
@@ -514,11 +722,12 @@ impl Scenario {
                 "no_sail" => Strategy::NoSail,
                 "kept" => Strategy::Kept,
                 "retargeted" => Strategy::Retargeted,
+                "maintain" => Strategy::Maintain(self.maintain.settings()?),
                 other => {
                     return Err(invalid(
                         "simulation.strategies",
                         format!("{other:?}"),
-                        "each must be one of \"no_sail\", \"kept\", \"retargeted\"",
+                        "each must be one of \"no_sail\", \"kept\", \"retargeted\", \"maintain\"",
                     ));
                 }
             });
@@ -559,10 +768,50 @@ impl Scenario {
         formation
             .validate()
             .map_err(|e| invalid("scenario", "", &e.to_string()))?;
+        // Checked even when the loop does not run, so that a typo does not wait for the day
+        // the strategy is switched on.
+        let settings = self.maintain.settings()?;
+        let variants = self.maintain.sail_variants(s.reflectivity)?;
+        let mut runs = Vec::with_capacity(strategies.len() + variants.len());
+        for strategy in &strategies {
+            if let Strategy::Maintain(_) = strategy {
+                if s.area_to_mass.is_none() {
+                    return Err(invalid(
+                        "sail.area_to_mass",
+                        "missing",
+                        "the maintain strategy needs the sail's actual A/m0 [m^2/kg]",
+                    ));
+                }
+                if variants.is_empty() {
+                    runs.push(RunSpec {
+                        label: "maintain".into(),
+                        strategy: Strategy::Maintain(settings),
+                        sail: formation.sail,
+                    });
+                }
+                for (name, reflectivity) in &variants {
+                    runs.push(RunSpec {
+                        label: format!("maintain_{name}"),
+                        strategy: Strategy::Maintain(settings),
+                        sail: SailSpec {
+                            reflectivity: *reflectivity,
+                            ..formation.sail
+                        },
+                    });
+                }
+            } else {
+                runs.push(RunSpec {
+                    label: strategy.label().into(),
+                    strategy: strategy.clone(),
+                    sail: formation.sail,
+                });
+            }
+        }
         Ok(Resolved {
             name: self.name.clone(),
             formation,
             strategies,
+            runs,
         })
     }
 }

@@ -151,7 +151,7 @@ mod _native {
             };
             // Trajectories are always kept here: the comparison needs them, and the core
             // fills the buffer either way.
-            formation::simulate_all(&r.formation, &r.strategies, true, &mut callback).map(|runs| {
+            formation::simulate_runs(&r.formation, &r.runs, true, &mut callback).map(|runs| {
                 let comparison = formation::compare(&runs, r.formation.samples_per_rev);
                 (runs, comparison)
             })
