@@ -53,6 +53,7 @@ from .elements import (
     state_to_elements,
     state_to_kepler,
 )
+from .maintain import MaintainResult, SailHistory, StrategyOutcome, maintain
 from .results import COLUMN_UNITS, COLUMNS, DesignReport, DesignWarning, Run, SimulationResult
 from .scenario import Scenario, load_scenario, paper_scenario
 from .simulation import design, simulate
@@ -72,6 +73,11 @@ __all__ = [
     "DesignWarning",
     "Run",
     "SimulationResult",
+    # keeping a formation for months
+    "maintain",
+    "MaintainResult",
+    "StrategyOutcome",
+    "SailHistory",
     # sweeps
     "sweep",
     "SweepResult",

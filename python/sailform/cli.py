@@ -1,12 +1,17 @@
-"""The ``sailform`` command line: ``reproduce``, ``simulate``, ``design`` and ``sweep``.
+"""The ``sailform`` command line: ``reproduce``, ``simulate``, ``design``, ``sweep`` and
+``maintain``.
 
 Exit codes: 0 success; 1 the design cannot work or the integration failed; 2 bad input (a bad
-scenario file, a value out of range, a usage error); 130 interrupted (Ctrl-C).
+scenario file, a value out of range, a usage error); 130 interrupted (Ctrl-C). ``maintain``
+exits with 0 when the run completed, whether or not the strategies held the limit: each
+verdict says so.
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
+import json
 import math
 import sys
 import time
@@ -15,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from ._native import BodyError, DesignError, ElementsError, IntegrationError, ScenarioError
+from .maintain import maintain
 from .report import format_design, format_rows, paper_rows, write_csv, write_json
 from .results import SimulationResult
 from .scenario import Scenario
@@ -192,6 +198,57 @@ def _sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def _maintain(args: argparse.Namespace) -> int:
+    from .plotting import save_maintain_figures
+
+    started = time.perf_counter()
+    try:
+        result = maintain(
+            args.scenario, days=args.days, limit_m=args.limit_m, progress=not args.quiet
+        )
+    except ScenarioError:
+        raise
+    except ValueError as e:  # --days / --limit-m out of range
+        print(f"sailform: error: {e}", file=sys.stderr)
+        return 2
+    elapsed = time.perf_counter() - started
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    summary = result.summary()
+    summary["wall_time_s"] = elapsed
+    summary["scenario"] = str(args.scenario)
+    json_path = out / "maintain.json"
+    json_path.write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    csv_path = out / "envelopes.csv"
+    header, rows = result.envelope_rows()
+    with csv_path.open("w", newline="", encoding="utf-8") as stream:
+        stream.write(
+            f"# sailform maintain {args.scenario}: equal-time deviation from revolution 1, per "
+            "revolution of the chief; t at the revolution's start [s, days]; along, cross, "
+            "radial [m]; eclipse: fraction of the revolution's samples in shadow [-]\n"
+        )
+        w = csv.writer(stream)
+        w.writerow(header)
+        w.writerows(rows)
+    files = [json_path, csv_path] + save_maintain_figures(result, out)
+    if args.json:
+        print(json.dumps(summary, indent=2))
+        return 0
+    print(
+        f"sailform maintain: {result.name or args.scenario}, {result.duration_days:.1f} days, "
+        f"limit {result.limit_m:g} m on each component of the equal-time deviation from "
+        "revolution 1"
+    )
+    print()
+    print(result.table())
+    print()
+    print("wrote:")
+    for f in files:
+        print(f"  {f}")
+    print(f"in {elapsed:.1f} s")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``sailform`` command."""
     parser = argparse.ArgumentParser(
@@ -310,6 +367,35 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_sweep)
+
+    p = sub.add_parser(
+        "maintain",
+        help="compare the strategies over a long run on the equal-time separation",
+        description=(
+            "Simulate every strategy of a scenario file (e.g. scenarios/maintain-paper.toml: "
+            "no sail, the paper's design kept and retargeted, the closed loop with a black and "
+            "a reflective sail) and judge each on the equal-time separation's deviation from "
+            "the first revolution, per revolution (along-track, cross-track, radial). Prints "
+            "a table and one verdict per strategy (held within the limit, or FAILED with when, "
+            "how much and why), and writes maintain.json, envelopes.csv, one PNG per strategy "
+            "and comparison.png. Exits with 0 when the run completed, even if a "
+            "strategy failed."
+        ),
+    )
+    p.add_argument("scenario", help="scenario file (see scenarios/maintain-paper.toml)")
+    p.add_argument(
+        "--days", type=float, default=None, help="duration [days] (default: the scenario's)"
+    )
+    p.add_argument("--out", default="maintain-out", help="output folder (default: %(default)s)")
+    p.add_argument(
+        "--limit-m",
+        type=float,
+        default=50.0,
+        help="limit on each deviation component [m] (default: %(default)s)",
+    )
+    p.add_argument("--json", action="store_true", help="print the JSON summary, not the table")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_maintain)
     return parser
 
 

@@ -26,6 +26,8 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
+    from .maintain import MaintainResult, StrategyOutcome
+
 __all__ = [
     "VIEW_TITLES",
     "plot_projection",
@@ -37,6 +39,12 @@ __all__ = [
     "figure_trajectory_3d",
     "save_figures",
     "shared_limits",
+    "plot_envelopes",
+    "plot_sail_use",
+    "plot_attitude",
+    "figure_maintain_outcome",
+    "figure_maintain_comparison",
+    "save_maintain_figures",
 ]
 
 VIEW_TITLES: Mapping[str, str] = {
@@ -572,4 +580,263 @@ def save_figures(
                 ),
                 f"sail_acceleration_{label}.png",
             )
+    return written
+
+
+# Keeping a formation for months (sailform.maintain): one figure per strategy, one comparison.
+
+_ENVELOPE_LABELS = ("along-track X1", "cross-track X2", "radial X3")
+
+
+def _positive_or_nan(values: np.ndarray) -> np.ndarray:
+    """Values for a log axis: non-positive ones become NaN (gaps)."""
+    out = np.array(values, dtype=np.float64)
+    out[~(out > 0.0)] = np.nan
+    return out
+
+
+def _not_run_note(ax: Axes, outcome: StrategyOutcome) -> None:
+    ax.text(
+        0.5,
+        0.5,
+        outcome.verdict,
+        ha="center",
+        va="center",
+        wrap=True,
+        fontsize=8,
+        transform=ax.transAxes,
+    )
+
+
+def plot_envelopes(outcome: StrategyOutcome, ax: Axes | None = None) -> Axes:
+    """Per-revolution envelopes of the equal-time deviation from revolution 1 against days.
+
+    Log scale [m], with the limit drawn as a dashed line and its first crossing marked.
+
+    Parameters
+    ----------
+    outcome : StrategyOutcome
+        One strategy of :func:`sailform.maintain`.
+    ax : Axes, optional
+        Where to draw.
+    """
+    ax = ax if ax is not None else _new_axes()
+    if not outcome.ran or len(outcome.t_rev) == 0:
+        _not_run_note(ax, outcome)
+        return ax
+    for c in range(3):
+        ax.plot(
+            outcome.t_rev_days,
+            _positive_or_nan(outcome.envelope[:, c]),
+            label=_ENVELOPE_LABELS[c],
+            linewidth=1.0,
+        )
+    ax.axhline(
+        outcome.limit_m,
+        color="black",
+        linestyle="--",
+        linewidth=0.8,
+        label=f"limit {outcome.limit_m:g} m",
+    )
+    if outcome.first_exceeded_days is not None:
+        ax.axvline(
+            outcome.first_exceeded_days,
+            color="red",
+            linewidth=0.8,
+            alpha=0.6,
+            label=f"first exceeded, day {outcome.first_exceeded_days:.2f}",
+        )
+    ax.set_yscale("log")
+    ax.set_xlabel("time [days]")
+    ax.set_ylabel("max |deviation| per revolution [m]")
+    ax.set_title("equal-time separation: deviation from revolution 1", fontsize=9)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7, loc="best")
+    return ax
+
+
+def plot_sail_use(outcome: StrategyOutcome, ax: Axes | None = None) -> Axes:
+    """The sail's duty [-] and revolution-mean effective A cos(beta)/m0 [m^2/kg] against days.
+
+    Parameters
+    ----------
+    outcome : StrategyOutcome
+        One strategy of :func:`sailform.maintain`.
+    ax : Axes, optional
+        Where to draw (the A/m0 curve goes on a twin axis).
+    """
+    ax = ax if ax is not None else _new_axes()
+    h = outcome.history
+    end = outcome.duration / 86400.0
+    if len(h) == 0:
+        ax.text(
+            0.5,
+            0.5,
+            "no sail" if outcome.ran else outcome.verdict,
+            ha="center",
+            va="center",
+            fontsize=8,
+            transform=ax.transAxes,
+        )
+        ax.set_xlabel("time [days]")
+        return ax
+    x = np.append(h.t_days, max(end, float(h.t_days[-1])))
+    ax.step(x, np.append(h.duty, h.duty[-1]), where="post", color="C0", linewidth=1.0, label="duty")
+    ax.set_ylim(-0.02, 1.02)
+    ax.set_ylabel("duty (fraction of the revolution on) [-]", color="C0")
+    ax.set_xlabel("time [days]")
+    twin = ax.twinx()
+    am = h.mean_effective_area_to_mass
+    twin.step(x, np.append(am, am[-1]), where="post", color="C1", linewidth=1.0)
+    twin.set_ylabel("mean A cos(beta)/m0 [m^2/kg]", color="C1")
+    twin.set_ylim(bottom=0.0)
+    ax.set_title(
+        f"sail use: mean A/m0 {outcome.mean_area_to_mass:.2f}, "
+        f"max {outcome.max_area_to_mass:.2f} m^2/kg",
+        fontsize=9,
+    )
+    ax.grid(True, alpha=0.3)
+    return ax
+
+
+def plot_attitude(outcome: StrategyOutcome, ax: Axes | None = None) -> Axes:
+    """The sail normal's largest tilt from the Sun and the Sun-normal angle [deg] against
+    days, with the per-revolution fraction of time in eclipse shaded (full height = the whole
+    revolution).
+
+    Parameters
+    ----------
+    outcome : StrategyOutcome
+        One strategy of :func:`sailform.maintain`.
+    ax : Axes, optional
+        Where to draw.
+    """
+    ax = ax if ax is not None else _new_axes()
+    h = outcome.history
+    if len(outcome.t_rev):
+        ax.fill_between(
+            outcome.t_rev_days,
+            0.0,
+            np.nan_to_num(outcome.eclipse_per_rev),
+            step="post",
+            color="grey",
+            alpha=0.3,
+            linewidth=0,
+            transform=ax.get_xaxis_transform(),
+            label=f"eclipse (fraction of revolution; overall {outcome.eclipse_fraction:.3f})",
+        )
+    if len(h):
+        ax.plot(
+            h.t_days,
+            np.degrees(h.max_tilt),
+            ".",
+            markersize=2,
+            color="C2",
+            label="largest tilt of the normal from the Sun",
+        )
+        ax.plot(
+            h.t_days,
+            np.degrees(h.sun_normal_angle),
+            linewidth=1.0,
+            color="C3",
+            label="Sun from the deputy's orbit normal",
+        )
+    elif outcome.run is not None and len(outcome.run.t):
+        r = outcome.run
+        ax.plot(
+            r.t / 86400.0,
+            np.degrees(r.sun_normal_angle),
+            linewidth=1.0,
+            color="C3",
+            label="Sun from the deputy's orbit normal",
+        )
+    ax.set_xlabel("time [days]")
+    ax.set_ylabel("angle [deg]")
+    ax.set_ylim(0.0, 180.0)
+    ax.set_title("attitude and geometry", fontsize=9)
+    ax.grid(True, alpha=0.3)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=7, loc="best")
+    return ax
+
+
+def figure_maintain_outcome(outcome: StrategyOutcome, *, title: str = "") -> Figure:
+    """One strategy's figure: envelopes, sail use, attitude with eclipses (three panels)."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(8.0, 9.0), layout="constrained")
+    axes = fig.subplots(3, 1, sharex=True)
+    plot_envelopes(outcome, axes[0])
+    plot_sail_use(outcome, axes[1])
+    plot_attitude(outcome, axes[2])
+    fig.suptitle(f"{title}\n{outcome.verdict}" if title else outcome.verdict, fontsize=9, wrap=True)
+    return fig
+
+
+def figure_maintain_comparison(result: MaintainResult) -> Figure:
+    """All strategies' largest envelope component per revolution [m] against days (log)."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(8.0, 5.0), layout="constrained")
+    ax = fig.add_subplot()
+    for label, o in result.outcomes.items():
+        if o.ran and len(o.t_rev):
+            ax.plot(
+                o.t_rev_days,
+                _positive_or_nan(np.max(o.envelope, axis=1)),
+                linewidth=1.0,
+                label=f"{label} (max {o.max_deviation:.3g} m)",
+            )
+    ax.axhline(
+        result.limit_m,
+        color="black",
+        linestyle="--",
+        linewidth=0.8,
+        label=f"limit {result.limit_m:g} m",
+    )
+    ax.set_yscale("log")
+    ax.set_xlabel("time [days]")
+    ax.set_ylabel("largest |deviation| component per revolution [m]")
+    ax.set_title(
+        f"{result.name or 'scenario'}: equal-time separation, deviation from "
+        f"revolution 1, {result.duration_days:.1f} days",
+        fontsize=9,
+    )
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7, loc="best")
+    return fig
+
+
+def save_maintain_figures(
+    result: MaintainResult, out_dir: str | os.PathLike[str], *, dpi: int = 80
+) -> list[Path]:
+    """Write ``<strategy>.png`` for every strategy (e.g. ``maintain_black.png``) and
+    ``comparison.png``.
+
+    Parameters
+    ----------
+    result : MaintainResult
+        The comparison.
+    out_dir : str or os.PathLike
+        Folder (created if missing).
+    dpi : int
+        Resolution [dots per inch].
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    written: list[Path] = []
+    for label, o in result.outcomes.items():
+        path = out / f"{label}.png"
+        figure_maintain_outcome(o, title=f"{result.name or 'scenario'}, {label}").savefig(
+            path, dpi=dpi
+        )
+        written.append(path)
+    path = out / "comparison.png"
+    figure_maintain_comparison(result).savefig(path, dpi=dpi)
+    written.append(path)
     return written

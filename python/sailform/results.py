@@ -176,8 +176,9 @@ class Run:
     Attributes
     ----------
     strategy : str
-        ``no_sail``, ``kept`` (the design at t = 0, kept) or ``retargeted`` (re-run at every
-        node passage of the deputy).
+        ``no_sail``, ``kept`` (the design at t = 0, kept), ``retargeted`` (re-run at every
+        node passage of the deputy), or the closed loop: ``maintain``, or ``maintain_black``
+        and ``maintain_reflective`` when the scenario's ``maintain.sails`` lists them.
     t : numpy.ndarray
         Chief time [s], shape (n,).
     u_chief : numpy.ndarray
@@ -214,6 +215,13 @@ class Run:
         on_arc_start [rad], sun_normal_angle [rad]).
     wall_time : float
         Wall-clock time of the run [s].
+    plan_events : tuple of Mapping
+        The closed loop's re-plans, one per revolution of the deputy (empty for the other
+        strategies): t [s], error, target, achieved, residual_m [m] (per element Omega, i, a,
+        q, k), duty [-], mean_effective_area_to_mass [m^2/kg], shadow_fraction [-],
+        sun_normal_angle [rad], limits (texts) and arcs (the flown profile: u_start, u_end
+        [rad] in the deputy's u, area_to_mass [m^2/kg], attitude). See :func:`sailform.maintain`
+        for these as arrays.
     """
 
     strategy: str
@@ -233,6 +241,7 @@ class Run:
     design: DesignReport | None = field(repr=False)
     design_events: tuple[Mapping[str, Any], ...] = field(repr=False)
     wall_time: float
+    plan_events: tuple[Mapping[str, Any], ...] = field(default=(), repr=False)
 
     @classmethod
     def from_native(cls, run: Mapping[str, Any], data: _F64 | None) -> Run:
@@ -259,6 +268,7 @@ class Run:
             design=None if design is None else DesignReport.from_dict(design),
             design_events=tuple(MappingProxyType(dict(e)) for e in run["design_events"]),
             wall_time=float(run["wall_time"]),
+            plan_events=tuple(MappingProxyType(dict(e)) for e in run.get("plan_events", [])),
         )
 
     def rel(self, view: View) -> _F64:

@@ -1,0 +1,647 @@
+"""Keeping a formation for months: the strategies compared, on the equal-time separation.
+
+:func:`maintain` simulates every strategy of a scenario (typically ``no_sail``, ``kept``,
+``retargeted`` and the closed loop ``maintain``, flown with a black and a reflective sail, see
+the scenario's ``[maintain]`` table) and turns each run into a :class:`StrategyOutcome`: the
+per-revolution envelopes of the equal-time separation's deviation from the first revolution
+(along-track X1, cross-track X2, radial X3), the sail's duty and attitude history, the time in
+eclipse, and a verdict that states the measured numbers and never claims more than they show.
+
+SI units and radians in every array; ``*_days`` arrays are in days, as labelled.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections import Counter
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from ._native import ScenarioError
+from .results import Run, SimulationResult
+from .scenario import Scenario, ScenarioLike, as_scenario
+from .simulation import design, simulate
+
+__all__ = ["MaintainResult", "SailHistory", "StrategyOutcome", "maintain", "format_length"]
+
+_F64 = npt.NDArray[np.float64]
+_DAY = 86400.0
+_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+
+
+def format_length(x: float) -> str:
+    """A length [m] for people: ``31.2 m``, ``2.1 km``; ``nan`` stays ``nan m``."""
+    if not math.isfinite(x):
+        return f"{x} m"
+    if abs(x) >= 1000.0:
+        return f"{x / 1000.0:.1f} km"
+    return f"{x:.1f} m"
+
+
+def _empty(n: int = 0, width: int = 0) -> _F64:
+    shape: tuple[int, ...] = (n,) if width == 0 else (n, width)
+    return np.full(shape, np.nan, dtype=np.float64)
+
+
+def _readonly(a: _F64) -> _F64:
+    a.flags.writeable = False
+    return a
+
+
+@dataclass(frozen=True)
+class SailHistory:
+    """What the sail did, one row per (re)plan: per revolution of the deputy for the closed
+    loop and the retargeted design, one row at t = 0 for the kept design, none without a sail.
+
+    Attributes
+    ----------
+    t : numpy.ndarray
+        Time of the plan, at the deputy's node passage [s], shape (n,).
+    t_days : numpy.ndarray
+        The same [days], shape (n,).
+    duty : numpy.ndarray
+        Fraction of the revolution with the sail on [-], shape (n,). For the paper's design:
+        0.5 when feasible (the half-orbit), 0 when not.
+    mean_effective_area_to_mass : numpy.ndarray
+        Effective area-to-mass ratio A cos(beta) / m0 averaged over the revolution (zero while
+        off) [m^2/kg], shape (n,).
+    peak_effective_area_to_mass : numpy.ndarray
+        Its largest value on any arc of the revolution [m^2/kg], shape (n,) (NaN: sail off).
+    max_tilt : numpy.ndarray
+        Largest angle beta between the sail normal and the Sun direction on the revolution's
+        arcs [rad], from their attitudes, shape (n,) (NaN: sail off, or an attitude fixed in the
+        orbital frame, whose beta depends on the orbit). For the paper's design,
+        arccos(required / actual A/m0).
+    sun_normal_angle : numpy.ndarray
+        Angle between the Sun direction and the deputy's orbit normal [rad], shape (n,).
+    shadow_fraction : numpy.ndarray
+        Fraction of the revolution in shadow as the planner sees it [-], shape (n,) (NaN for
+        the paper's design, which does not model shadow).
+    residual_m : numpy.ndarray
+        The planner's residual per element (Omega, i, a, q, k) in metres of relative position,
+        shape (n, 5) (NaN for the paper's design).
+    limits : tuple of tuple of str
+        The planner's explanations of its residual, per row (empty when it met its target).
+    """
+
+    t: _F64 = field(repr=False)
+    t_days: _F64 = field(repr=False)
+    duty: _F64 = field(repr=False)
+    mean_effective_area_to_mass: _F64 = field(repr=False)
+    peak_effective_area_to_mass: _F64 = field(repr=False)
+    max_tilt: _F64 = field(repr=False)
+    sun_normal_angle: _F64 = field(repr=False)
+    shadow_fraction: _F64 = field(repr=False)
+    residual_m: _F64 = field(repr=False)
+    limits: tuple[tuple[str, ...], ...] = field(repr=False)
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    @classmethod
+    def empty(cls) -> SailHistory:
+        """No sail: no rows."""
+        e = _empty()
+        return cls._of(e, e, e, e, e, e, e, e, _empty(0, 5), ())
+
+    @classmethod
+    def _of(
+        cls,
+        t: Any,
+        t_days: Any,
+        duty: Any,
+        mean: Any,
+        peak: Any,
+        tilt: Any,
+        sun_normal_angle: Any,
+        shadow_fraction: Any,
+        residual_m: Any,
+        limits: tuple[tuple[str, ...], ...],
+    ) -> SailHistory:
+        def arr(a: Any) -> _F64:
+            return _readonly(np.array(a, dtype=np.float64))
+
+        return cls(
+            t=arr(t),
+            t_days=arr(t_days),
+            duty=arr(duty),
+            mean_effective_area_to_mass=arr(mean),
+            peak_effective_area_to_mass=arr(peak),
+            max_tilt=arr(tilt),
+            sun_normal_angle=arr(sun_normal_angle),
+            shadow_fraction=arr(shadow_fraction),
+            residual_m=arr(residual_m),
+            limits=limits,
+        )
+
+    @classmethod
+    def from_plan_events(cls, events: Sequence[Mapping[str, Any]]) -> SailHistory:
+        """From the closed loop's plan events (:attr:`Run.plan_events`)."""
+        n = len(events)
+        peak = _empty(n)
+        tilt = _empty(n)
+        for j, e in enumerate(events):
+            on = [a for a in e["arcs"] if float(a["area_to_mass"]) > 0.0]
+            cos_b = [
+                float(a["attitude"]["cos_beta"]) if "cos_beta" in a["attitude"] else math.nan
+                for a in on
+            ]
+            if on:
+                peak[j] = max(float(a["area_to_mass"]) * c for a, c in zip(on, cos_b, strict=True))
+                tilt[j] = max(math.acos(min(1.0, max(-1.0, c))) for c in cos_b)
+        t = np.array([float(e["t"]) for e in events], dtype=np.float64)
+        return cls._of(
+            t,
+            t / _DAY,
+            [float(e["duty"]) for e in events],
+            [float(e["mean_effective_area_to_mass"]) for e in events],
+            peak,
+            tilt,
+            [float(e["sun_normal_angle"]) for e in events],
+            [float(e["shadow_fraction"]) for e in events],
+            np.array([e["residual_m"] for e in events], dtype=np.float64).reshape(n, 5),
+            tuple(tuple(str(x) for x in e["limits"]) for e in events),
+        )
+
+    @classmethod
+    def from_design_events(
+        cls, events: Sequence[Mapping[str, Any]], area_to_mass: float | None
+    ) -> SailHistory:
+        """From the paper's design runs (:attr:`Run.design_events`) and the actual A/m0
+        [m^2/kg] (None: the design sizes the sail, so cos(beta) = 1)."""
+        n = len(events)
+        duty = _empty(n)
+        mean = _empty(n)
+        peak = _empty(n)
+        tilt = _empty(n)
+        for j, e in enumerate(events):
+            req = float(e["required_area_to_mass"])
+            ok = bool(e["feasible"]) and math.isfinite(req)
+            duty[j] = 0.5 if ok else 0.0
+            mean[j] = 0.5 * req if ok else 0.0
+            if ok:
+                peak[j] = req
+                am = req if area_to_mass is None else area_to_mass
+                tilt[j] = math.acos(min(1.0, req / am)) if am > 0 else math.nan
+        t = np.array([float(e["t"]) for e in events], dtype=np.float64)
+        return cls._of(
+            t,
+            t / _DAY,
+            duty,
+            mean,
+            peak,
+            tilt,
+            [float(e["sun_normal_angle"]) for e in events],
+            _empty(n),
+            _empty(n, 5),
+            tuple(() for _ in events),
+        )
+
+
+@dataclass(frozen=True)
+class StrategyOutcome:
+    """One strategy over the run, judged on the equal-time separation.
+
+    Attributes
+    ----------
+    strategy : str
+        The run's label (``no_sail``, ``kept``, ``retargeted``, ``maintain_black``, ...).
+    ran : bool
+        Whether it was simulated (the kept design is not when it is infeasible at t = 0; the
+        verdict says why).
+    t_rev : numpy.ndarray
+        Start of each revolution of the chief from the second on [s], shape (m,).
+    t_rev_days : numpy.ndarray
+        The same [days], shape (m,).
+    envelope : numpy.ndarray
+        Per revolution, the largest |deviation| of the equal-time relative position from the
+        same point of the first revolution, in (X1 along-track, X2 cross-track, X3 radial)
+        [m], shape (m, 3).
+    max_envelope : numpy.ndarray
+        Its maximum over the run per component [m], shape (3,).
+    max_deviation : float
+        The largest component of the envelope over the run [m].
+    limit_m : float
+        The limit judged against [m].
+    within_limit : bool
+        Whether every component stayed within ``limit_m`` at every sample.
+    first_exceeded : float or None
+        First sampled time a component exceeded ``limit_m`` [s] (None: never).
+    first_exceeded_days : float or None
+        The same [days].
+    duration : float
+        The time simulated [s] (the last sample).
+    history : SailHistory
+        The sail's duty and attitude history.
+    eclipse_fraction : float
+        Fraction of the samples with the deputy in Earth's shadow (conical model, whatever
+        the force model uses) [-].
+    eclipse_per_rev : numpy.ndarray
+        Per revolution (as ``t_rev``), the fraction of samples with illumination < 1 under the
+        scenario's shadow model [-], shape (m,).
+    mean_area_to_mass : float
+        Mean over the history of the revolution-averaged effective A cos(beta) / m0
+        [m^2/kg] (0 without a sail).
+    max_area_to_mass : float
+        Largest effective A cos(beta) / m0 flown on any arc [m^2/kg] (0 without a sail).
+    reason : str
+        Why it failed, when it did (the planner's explanation most often reported, or what the
+        strategy leaves uncorrected); empty when it held.
+    verdict : str
+        One line: ``held within 50 m for 30.0 days (max 31.2 m)`` or ``FAILED: exceeded 50 m
+        at day 3.4; max 2.1 km; reason: ...``.
+    wall_time : float
+        Wall-clock time of the run [s].
+    run : Run or None
+        The simulated run (time series and metrics), if it ran.
+    """
+
+    strategy: str
+    ran: bool
+    t_rev: _F64 = field(repr=False)
+    t_rev_days: _F64 = field(repr=False)
+    envelope: _F64 = field(repr=False)
+    max_envelope: _F64 = field(repr=False)
+    max_deviation: float
+    limit_m: float
+    within_limit: bool
+    first_exceeded: float | None
+    first_exceeded_days: float | None
+    duration: float
+    history: SailHistory = field(repr=False)
+    eclipse_fraction: float
+    eclipse_per_rev: _F64 = field(repr=False)
+    mean_area_to_mass: float
+    max_area_to_mass: float
+    reason: str
+    verdict: str
+    wall_time: float
+    run: Run | None = field(repr=False)
+
+    def summary(self) -> dict[str, Any]:
+        """The scalars as a JSON-ready dictionary (lengths [m], times [s] and [days])."""
+        return {
+            "strategy": self.strategy,
+            "ran": self.ran,
+            "max_along_m": _json_float(self.max_envelope[0]),
+            "max_cross_m": _json_float(self.max_envelope[1]),
+            "max_radial_m": _json_float(self.max_envelope[2]),
+            "max_deviation_m": _json_float(self.max_deviation),
+            "limit_m": self.limit_m,
+            "within_limit": self.within_limit,
+            "first_exceeded_s": self.first_exceeded,
+            "first_exceeded_days": self.first_exceeded_days,
+            "duration_s": self.duration,
+            "duration_days": self.duration / _DAY,
+            "eclipse_fraction": _json_float(self.eclipse_fraction),
+            "mean_area_to_mass": _json_float(self.mean_area_to_mass),
+            "max_area_to_mass": _json_float(self.max_area_to_mass),
+            "plans": len(self.history),
+            "reason": self.reason,
+            "verdict": self.verdict,
+            "wall_time_s": self.wall_time,
+        }
+
+
+def _json_float(x: float) -> float | None:
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+@dataclass(frozen=True)
+class MaintainResult:
+    """Every strategy of a scenario compared on the equal-time separation.
+
+    Attributes
+    ----------
+    name : str
+        The scenario's name.
+    limit_m : float
+        The limit the verdicts judge against [m].
+    duration : float
+        The requested duration [s].
+    outcomes : Mapping[str, StrategyOutcome]
+        By run label, in the scenario's order.
+    simulation : SimulationResult
+        The simulated runs (time series, metrics, formation).
+    """
+
+    name: str
+    limit_m: float
+    duration: float
+    outcomes: Mapping[str, StrategyOutcome]
+    simulation: SimulationResult = field(repr=False)
+
+    @property
+    def duration_days(self) -> float:
+        """The requested duration [days]."""
+        return self.duration / _DAY
+
+    def summary(self) -> dict[str, Any]:
+        """A JSON-ready summary: the scenario, the limit and each outcome's scalars."""
+        return {
+            "name": self.name,
+            "limit_m": self.limit_m,
+            "duration_s": self.duration,
+            "duration_days": self.duration_days,
+            "samples_per_rev": self.simulation.samples_per_rev,
+            "period_s": self.simulation.period,
+            "strategies": {k: o.summary() for k, o in self.outcomes.items()},
+        }
+
+    def table(self) -> str:
+        """A plain-text table: strategy, max along/cross/radial [m], within the limit,
+        eclipse fraction, mean/max A cos(beta)/m0 [m^2/kg], then each verdict."""
+        head = (
+            f"{'strategy':<20} {'along':>10} {'cross':>10} {'radial':>10} "
+            f"{'within':>7} {'eclipse':>8} {'mean A/m':>9} {'max A/m':>8}"
+        )
+        lines = [head, "-" * len(head)]
+        for label, o in self.outcomes.items():
+            e = o.max_envelope
+            if not o.ran:
+                lines.append(f"{label:<20} {'not run':>10}")
+                continue
+            lines.append(
+                f"{label:<20} {format_length(e[0]):>10} {format_length(e[1]):>10} "
+                f"{format_length(e[2]):>10} {'yes' if o.within_limit else 'no':>7} "
+                f"{o.eclipse_fraction:>8.3f} {o.mean_area_to_mass:>9.2f} "
+                f"{o.max_area_to_mass:>8.2f}"
+            )
+        lines.append("")
+        lines += [f"{label}: {o.verdict}" for label, o in self.outcomes.items()]
+        return "\n".join(lines)
+
+    def envelope_rows(self) -> tuple[list[str], list[list[float]]]:
+        """The envelopes as CSV rows: header and one row per (strategy, revolution).
+
+        Columns: strategy, t_s, t_days, along_m, cross_m, radial_m, eclipse_fraction.
+        """
+        header = ["strategy", "t_s", "t_days", "along_m", "cross_m", "radial_m", "eclipse"]
+        rows: list[list[Any]] = []
+        for label, o in self.outcomes.items():
+            for j in range(len(o.t_rev)):
+                rows.append(
+                    [label, o.t_rev[j], o.t_rev_days[j], *o.envelope[j], o.eclipse_per_rev[j]]
+                )
+        return header, rows
+
+
+def _reason_key(text: str) -> str:
+    """A limits text with its numbers blanked, so that the same explanation counts once."""
+    return _NUMBER.sub("#", text)
+
+
+def _most_reported(history: SailHistory) -> tuple[str, int]:
+    """The planner's explanation reported in the most revolutions (its latest wording) and
+    how many revolutions reported it; ("", 0) when there was none."""
+    counts: Counter[str] = Counter()
+    latest: dict[str, str] = {}
+    for texts in history.limits:
+        for key in {_reason_key(t) for t in texts}:
+            counts[key] += 1
+        for t in texts:
+            latest[_reason_key(t)] = t
+    if not counts:
+        return "", 0
+    key, n = counts.most_common(1)[0]
+    return latest[key], n
+
+
+def _failure_reason(label: str, history: SailHistory) -> str:
+    text, n = _most_reported(history)
+    if text:
+        return f"{text} (the planner's explanation in {n} of {len(history)} revolutions)"
+    if label == "no_sail":
+        return "no sail: the differential J2 drift is not corrected"
+    if label == "kept":
+        return (
+            "the paper's design made at t = 0 is kept: nothing follows the Sun's and the node's "
+            "motion, and it never targets the along-track drift"
+        )
+    if label == "retargeted":
+        bad = int(np.sum(history.duty == 0.0))
+        return "the paper's design cancels the node drift only, not the along-track drift" + (
+            f"; infeasible (sail off) in {bad} of {len(history)} revolutions" if bad else ""
+        )
+    return (
+        "the planner reported no limit: what remains comes from the loop's tuning or from "
+        "effects outside its averaged model"
+    )
+
+
+def _verdict(
+    within: bool, limit_m: float, duration: float, max_dev: float, first: float | None, reason: str
+) -> str:
+    if within and math.isfinite(max_dev):
+        return (
+            f"held within {limit_m:g} m for {duration / _DAY:.1f} days "
+            f"(max {format_length(max_dev)})"
+        )
+    when = "" if first is None else f"exceeded {limit_m:g} m at day {first / _DAY:.1f}; "
+    return f"FAILED: {when}max {format_length(max_dev)}; reason: {reason}"
+
+
+def _outcome(run: Run, spr: int, limit_m: float, area_to_mass: float | None) -> StrategyOutcome:
+    env = np.array(run.metrics["equal_time"]["deviation_envelope"], dtype=np.float64)
+    env = env.reshape(-1, 3)
+    m = len(env)
+    rows = (np.arange(m) + 1) * spr
+    t_rev = run.t[rows] if len(run.t) else _empty(m)
+    finite = np.isfinite(run.t)
+    duration = float(run.t[finite][-1]) if finite.any() else math.nan
+    # Per revolution eclipse fraction from the illumination column.
+    eclipse = _empty(m)
+    lit = run.illumination
+    for j in range(m):
+        seg = lit[rows[j] : rows[j] + spr]
+        seg = seg[np.isfinite(seg)]
+        if len(seg):
+            eclipse[j] = float(np.mean(seg < 1.0 - 1e-12))
+    # First sample whose deviation from the first revolution exceeds the limit.
+    dev = np.abs(run.deviation("equal_time", spr)) if len(run.t) else _empty(0, 3)
+    over = np.nonzero(np.any(dev > limit_m, axis=1))[0]
+    first = float(run.t[over[0]]) if len(over) else None
+    max_env = np.max(env, axis=0) if m else _empty(3)
+    max_dev = float(np.max(max_env)) if m else math.nan
+    if run.plan_events:
+        history = SailHistory.from_plan_events(run.plan_events)
+    elif run.strategy == "no_sail":
+        history = SailHistory.empty()
+    else:
+        history = SailHistory.from_design_events(run.design_events, area_to_mass)
+    within = first is None and math.isfinite(max_dev)
+    reason = "" if within else _failure_reason(run.strategy, history)
+    mean_am = float(np.mean(history.mean_effective_area_to_mass)) if len(history) else 0.0
+    peaks = history.peak_effective_area_to_mass
+    max_am = float(np.nanmax(peaks)) if np.isfinite(peaks).any() else 0.0
+    return StrategyOutcome(
+        strategy=run.strategy,
+        ran=True,
+        t_rev=_readonly(np.array(t_rev, dtype=np.float64)),
+        t_rev_days=_readonly(np.array(t_rev, dtype=np.float64) / _DAY),
+        envelope=_readonly(env),
+        max_envelope=_readonly(np.array(max_env, dtype=np.float64)),
+        max_deviation=max_dev,
+        limit_m=limit_m,
+        within_limit=within,
+        first_exceeded=first,
+        first_exceeded_days=None if first is None else first / _DAY,
+        duration=duration,
+        history=history,
+        eclipse_fraction=float(run.metrics["eclipse_fraction"]),
+        eclipse_per_rev=_readonly(eclipse),
+        mean_area_to_mass=mean_am,
+        max_area_to_mass=max_am,
+        reason=reason,
+        verdict=_verdict(within, limit_m, duration, max_dev, first, reason),
+        wall_time=run.wall_time,
+        run=run,
+    )
+
+
+def _not_run(label: str, limit_m: float, reason: str) -> StrategyOutcome:
+    return StrategyOutcome(
+        strategy=label,
+        ran=False,
+        t_rev=_readonly(_empty()),
+        t_rev_days=_readonly(_empty()),
+        envelope=_readonly(_empty(0, 3)),
+        max_envelope=_readonly(_empty(3)),
+        max_deviation=math.nan,
+        limit_m=limit_m,
+        within_limit=False,
+        first_exceeded=None,
+        first_exceeded_days=None,
+        duration=0.0,
+        history=SailHistory.empty(),
+        eclipse_fraction=math.nan,
+        eclipse_per_rev=_readonly(_empty()),
+        mean_area_to_mass=math.nan,
+        max_area_to_mass=math.nan,
+        reason=reason,
+        verdict=f"NOT RUN: {reason}",
+        wall_time=0.0,
+        run=None,
+    )
+
+
+def _positive(name: str, value: float, unit: str) -> float:
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} = {value!r} is invalid: must be a number [{unit}]") from None
+    if not (math.isfinite(x) and x > 0.0):
+        raise ValueError(f"{name} = {value!r} is invalid: must be finite and > 0 {unit}")
+    return x
+
+
+def maintain(
+    scenario: ScenarioLike,
+    *,
+    days: float | None = None,
+    progress: Callable[[float], object] | bool | None = None,
+    limit_m: float = 50.0,
+) -> MaintainResult:
+    """Compare the strategies of a scenario on the equal-time separation over a long run.
+
+    Every strategy of ``simulation.strategies`` is simulated (the closed loop once per sail of
+    ``maintain.sails``), and each is judged on the deviation of the equal-time relative
+    position from the same point of the first revolution: per revolution, the largest
+    |component| along-track (X1), cross-track (X2) and radial (X3). A strategy holds when no
+    component ever exceeds ``limit_m``; otherwise its verdict says when it first did, the
+    largest deviation, and why (the planner's explanation most often reported, or what the
+    strategy leaves uncorrected). A kept design that is infeasible at t = 0 is not run; its
+    verdict gives the design's reason with the numbers.
+
+    Parameters
+    ----------
+    scenario : Scenario, Mapping or path
+        The scenario (e.g. ``scenarios/maintain-paper.toml``).
+    days : float, optional
+        Duration [days], overriding the scenario's.
+    progress : callable, bool or None
+        ``progress(fraction)`` with the fraction done in [0, 1], about once per revolution;
+        an exception it raises stops the run (``KeyboardInterrupt`` included). ``True``
+        draws a progress bar on stderr (for runs longer than a second).
+    limit_m : float
+        The limit on each component of the deviation [m] (default 50).
+
+    Returns
+    -------
+    MaintainResult
+        The outcomes by run label, and the simulation.
+
+    Raises
+    ------
+    ValueError
+        ``days`` or ``limit_m`` not finite and > 0 (naming the argument and value); a
+        :class:`ScenarioError` (a ``ValueError``) for a bad scenario, naming the field.
+    IntegrationError
+        A ``RuntimeError`` when the integration fails.
+    """
+    limit = _positive("limit_m", limit_m, "m")
+    s = as_scenario(scenario)
+    data = s.to_dict()
+    if days is not None:
+        d = _positive("days", days, "days")
+        data["simulation"].update(duration_days=d, duration_periods=None, duration_s=None)
+    listed = list(data["simulation"]["strategies"])
+    strategies = list(listed)
+    skipped: dict[str, str] = {}
+    if "kept" in strategies:
+        report = design(Scenario.from_dict(data))
+        if not report.feasible:
+            why = "; ".join(w.message for w in report.fatal) or "infeasible"
+            skipped["kept"] = f"the paper's design at t = 0 is infeasible: {why}"
+            strategies.remove("kept")
+    if not strategies:
+        raise ScenarioError(
+            'scenario field `simulation.strategies` = ["kept"] is invalid: the only strategy '
+            f"cannot run ({skipped['kept']})"
+        )
+    data["simulation"]["strategies"] = strategies
+    s = Scenario.from_dict(data)
+    if progress is True:
+        from ._progress import ProgressBar
+
+        bar: ProgressBar | None = ProgressBar(label="maintain")
+    else:
+        bar = None
+    callback = bar if bar is not None else progress
+    try:
+        result = simulate(s, progress=callback)
+        # The core reports progress once per revolution; say "done" once it is.
+        if callable(callback):
+            callback(1.0)
+    finally:
+        if bar is not None:
+            bar.close()
+    spr = result.samples_per_rev
+    am = s.data["sail"]["area_to_mass"]
+    area_to_mass = None if am is None else float(am)
+    outcomes: dict[str, StrategyOutcome] = {}
+    # The scenario's order, with a skipped kept design where it was listed.
+    runs = dict(result.runs)
+    for name in listed:
+        if name in skipped:
+            outcomes[name] = _not_run(name, limit, skipped[name])
+            continue
+        for label in [k for k in runs if k == name or k.startswith(f"{name}_")]:
+            outcomes[label] = _outcome(runs.pop(label), spr, limit, area_to_mass)
+    for label, run in runs.items():
+        outcomes[label] = _outcome(run, spr, limit, area_to_mass)
+    duration = float(result.formation["duration"])
+    return MaintainResult(
+        name=result.name,
+        limit_m=limit,
+        duration=duration,
+        outcomes=MappingProxyType(outcomes),
+        simulation=result,
+    )
