@@ -283,3 +283,21 @@ def test_cli_bad_input_exits_2_naming_the_field(
     assert "limit_m = -1.0 is invalid" in capsys.readouterr().err
     assert main(["maintain", str(tmp_path / "nope.toml"), "--quiet"]) == 2
     assert "nope.toml" in capsys.readouterr().err
+
+
+def test_a_run_that_stops_early_is_judged_on_what_it_flew() -> None:
+    # A step budget that the reflective closed loop exhausts before the end of the day: its
+    # verdict says so with the error, and it is judged on a re-run ending before the stop.
+    d = short(days=1.0)
+    d["simulation"]["strategies"] = ["no_sail", "maintain"]
+    d["maintain"]["sails"] = ["reflective"]
+    d["integrator"]["max_steps"] = 300
+    r = sailform.maintain(d, limit_m=1e9)
+    assert r.outcomes["no_sail"].verdict.startswith("held within 1e+09 m for 1.0 days")
+    o = r.outcomes["maintain_reflective"]
+    assert not o.within_limit and o.stopped.startswith("the run stopped at about day ")
+    assert "max_steps = 300" in o.stopped
+    assert o.verdict.startswith(f"FAILED: {o.stopped}; until day {o.duration / 86400.0:.1f}: ")
+    assert o.verdict.endswith(f"held within 1e+09 m (max {format_length(o.max_deviation)})")
+    assert o.run is not None and 0 < o.duration < 86400.0 and len(o.t_rev) > 0
+    assert r.summary()["strategies"]["maintain_reflective"]["stopped"] == o.stopped

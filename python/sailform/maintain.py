@@ -12,6 +12,7 @@ SI units and radians in every array; ``*_days`` arrays are in days, as labelled.
 
 from __future__ import annotations
 
+import copy
 import math
 import re
 from collections import Counter
@@ -23,8 +24,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from ._native import ScenarioError
-from .results import Run, SimulationResult
+from ._native import IntegrationError
+from .results import Run
 from .scenario import Scenario, ScenarioLike, as_scenario
 from .simulation import design, simulate
 
@@ -253,6 +254,9 @@ class StrategyOutcome:
     reason : str
         Why it failed, when it did (the planner's explanation most often reported, or what the
         strategy leaves uncorrected); empty when it held.
+    stopped : str
+        Empty when the run reached the end; otherwise when and why it stopped early (e.g. the
+        controller failed), and the arrays cover the run up to about one revolution before.
     verdict : str
         One line: ``held within 50 m for 30.0 days (max 31.2 m)`` or ``FAILED: exceeded 50 m
         at day 3.4; max 2.1 km; reason: ...``.
@@ -280,6 +284,7 @@ class StrategyOutcome:
     mean_area_to_mass: float
     max_area_to_mass: float
     reason: str
+    stopped: str
     verdict: str
     wall_time: float
     run: Run | None = field(repr=False)
@@ -304,6 +309,7 @@ class StrategyOutcome:
             "max_area_to_mass": _json_float(self.max_area_to_mass),
             "plans": len(self.history),
             "reason": self.reason,
+            "stopped": self.stopped,
             "verdict": self.verdict,
             "wall_time_s": self.wall_time,
         }
@@ -326,17 +332,20 @@ class MaintainResult:
         The limit the verdicts judge against [m].
     duration : float
         The requested duration [s].
+    samples_per_rev : int
+        Samples per revolution of the chief's u.
+    period : float
+        Keplerian period of the chief's initial osculating orbit [s].
     outcomes : Mapping[str, StrategyOutcome]
-        By run label, in the scenario's order.
-    simulation : SimulationResult
-        The simulated runs (time series, metrics, formation).
+        By run label, in the scenario's order (each holds its :class:`Run`).
     """
 
     name: str
     limit_m: float
     duration: float
+    samples_per_rev: int
+    period: float
     outcomes: Mapping[str, StrategyOutcome]
-    simulation: SimulationResult = field(repr=False)
 
     @property
     def duration_days(self) -> float:
@@ -350,8 +359,8 @@ class MaintainResult:
             "limit_m": self.limit_m,
             "duration_s": self.duration,
             "duration_days": self.duration_days,
-            "samples_per_rev": self.simulation.samples_per_rev,
-            "period_s": self.simulation.period,
+            "samples_per_rev": self.samples_per_rev,
+            "period_s": self.period,
             "strategies": {k: o.summary() for k, o in self.outcomes.items()},
         }
 
@@ -404,7 +413,8 @@ def _most_reported(history: SailHistory) -> tuple[str, int]:
     counts: Counter[str] = Counter()
     latest: dict[str, str] = {}
     for texts in history.limits:
-        for key in {_reason_key(t) for t in texts}:
+        # Each kind once per revolution, in the order reported (ties go to the first seen).
+        for key in dict.fromkeys(_reason_key(t) for t in texts):
             counts[key] += 1
         for t in texts:
             latest[_reason_key(t)] = t
@@ -437,18 +447,29 @@ def _failure_reason(label: str, history: SailHistory) -> str:
 
 
 def _verdict(
-    within: bool, limit_m: float, duration: float, max_dev: float, first: float | None, reason: str
+    within: bool,
+    limit_m: float,
+    duration: float,
+    max_dev: float,
+    first: float | None,
+    reason: str,
+    stopped: str = "",
 ) -> str:
-    if within and math.isfinite(max_dev):
+    if within and math.isfinite(max_dev) and not stopped:
         return (
             f"held within {limit_m:g} m for {duration / _DAY:.1f} days "
             f"(max {format_length(max_dev)})"
         )
+    head = f"FAILED: {stopped}; until day {duration / _DAY:.1f}: " if stopped else "FAILED: "
+    if within:
+        return f"{head}held within {limit_m:g} m (max {format_length(max_dev)})"
     when = "" if first is None else f"exceeded {limit_m:g} m at day {first / _DAY:.1f}; "
-    return f"FAILED: {when}max {format_length(max_dev)}; reason: {reason}"
+    return f"{head}{when}max {format_length(max_dev)}; reason: {reason}"
 
 
-def _outcome(run: Run, spr: int, limit_m: float, area_to_mass: float | None) -> StrategyOutcome:
+def _outcome(
+    run: Run, spr: int, limit_m: float, area_to_mass: float | None, stopped: str = ""
+) -> StrategyOutcome:
     env = np.array(run.metrics["equal_time"]["deviation_envelope"], dtype=np.float64)
     env = env.reshape(-1, 3)
     m = len(env)
@@ -476,8 +497,9 @@ def _outcome(run: Run, spr: int, limit_m: float, area_to_mass: float | None) -> 
         history = SailHistory.empty()
     else:
         history = SailHistory.from_design_events(run.design_events, area_to_mass)
-    within = first is None and math.isfinite(max_dev)
-    reason = "" if within else _failure_reason(run.strategy, history)
+    held = first is None and math.isfinite(max_dev)
+    reason = "" if held else _failure_reason(run.strategy, history)
+    within = held and not stopped
     mean_am = float(np.mean(history.mean_effective_area_to_mass)) if len(history) else 0.0
     peaks = history.peak_effective_area_to_mass
     max_am = float(np.nanmax(peaks)) if np.isfinite(peaks).any() else 0.0
@@ -500,13 +522,16 @@ def _outcome(run: Run, spr: int, limit_m: float, area_to_mass: float | None) -> 
         mean_area_to_mass=mean_am,
         max_area_to_mass=max_am,
         reason=reason,
-        verdict=_verdict(within, limit_m, duration, max_dev, first, reason),
+        stopped=stopped,
+        verdict=_verdict(held, limit_m, duration, max_dev, first, reason, stopped),
         wall_time=run.wall_time,
         run=run,
     )
 
 
-def _not_run(label: str, limit_m: float, reason: str) -> StrategyOutcome:
+def _not_run(
+    label: str, limit_m: float, reason: str, *, stopped: str = "", verdict: str = ""
+) -> StrategyOutcome:
     return StrategyOutcome(
         strategy=label,
         ran=False,
@@ -526,7 +551,8 @@ def _not_run(label: str, limit_m: float, reason: str) -> StrategyOutcome:
         mean_area_to_mass=math.nan,
         max_area_to_mass=math.nan,
         reason=reason,
-        verdict=f"NOT RUN: {reason}",
+        stopped=stopped,
+        verdict=verdict or f"NOT RUN: {reason}",
         wall_time=0.0,
         run=None,
     )
@@ -559,6 +585,11 @@ def maintain(
     largest deviation, and why (the planner's explanation most often reported, or what the
     strategy leaves uncorrected). A kept design that is infeasible at t = 0 is not run; its
     verdict gives the design's reason with the numbers.
+
+    Each run is simulated on its own (the chief is propagated for each), so that one that
+    stops early costs only itself: when a run fails with an integration or controller error,
+    it is re-run up to about one revolution before it stopped, judged on that part, and its
+    verdict starts with ``FAILED: the run stopped at about day ...`` and the error.
 
     Parameters
     ----------
@@ -593,55 +624,118 @@ def maintain(
         d = _positive("days", days, "days")
         data["simulation"].update(duration_days=d, duration_periods=None, duration_s=None)
     listed = list(data["simulation"]["strategies"])
-    strategies = list(listed)
-    skipped: dict[str, str] = {}
-    if "kept" in strategies:
+    if "kept" in listed:
         report = design(Scenario.from_dict(data))
-        if not report.feasible:
-            why = "; ".join(w.message for w in report.fatal) or "infeasible"
-            skipped["kept"] = f"the paper's design at t = 0 is infeasible: {why}"
-            strategies.remove("kept")
-    if not strategies:
-        raise ScenarioError(
-            'scenario field `simulation.strategies` = ["kept"] is invalid: the only strategy '
-            f"cannot run ({skipped['kept']})"
+        not_run = (
+            ""
+            if report.feasible
+            else (
+                "the paper's design at t = 0 is infeasible: "
+                + ("; ".join(w.message for w in report.fatal) or "see the design report")
+            )
         )
-    data["simulation"]["strategies"] = strategies
-    s = Scenario.from_dict(data)
+    else:
+        not_run = ""
+    # One simulation per run, so that a run that fails (the controller can) costs only itself.
+    jobs: list[tuple[str, dict[str, Any]]] = []
+    for name in listed:
+        one = copy.deepcopy(data)
+        one["simulation"]["strategies"] = [name]
+        sails = data["maintain"].get("sails") if name == "maintain" else None
+        if sails:
+            for sail in sails:
+                each = copy.deepcopy(one)
+                each["maintain"]["sails"] = [sail]
+                jobs.append((f"maintain_{sail}", each))
+        else:
+            jobs.append((name, one))
     if progress is True:
         from ._progress import ProgressBar
 
         bar: ProgressBar | None = ProgressBar(label="maintain")
     else:
         bar = None
-    callback = bar if bar is not None else progress
+    report_progress = bar if bar is not None else progress
+    outcomes: dict[str, StrategyOutcome] = {}
+    spr = int(data["simulation"]["samples_per_rev"])
+    am = data["sail"]["area_to_mass"]
+    area_to_mass = None if am is None else float(am)
+    resolved = Scenario.from_dict(data).resolve()["formation"]
+    duration = float(resolved["duration"])
+    chief = resolved["chief"]
+    a = chief["p"] / (1.0 - chief["q"] ** 2 - chief["k"] ** 2)
+    period = 2.0 * math.pi * math.sqrt(a**3 / resolved["env"]["body"]["mu"])
     try:
-        result = simulate(s, progress=callback)
-        # The core reports progress once per revolution; say "done" once it is.
-        if callable(callback):
-            callback(1.0)
+        for j, (label, job) in enumerate(jobs):
+            if label == "kept" and not_run:
+                outcomes[label] = _not_run(label, limit, not_run)
+                continue
+            outcomes[label] = _run_one(
+                label, job, j, len(jobs), report_progress, spr, limit, area_to_mass, period
+            )
+        if callable(report_progress):
+            report_progress(1.0)
     finally:
         if bar is not None:
             bar.close()
-    spr = result.samples_per_rev
-    am = s.data["sail"]["area_to_mass"]
-    area_to_mass = None if am is None else float(am)
-    outcomes: dict[str, StrategyOutcome] = {}
-    # The scenario's order, with a skipped kept design where it was listed.
-    runs = dict(result.runs)
-    for name in listed:
-        if name in skipped:
-            outcomes[name] = _not_run(name, limit, skipped[name])
-            continue
-        for label in [k for k in runs if k == name or k.startswith(f"{name}_")]:
-            outcomes[label] = _outcome(runs.pop(label), spr, limit, area_to_mass)
-    for label, run in runs.items():
-        outcomes[label] = _outcome(run, spr, limit, area_to_mass)
-    duration = float(result.formation["duration"])
     return MaintainResult(
-        name=result.name,
+        name=str(data.get("name", "")),
         limit_m=limit,
         duration=duration,
+        samples_per_rev=spr,
+        period=period,
         outcomes=MappingProxyType(outcomes),
-        simulation=result,
     )
+
+
+# The core reports the chief's propagation as the first 30 % of a run's progress and the
+# deputy's as the rest, in proportion to the time simulated (formation.rs).
+_CHIEF_SHARE = 0.3
+
+
+def _run_one(
+    label: str,
+    job: dict[str, Any],
+    j: int,
+    n: int,
+    report: Callable[[float], object] | bool | None,
+    spr: int,
+    limit: float,
+    area_to_mass: float | None,
+    period: float,
+) -> StrategyOutcome:
+    """Simulate one run; if it stops with an integration (or controller) error, re-run it up
+    to about one revolution before the time it stopped and judge what it did until then."""
+    last = [0.0]
+
+    def seen(fraction: float) -> None:
+        last[0] = fraction
+        if callable(report):
+            report((j + fraction) / n)
+
+    try:
+        result = simulate(job, progress=seen)
+        return _outcome(result.runs[label], spr, limit, area_to_mass)
+    except IntegrationError as e:
+        error = str(e)
+        fraction = max(0.0, (last[0] - _CHIEF_SHARE) / (1.0 - _CHIEF_SHARE))
+    total = _duration_s(job)
+    t_stop = fraction * total
+    stopped = f"the run stopped at about day {t_stop / _DAY:.1f} ({error})"
+    # Shorter runs up to one, two, four revolutions before the stop.
+    for back in (1, 2, 4):
+        t_end = t_stop - back * period
+        if t_end < 2 * period:
+            break
+        short = copy.deepcopy(job)
+        short["simulation"].update(duration_s=t_end, duration_days=None, duration_periods=None)
+        try:
+            result = simulate(short)
+        except IntegrationError:
+            continue
+        return _outcome(result.runs[label], spr, limit, area_to_mass, stopped)
+    return _not_run(label, limit, error, stopped=stopped, verdict=f"FAILED: {stopped}")
+
+
+def _duration_s(data: Mapping[str, Any]) -> float:
+    return float(Scenario.from_dict(data).resolve()["formation"]["duration"])
