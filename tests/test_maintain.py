@@ -301,3 +301,10 @@ def test_a_run_that_stops_early_is_judged_on_what_it_flew() -> None:
     assert o.verdict.endswith(f"held within 1e+09 m (max {format_length(o.max_deviation)})")
     assert o.run is not None and 0 < o.duration < 86400.0 and len(o.t_rev) > 0
     assert r.summary()["strategies"]["maintain_reflective"]["stopped"] == o.stopped
+
+
+def test_a_retargeted_design_never_feasible_says_the_sail_stayed_off() -> None:
+    r = sailform.maintain(short("maintain-sso.toml", days=0.25))
+    o = r.outcomes["retargeted"]
+    assert np.all(o.history.duty == 0.0) and len(o.history) > 0
+    assert f"infeasible in all {len(o.history)} revolutions" in o.verdict

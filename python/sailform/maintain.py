@@ -437,6 +437,11 @@ def _failure_reason(label: str, history: SailHistory) -> str:
         )
     if label == "retargeted":
         bad = int(np.sum(history.duty == 0.0))
+        if bad == len(history) > 0:
+            return (
+                f"the paper's design was infeasible in all {bad} revolutions, so the sail "
+                "stayed off (see the design report for the A/m0 it needs)"
+            )
         return "the paper's design cancels the node drift only, not the along-track drift" + (
             f"; infeasible (sail off) in {bad} of {len(history)} revolutions" if bad else ""
         )
