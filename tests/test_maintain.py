@@ -308,3 +308,26 @@ def test_a_retargeted_design_never_feasible_says_the_sail_stayed_off() -> None:
     o = r.outcomes["retargeted"]
     assert np.all(o.history.duty == 0.0) and len(o.history) > 0
     assert f"infeasible in all {len(o.history)} revolutions" in o.verdict
+
+
+def test_an_exception_from_progress_stops_the_run() -> None:
+    def stop(fraction: float) -> None:
+        if fraction > 0.1:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        sailform.maintain(short(), progress=stop)
+
+
+def test_cli_ctrl_c_exits_130(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    import sailform.cli
+
+    def interrupted(*args: Any, **kwargs: Any) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(sailform.cli, "maintain", interrupted)
+    ok = str(SCENARIOS / "maintain-paper.toml")
+    assert main(["maintain", ok, "--out", str(tmp_path), "--quiet"]) == 130
+    assert "interrupted" in capsys.readouterr().err

@@ -116,8 +116,10 @@ class Scenario:
         Returns
         -------
         dict
-            ``{"name", "formation", "strategies"}``; ``formation`` holds the body, Sun model,
-            both satellites' elements [rad, m], the duration [s] and the integrator settings.
+            ``{"name", "formation", "strategies", "runs"}``; ``formation`` holds the body, Sun
+            model, both satellites' elements [rad, m], the duration [s] and the integrator
+            settings; ``runs`` lists each run's label, strategy and sail (the closed loop once
+            per sail of ``maintain.sails``).
         """
         result: dict[str, Any] = json.loads(_native.resolve_scenario(self.to_json()))
         return result
