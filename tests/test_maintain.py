@@ -285,21 +285,20 @@ def test_cli_bad_input_exits_2_naming_the_field(
     assert "nope.toml" in capsys.readouterr().err
 
 
-def test_a_run_that_stops_early_is_judged_on_what_it_flew() -> None:
-    # A step budget that the reflective closed loop exhausts before the end of the day: its
-    # verdict says so with the error, and it is judged on a re-run ending before the stop.
+def test_a_run_that_stops_early_fails_alone_with_its_error() -> None:
+    # A step budget that the reflective closed loop exhausts before the end of the day: the
+    # other run is still judged, and the stopped one's verdict gives the error.
     d = short(days=1.0)
     d["simulation"]["strategies"] = ["no_sail", "maintain"]
     d["maintain"]["sails"] = ["reflective"]
     d["integrator"]["max_steps"] = 300
     r = sailform.maintain(d, limit_m=1e9)
+    assert list(r.outcomes) == ["no_sail", "maintain_reflective"]
     assert r.outcomes["no_sail"].verdict.startswith("held within 1e+09 m for 1.0 days")
     o = r.outcomes["maintain_reflective"]
-    assert not o.within_limit and o.stopped.startswith("the run stopped at about day ")
+    assert not o.ran and not o.within_limit and o.stopped.startswith("the run stopped (")
     assert "max_steps = 300" in o.stopped
-    assert o.verdict.startswith(f"FAILED: {o.stopped}; until day {o.duration / 86400.0:.1f}: ")
-    assert o.verdict.endswith(f"held within 1e+09 m (max {format_length(o.max_deviation)})")
-    assert o.run is not None and 0 < o.duration < 86400.0 and len(o.t_rev) > 0
+    assert o.verdict == f"FAILED: {o.stopped}"
     assert r.summary()["strategies"]["maintain_reflective"]["stopped"] == o.stopped
 
 

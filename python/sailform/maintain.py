@@ -591,10 +591,9 @@ def maintain(
     strategy leaves uncorrected). A kept design that is infeasible at t = 0 is not run; its
     verdict gives the design's reason with the numbers.
 
-    Each run is simulated on its own (the chief is propagated for each), so that one that
-    stops early costs only itself: when a run fails with an integration or controller error,
-    it is re-run up to about one revolution before it stopped, judged on that part, and its
-    verdict starts with ``FAILED: the run stopped at about day ...`` and the error.
+    The runs share one propagation of the chief. If a run's integration fails, the runs are
+    simulated apart so that the failure costs only that run, whose verdict starts with
+    ``FAILED: the run stopped`` and the error.
 
     Parameters
     ----------
@@ -641,19 +640,6 @@ def maintain(
         )
     else:
         not_run = ""
-    # One simulation per run, so that a run that fails (the controller can) costs only itself.
-    jobs: list[tuple[str, dict[str, Any]]] = []
-    for name in listed:
-        one = copy.deepcopy(data)
-        one["simulation"]["strategies"] = [name]
-        sails = data["maintain"].get("sails") if name == "maintain" else None
-        if sails:
-            for sail in sails:
-                each = copy.deepcopy(one)
-                each["maintain"]["sails"] = [sail]
-                jobs.append((f"maintain_{sail}", each))
-        else:
-            jobs.append((name, one))
     if progress is True:
         from ._progress import ProgressBar
 
@@ -670,77 +656,52 @@ def maintain(
     chief = resolved["chief"]
     a = chief["p"] / (1.0 - chief["q"] ** 2 - chief["k"] ** 2)
     period = 2.0 * math.pi * math.sqrt(a**3 / resolved["env"]["body"]["mu"])
+    runnable = [n for n in listed if not (n == "kept" and not_run)]
+    if not_run:
+        outcomes["kept"] = _not_run("kept", limit, not_run)
+    together = copy.deepcopy(data)
+    together["simulation"]["strategies"] = runnable
     try:
-        for j, (label, job) in enumerate(jobs):
-            if label == "kept" and not_run:
-                outcomes[label] = _not_run(label, limit, not_run)
-                continue
-            outcomes[label] = _run_one(
-                label, job, j, len(jobs), report_progress, spr, limit, area_to_mass, period
-            )
+        try:
+            # All runs in one simulation, sharing the chief's propagation. (The planner's
+            # QP cannot stop a run: a revolution it cannot solve flies with the sail off.)
+            result = simulate(together, progress=report_progress) if runnable else None
+            runs = {} if result is None else dict(result.runs)
+        except IntegrationError:
+            # One run's integration failed: run them apart, so that it costs only itself.
+            runs = {}
+            for name in runnable:
+                one = copy.deepcopy(data)
+                one["simulation"]["strategies"] = [name]
+                try:
+                    runs.update(simulate(one).runs)
+                except IntegrationError as e:
+                    labels = _labels(name, data)
+                    for label in labels:
+                        stopped = f"the run stopped ({e})"
+                        outcomes[label] = _not_run(
+                            label, limit, str(e), stopped=stopped, verdict=f"FAILED: {stopped}"
+                        )
+        for label, run in runs.items():
+            outcomes[label] = _outcome(run, spr, limit, area_to_mass)
         if callable(report_progress):
             report_progress(1.0)
     finally:
         if bar is not None:
             bar.close()
+    order = [label for name in listed for label in _labels(name, data)]
     return MaintainResult(
         name=str(data.get("name", "")),
         limit_m=limit,
         duration=duration,
         samples_per_rev=spr,
         period=period,
-        outcomes=MappingProxyType(outcomes),
+        outcomes=MappingProxyType({k: outcomes[k] for k in order if k in outcomes}),
     )
 
 
-# The core reports the chief's propagation as the first 30 % of a run's progress and the
-# deputy's as the rest, in proportion to the time simulated (formation.rs).
-_CHIEF_SHARE = 0.3
-
-
-def _run_one(
-    label: str,
-    job: dict[str, Any],
-    j: int,
-    n: int,
-    report: Callable[[float], object] | bool | None,
-    spr: int,
-    limit: float,
-    area_to_mass: float | None,
-    period: float,
-) -> StrategyOutcome:
-    """Simulate one run; if it stops with an integration (or controller) error, re-run it up
-    to about one revolution before the time it stopped and judge what it did until then."""
-    last = [0.0]
-
-    def seen(fraction: float) -> None:
-        last[0] = fraction
-        if callable(report):
-            report((j + fraction) / n)
-
-    try:
-        result = simulate(job, progress=seen)
-        return _outcome(result.runs[label], spr, limit, area_to_mass)
-    except IntegrationError as e:
-        error = str(e)
-        fraction = max(0.0, (last[0] - _CHIEF_SHARE) / (1.0 - _CHIEF_SHARE))
-    total = _duration_s(job)
-    t_stop = fraction * total
-    stopped = f"the run stopped at about day {t_stop / _DAY:.1f} ({error})"
-    # Shorter runs up to one, two, four revolutions before the stop.
-    for back in (1, 2, 4):
-        t_end = t_stop - back * period
-        if t_end < 2 * period:
-            break
-        short = copy.deepcopy(job)
-        short["simulation"].update(duration_s=t_end, duration_days=None, duration_periods=None)
-        try:
-            result = simulate(short)
-        except IntegrationError:
-            continue
-        return _outcome(result.runs[label], spr, limit, area_to_mass, stopped)
-    return _not_run(label, limit, error, stopped=stopped, verdict=f"FAILED: {stopped}")
-
-
-def _duration_s(data: Mapping[str, Any]) -> float:
-    return float(Scenario.from_dict(data).resolve()["formation"]["duration"])
+def _labels(name: str, data: Mapping[str, Any]) -> list[str]:
+    """The run labels a strategy name gives: ``maintain_<sail>`` per sail of
+    ``maintain.sails``, else the name."""
+    sails = data.get("maintain", {}).get("sails") if name == "maintain" else None
+    return [f"maintain_{sail}" for sail in sails] if sails else [name]

@@ -240,15 +240,17 @@ pub struct MaintainFile {
     pub azimuths: Option<usize>,
     /// Price of sail use in the planner's objective [m² per unit fraction] (default 1e-3).
     pub usage_weight: Option<f64>,
-    /// Largest change of the sail normal from one revolution to the next [deg/rev]
-    /// (default: unlimited).
+    /// Largest angle through which the sail normal may turn over one revolution, arc to arc
+    /// [deg/rev] (default: unlimited; 0 flies a single normal per revolution).
     pub max_slew_deg_per_rev: Option<f64>,
     /// Time constant of the Omega, i, q, k loops [revolutions] (default 15).
     pub tau_revs: Option<f64>,
-    /// Time constant of the mean-a loop [revolutions] (default 8).
+    /// Time constant of the mean-a loop [revolutions] (default 4).
     pub tau_a_revs: Option<f64>,
-    /// Time constant of the along-track loop [revolutions] (default 30).
+    /// Time constant of the along-track loop [revolutions] (default 15).
     pub tau_along_revs: Option<f64>,
+    /// Gain of the disturbance observer in [0, 1] (default 0.5; 0 turns it off).
+    pub observer_gain: Option<f64>,
     /// Re-initialise the deputy's mean a at t = 0 to match the along-track rates (default
     /// true).
     pub match_along_track: Option<bool>,
@@ -318,11 +320,11 @@ impl MaintainFile {
             m.planner.usage_weight = w;
         }
         if let Some(r) = self.max_slew_deg_per_rev {
-            if !(r.is_finite() && r > 0.0) {
+            if !(r.is_finite() && r >= 0.0) {
                 return Err(invalid(
                     "maintain.max_slew_deg_per_rev",
                     r,
-                    "must be finite and > 0 deg/rev (omit it for no limit)",
+                    "must be finite and >= 0 deg/rev (omit it for no limit)",
                 ));
             }
             m.planner.max_slew = Some(r * D2R);
@@ -345,6 +347,12 @@ impl MaintainFile {
         }
         if let Some(b) = self.match_along_track {
             m.match_along_track = b;
+        }
+        if let Some(g) = self.observer_gain {
+            if !(0.0..=1.0).contains(&g) {
+                return Err(invalid("maintain.observer_gain", g, "must be in [0, 1]"));
+            }
+            m.observer_gain = g;
         }
         Ok(m)
     }

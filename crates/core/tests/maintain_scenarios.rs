@@ -158,8 +158,12 @@ fn bad_maintain_input_names_the_field_and_the_value() {
             "`maintain.usage_weight` = -1",
         ),
         (
-            "[maintain]\nmax_slew_deg_per_rev = 0\n",
-            "`maintain.max_slew_deg_per_rev` = 0",
+            "[maintain]\nmax_slew_deg_per_rev = -1\n",
+            "`maintain.max_slew_deg_per_rev` = -1",
+        ),
+        (
+            "[maintain]\nobserver_gain = 1.5\n",
+            "`maintain.observer_gain` = 1.5",
         ),
         ("[maintain]\ntau_revs = 0\n", "`maintain.tau_revs` = 0"),
         (
