@@ -407,27 +407,54 @@ def _reason_key(text: str) -> str:
     return _NUMBER.sub("#", text)
 
 
-def _most_reported(history: SailHistory) -> tuple[str, int]:
-    """The planner's explanation reported in the most revolutions (its latest wording) and
-    how many revolutions reported it; ("", 0) when there was none."""
+def _most_reported(history: SailHistory, until: float | None = None) -> tuple[str, int, int]:
+    """The planner's explanation reported in the most revolutions up to time ``until`` [s]
+    (all when None; at least the first), in its latest wording then, how many revolutions
+    reported it and how many were counted; ("", 0, n) when there was none."""
     counts: Counter[str] = Counter()
     latest: dict[str, str] = {}
-    for texts in history.limits:
+    n = len(history)
+    if until is not None:
+        n = max(1, int(np.searchsorted(history.t, until, side="right")))
+    for texts in history.limits[:n]:
         # Each kind once per revolution, in the order reported (ties go to the first seen).
         for key in dict.fromkeys(_reason_key(t) for t in texts):
             counts[key] += 1
         for t in texts:
             latest[_reason_key(t)] = t
     if not counts:
-        return "", 0
-    key, n = counts.most_common(1)[0]
-    return latest[key], n
+        return "", 0, n
+    key, k = counts.most_common(1)[0]
+    return latest[key], k, n
 
 
-def _failure_reason(label: str, history: SailHistory) -> str:
-    text, n = _most_reported(history)
+def _failure_reason(label: str, history: SailHistory, first: float | None = None) -> str:
+    """Why a run failed: the planner's explanation most often reported in the revolutions
+    up to the first exceedance at ``first`` [s] (what went wrong then, not what the
+    formation met later, after it had gone), with its numbers of the last of them."""
+    return _failure_cause(label, history, first) + _geometry_then(history, first)
+
+
+def _geometry_then(history: SailHistory, first: float | None) -> str:
+    """The Sun-normal angle and the shadow at the revolution of the first exceedance."""
+    if first is None or len(history) == 0:
+        return ""
+    j = max(0, int(np.searchsorted(history.t, first, side="right")) - 1)
+    angle = float(history.sun_normal_angle[j])
+    if not math.isfinite(angle):
+        return ""
+    out = f"; then the Sun was {math.degrees(angle):.1f} deg from the deputy's orbit normal"
+    shadow = float(history.shadow_fraction[j])
+    if math.isfinite(shadow):
+        out += f" and {100.0 * shadow:.0f}% of the revolution in shadow"
+    return out
+
+
+def _failure_cause(label: str, history: SailHistory, first: float | None) -> str:
+    text, k, n = _most_reported(history, first)
     if text:
-        return f"{text} (the planner's explanation in {n} of {len(history)} revolutions)"
+        when = "" if first is None else " up to the first exceedance"
+        return f"{text} (the planner's explanation in {k} of {n} revolutions{when})"
     if label == "no_sail":
         return "no sail: the differential J2 drift is not corrected"
     if label == "kept":
@@ -503,7 +530,7 @@ def _outcome(
     else:
         history = SailHistory.from_design_events(run.design_events, area_to_mass)
     held = first is None and math.isfinite(max_dev)
-    reason = "" if held else _failure_reason(run.strategy, history)
+    reason = "" if held else _failure_reason(run.strategy, history, first)
     within = held and not stopped
     mean_am = float(np.mean(history.mean_effective_area_to_mass)) if len(history) else 0.0
     peaks = history.peak_effective_area_to_mass

@@ -401,7 +401,6 @@ pub fn plan_on(
     let mut cols: Vec<(usize, usize, [f64; 5])> = Vec::with_capacity(nb * cands.len());
     let mut lit_parts: Vec<Option<(f64, f64)>> = Vec::with_capacity(nb);
     let mut lit_total = 0.0;
-    let mut shadowed = 0usize;
     for b in 0..nb {
         let (u1, u2) = (b as f64 * du, (b + 1) as f64 * du);
         let part = match shadow {
@@ -410,7 +409,6 @@ pub fn plan_on(
         };
         lit_parts.push(part);
         let Some((l1, l2)) = part else {
-            shadowed += 1;
             continue;
         };
         lit_total += l2 - l1;
@@ -495,7 +493,7 @@ pub fn plan_on(
         &residual_m,
         &wts,
         duty,
-        shadowed,
+        1.0 - lit_total / TAU,
     );
     if status.starts_with(QP_FAILED) {
         limits.push(status.clone());
@@ -858,7 +856,7 @@ fn explain(
     residual_m: &[f64; 5],
     wts: &[f64; 5],
     duty: f64,
-    shadowed: usize,
+    shadow_fraction: f64,
 ) -> Vec<String> {
     let mut out = Vec::new();
     let total_target: f64 = (0..5)
@@ -893,9 +891,17 @@ fn explain(
             "the Sun is in the orbit plane: no normal force, the node and i cannot be moved".into(),
         );
     }
-    if shadowed > 0 {
+    if shadow_fraction > 0.0 {
+        let normal = Vector3::new(
+            el.raan.sin() * el.inc.sin(),
+            -el.raan.cos() * el.inc.sin(),
+            el.inc.cos(),
+        );
         out.push(format!(
-            "{shadowed} bins of the orbit are in shadow, where the sail gives no force"
+            "{:.0}% of the revolution is in shadow (the Sun {:.1} deg from the orbit normal), \
+             where the sail gives no force",
+            100.0 * shadow_fraction,
+            normal.dot(sun_dir).clamp(-1.0, 1.0).acos().to_degrees()
         ));
     }
     for e in 0..5 {
