@@ -35,6 +35,7 @@ pub mod maintain;
 pub mod mean;
 pub mod perturbations;
 pub mod planner;
+pub mod requirement;
 pub mod scenario;
 pub mod shadow;
 pub mod sun;

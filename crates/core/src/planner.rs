@@ -152,7 +152,7 @@ pub enum PlanError {
     Solver(String),
 }
 
-fn candidates(settings: &PlannerSettings, reflectivity: f64) -> Vec<Attitude> {
+pub(crate) fn candidates(settings: &PlannerSettings, reflectivity: f64) -> Vec<Attitude> {
     let mut out = vec![Attitude::SunCone {
         cos_beta: 1.0,
         azimuth: 0.0,
@@ -172,7 +172,7 @@ fn candidates(settings: &PlannerSettings, reflectivity: f64) -> Vec<Attitude> {
 }
 
 /// Element weights W [m per unit of each element].
-fn weights(el: &OrbitElements) -> [f64; 5] {
+pub(crate) fn weights(el: &OrbitElements) -> [f64; 5] {
     let r = el.p;
     [
         r * el.inc.sin().abs().max(0.1),
