@@ -54,6 +54,7 @@ use crate::planner::{PlannerSettings, SailLimits, SunPath, arc_sensitivity, cand
 use crate::scenario::{Scenario, ScenarioError};
 use crate::shadow::ShadowModel;
 use crate::sun::{analytic_sun, direction_from_longitude, julian_date};
+use crate::sweep::Grid;
 
 /// Settings of the requirement.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -1010,6 +1011,49 @@ pub fn scenario_input(
         reflectivity,
         f.env.shadow,
     ))
+}
+
+/// The requirement for every scenario of a sweep grid ([`Grid::scenarios`], e.g. axes
+/// `dinc_deg`, `radius_m`, `sun.longitude_deg`) and every reflectivity of `reflectivities`,
+/// each as [`requirement_for_scenario`]: rows of [`MAP_COLUMNS`] (day NaN; radius the
+/// deputy's p; dinc the inclination difference), scenario slowest, in parallel on `threads`
+/// threads (0: one per core). No propagation: one LP per row.
+///
+/// # Errors
+/// [`RequirementError::Scenario`] for a bad grid, else as [`requirement`].
+pub fn grid(
+    grid: &Grid,
+    reflectivities: &[f64],
+    settings: &RequirementSettings,
+    threads: usize,
+) -> Result<MapTable, RequirementError> {
+    for &e in reflectivities {
+        if !(0.0..=1.0).contains(&e) {
+            return Err(invalid("reflectivities", e, "must be in [0, 1]"));
+        }
+    }
+    let scenarios = grid.scenarios()?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|_| invalid("threads", threads as f64, "could not start the thread pool"))?;
+    let ne = reflectivities.len();
+    let rows: Result<Vec<[f64; 17]>, RequirementError> = pool.install(|| {
+        (0..scenarios.len() * ne)
+            .into_par_iter()
+            .map(|idx| {
+                let inp = scenario_input(&scenarios[idx / ne], reflectivities[idx % ne])?;
+                let r = requirement(&inp, settings)?;
+                let (c, d) = (&inp.chief, &inp.deputy);
+                Ok(row(f64::NAN, d.p, d.inc - c.inc, inp.reflectivity, c, &r))
+            })
+            .collect()
+    });
+    let rows = rows?;
+    Ok(MapTable {
+        n_rows: rows.len(),
+        values: rows.into_iter().flatten().collect(),
+    })
 }
 
 #[cfg(test)]

@@ -380,3 +380,30 @@ fn bad_map_inputs_name_the_field_and_value() {
     .unwrap_err();
     assert!(err.to_string().contains("deputy"), "{err}");
 }
+
+#[test]
+fn a_sweep_grid_gives_the_same_requirements() {
+    use sailform_core::sweep::{Axis, Grid};
+    let g = Grid {
+        base: Scenario::paper(),
+        axes: vec![Axis {
+            field: "dinc_deg".into(),
+            values: vec![0.05, 0.1],
+        }],
+    };
+    let settings = RequirementSettings::default();
+    let t = sailform_core::requirement::grid(&g, &[0.0, 0.9], &settings, 2).unwrap();
+    assert_eq!(t.n_rows, 4);
+    let w = MAP_COLUMNS.len();
+    let col = MAP_COLUMNS
+        .iter()
+        .position(|c| *c == "area_to_mass")
+        .unwrap();
+    for (k, (dinc, refl)) in [(0.05, 0.0), (0.05, 0.9), (0.1, 0.0), (0.1, 0.9)]
+        .into_iter()
+        .enumerate()
+    {
+        let one = requirement_for_scenario(&with_dinc(dinc), refl, &settings).unwrap();
+        assert_eq!(t.values[k * w + col], one.area_to_mass);
+    }
+}
