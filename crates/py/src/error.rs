@@ -12,6 +12,7 @@ use sailform_core::dynamics::PropagationError;
 use sailform_core::elements::ElementsError as CoreElementsError;
 use sailform_core::formation::FormationError;
 use sailform_core::integrators::IntegrationError as CoreIntegrationError;
+use sailform_core::requirement::RequirementError;
 use sailform_core::scenario::ScenarioError as CoreScenarioError;
 use sailform_core::sweep::SweepError;
 
@@ -65,6 +66,8 @@ pub enum CoreError {
     Propagation(PropagationError),
     /// A sweep that could not start.
     Sweep(SweepError),
+    /// A requirement or map with bad input or a failed LP.
+    Requirement(RequirementError),
 }
 
 impl From<CoreScenarioError> for CoreError {
@@ -97,6 +100,11 @@ impl From<PropagationError> for CoreError {
         CoreError::Propagation(e)
     }
 }
+impl From<RequirementError> for CoreError {
+    fn from(e: RequirementError) -> Self {
+        CoreError::Requirement(e)
+    }
+}
 impl From<SweepError> for CoreError {
     fn from(e: SweepError) -> Self {
         CoreError::Sweep(e)
@@ -121,6 +129,7 @@ pub fn to_py_err(err: impl Into<CoreError>) -> PyErr {
         C::Formation(e) => e.to_string(),
         C::Propagation(e) => e.to_string(),
         C::Sweep(e) => e.to_string(),
+        C::Requirement(e) => e.to_string(),
     };
     match err {
         C::Scenario(_) => ScenarioError::new_err(msg),
@@ -147,5 +156,9 @@ pub fn to_py_err(err: impl Into<CoreError>) -> PyErr {
         C::Formation(F::Interrupted { .. }) => PyKeyboardInterrupt::new_err(msg),
         C::Propagation(_) => IntegrationError::new_err(msg),
         C::Sweep(_) => PyRuntimeError::new_err(msg),
+        C::Requirement(RequirementError::Invalid { .. }) => PyValueError::new_err(msg),
+        C::Requirement(RequirementError::Elements { .. }) => ElementsError::new_err(msg),
+        C::Requirement(RequirementError::Scenario(_)) => ScenarioError::new_err(msg),
+        C::Requirement(RequirementError::Solver { .. }) => PyRuntimeError::new_err(msg),
     }
 }

@@ -25,7 +25,12 @@ mod _native {
     use sailform_core::design::{inc_from_13b, longitudes_from_13a, raan_from_13a};
     use sailform_core::elements::{KeplerElements, OrbitElements};
     use sailform_core::formation::{self, COLUMN_UNITS, COLUMNS, FormationError};
+    use sailform_core::planner::PlannerSettings;
+    use sailform_core::requirement::{
+        self, MAP_COLUMNS, MAP_UNITS, MapSpec, MapTable, RequirementSettings,
+    };
     use sailform_core::scenario::{PAPER_2009_TOML, Resolved, Scenario};
+    use sailform_core::shadow::ShadowModel;
     use sailform_core::sun::direction_from_longitude;
     use sailform_core::sweep::{Grid, SweepOptions};
     use sailform_core::{Body, OBLIQUITY_J2000, OBLIQUITY_PAPER, SOLAR_PRESSURE};
@@ -60,6 +65,35 @@ mod _native {
         Bound<'py, PyArray1<i64>>,
     );
     type Tuple6 = (f64, f64, f64, f64, f64, f64);
+    /// What the requirement tables return: column names and an (n_rows, n_columns) array.
+    type TableOut<'py> = (Vec<&'static str>, Bound<'py, PyArray2<f64>>);
+
+    fn table_to_py(py: Python<'_>, t: MapTable) -> TableOut<'_> {
+        let array = Array2::from_shape_vec((t.n_rows, MAP_COLUMNS.len()), t.values)
+            .expect("every map row has one value per column");
+        (MAP_COLUMNS.to_vec(), array.into_pyarray(py))
+    }
+
+    fn requirement_settings(tolerance: f64, bins: usize) -> RequirementSettings {
+        RequirementSettings {
+            planner: PlannerSettings {
+                bins,
+                ..PlannerSettings::default()
+            },
+            tolerance,
+        }
+    }
+
+    fn shadow_from_py(shadow: &str) -> PyResult<ShadowModel> {
+        match shadow {
+            "none" => Ok(ShadowModel::None),
+            "cylindrical" => Ok(ShadowModel::Cylindrical),
+            "conical" => Ok(ShadowModel::Conical),
+            other => Err(PyValueError::new_err(format!(
+                "shadow = {other:?} is unknown: use \"none\", \"cylindrical\" or \"conical\""
+            ))),
+        }
+    }
 
     fn drift_to_py(d: &averaged::ElementDrift) -> Tuple5 {
         (d.raan, d.inc, d.p, d.q, d.k)
@@ -505,5 +539,136 @@ mod _native {
             evals.into_pyarray(py),
             steps.into_pyarray(py),
         ))
+    }
+
+    /// Units of the requirement tables' columns (see `requirement_map`).
+    #[pyfunction]
+    fn requirement_units() -> Vec<&'static str> {
+        MAP_UNITS.to_vec()
+    }
+
+    /// The smallest A/m0 that cancels the per-revolution differential J2 drift for a scenario
+    /// at t = 0 (its elements taken as mean elements) with a sail of `reflectivity`, as the
+    /// JSON text of the core's `Requirement` (SI, radians; `area_to_mass` [m^2/kg] is NaN,
+    /// written null, when infeasible). `tolerance` is the residual allowed on i, a, q, k as a
+    /// fraction of the largest weighted target element; `bins` the u-bins per revolution.
+    #[pyfunction(name = "requirement")]
+    #[pyo3(signature = (scenario_json, reflectivity, tolerance = 0.01, bins = 24))]
+    fn requirement_py(
+        py: Python<'_>,
+        scenario_json: &str,
+        reflectivity: f64,
+        tolerance: f64,
+        bins: usize,
+    ) -> PyResult<String> {
+        let scenario = Scenario::from_json_str(scenario_json).map_err(to_py_err)?;
+        let settings = requirement_settings(tolerance, bins);
+        let r = py
+            .detach(|| requirement::requirement_for_scenario(&scenario, reflectivity, &settings))
+            .map_err(to_py_err)?;
+        to_json(&r)
+    }
+
+    /// The requirement over dawn-dusk Sun-synchronous formations: for every day of the year
+    /// `days` of `year` (the analytic Sun; the node at RA_sun + 90 deg), radius `radii` [m],
+    /// inclination difference `dincs` [rad] and sail reflectivity `reflectivities`, one LP
+    /// each, in parallel on `threads` threads (0: one per core) with the GIL released.
+    /// `shadow` is "none", "cylindrical" or "conical"; `pressure` [N/m^2] at 1 AU.
+    ///
+    /// Returns `(columns, values)`: the column names and an (n_rows, n_columns) float64
+    /// array, one row per (day, radius, dinc, reflectivity), the last varying fastest.
+    #[pyfunction]
+    #[pyo3(signature = (days, radii, dincs, reflectivities, year = 2026, shadow = "cylindrical", pressure = SOLAR_PRESSURE, tolerance = 0.01, bins = 24, threads = 0))]
+    fn requirement_map<'py>(
+        py: Python<'py>,
+        days: Vec<f64>,
+        radii: Vec<f64>,
+        dincs: Vec<f64>,
+        reflectivities: Vec<f64>,
+        year: i32,
+        shadow: &str,
+        pressure: f64,
+        tolerance: f64,
+        bins: usize,
+        threads: usize,
+    ) -> PyResult<TableOut<'py>> {
+        if !(pressure.is_finite() && pressure > 0.0) {
+            return Err(PyValueError::new_err(format!(
+                "pressure = {pressure} is invalid: must be finite and > 0 N/m^2"
+            )));
+        }
+        let spec = MapSpec {
+            body: Body::EARTH,
+            year,
+            days,
+            radii,
+            dincs,
+            reflectivities,
+            pressure,
+            shadow: shadow_from_py(shadow)?,
+            settings: requirement_settings(tolerance, bins),
+            threads,
+        };
+        let t = py.detach(|| requirement::map(&spec)).map_err(to_py_err)?;
+        Ok(table_to_py(py, t))
+    }
+
+    /// The requirement of a scenario's formation (at t = 0, elements taken as mean elements)
+    /// with a fixed Sun at each angle of `angles` [rad] from the deputy's orbit normal, tilted
+    /// towards the in-plane direction at `azimuth` [rad] from the node (azimuth 0: the
+    /// in-plane Sun component along the node line), for each reflectivity: `(columns,
+    /// values)` as `requirement_map`, angle slowest.
+    #[pyfunction]
+    #[pyo3(signature = (scenario_json, angles, azimuth, reflectivities, tolerance = 0.01, bins = 24, threads = 0))]
+    fn requirement_curve<'py>(
+        py: Python<'py>,
+        scenario_json: &str,
+        angles: Vec<f64>,
+        azimuth: f64,
+        reflectivities: Vec<f64>,
+        tolerance: f64,
+        bins: usize,
+        threads: usize,
+    ) -> PyResult<TableOut<'py>> {
+        let scenario = Scenario::from_json_str(scenario_json).map_err(to_py_err)?;
+        let settings = requirement_settings(tolerance, bins);
+        let t = py
+            .detach(|| {
+                let base = requirement::scenario_input(&scenario, 0.0)?;
+                requirement::sun_angle_curve(
+                    &base,
+                    &angles,
+                    azimuth,
+                    &reflectivities,
+                    &settings,
+                    threads,
+                )
+            })
+            .map_err(to_py_err)?;
+        Ok(table_to_py(py, t))
+    }
+
+    /// The requirement of every scenario of a sweep grid (JSON text, as `expand_grid`) for
+    /// each reflectivity: `(columns, values)` as `requirement_map`, scenario slowest.
+    #[pyfunction]
+    #[pyo3(signature = (grid_json, reflectivities, tolerance = 0.01, bins = 24, threads = 0))]
+    fn requirement_grid<'py>(
+        py: Python<'py>,
+        grid_json: &str,
+        reflectivities: Vec<f64>,
+        tolerance: f64,
+        bins: usize,
+        threads: usize,
+    ) -> PyResult<TableOut<'py>> {
+        let grid: Grid = serde_json::from_str(grid_json).map_err(|e| {
+            to_py_err(sailform_core::scenario::ScenarioError::Parse(format!(
+                "grid: {e}"
+            )))
+        })?;
+        let settings = requirement_settings(tolerance, bins);
+        let t = py
+            .detach(|| requirement::grid(&grid, &reflectivities, &settings, threads))
+            .map_err(to_py_err)?;
+        Ok(table_to_py(py, t))
     }
 }
