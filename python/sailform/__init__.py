@@ -53,6 +53,15 @@ from .elements import (
     state_to_elements,
     state_to_kepler,
 )
+from .maps import (
+    REASONS,
+    SEASONS_2026,
+    RequirementCurve,
+    RequirementMap,
+    required_area_map,
+    required_area_to_mass,
+    required_area_vs_sun_angle,
+)
 from .results import COLUMN_UNITS, COLUMNS, DesignReport, DesignWarning, Run, SimulationResult
 from .scenario import Scenario, load_scenario, paper_scenario
 from .simulation import design, simulate
@@ -78,6 +87,14 @@ __all__ = [
     "COLUMNS",
     "COLUMN_UNITS",
     "ProgressBar",
+    # the sail a formation needs: design-space maps
+    "required_area_to_mass",
+    "required_area_map",
+    "required_area_vs_sun_angle",
+    "RequirementMap",
+    "RequirementCurve",
+    "REASONS",
+    "SEASONS_2026",
     # averaged theory and the orbit conditions
     "ElementDrift",
     "j2_drift",

@@ -32,6 +32,11 @@ __all__ = [
     "parse_scenario",
     "propagate",
     "raan_from_13a",
+    "requirement",
+    "requirement_curve",
+    "requirement_grid",
+    "requirement_map",
+    "requirement_units",
     "resolve_scenario",
     "sail_drift_circular_black",
     "simulate",
@@ -107,3 +112,35 @@ def propagate(
     sail: _Tuple5 | None = None,
     threads: int = 1,
 ) -> tuple[_F64Array, _F64Array, _I64Array, _I64Array]: ...
+def requirement_units() -> list[str]: ...
+def requirement(
+    scenario_json: str, reflectivity: float, tolerance: float = 0.01, bins: int = 24
+) -> str: ...
+def requirement_map(
+    days: Sequence[float],
+    radii: Sequence[float],
+    dincs: Sequence[float],
+    reflectivities: Sequence[float],
+    year: int = 2026,
+    shadow: str = "cylindrical",
+    pressure: float = ...,
+    tolerance: float = 0.01,
+    bins: int = 24,
+    threads: int = 0,
+) -> tuple[list[str], _F64Array]: ...
+def requirement_curve(
+    scenario_json: str,
+    angles: Sequence[float],
+    azimuth: float,
+    reflectivities: Sequence[float],
+    tolerance: float = 0.01,
+    bins: int = 24,
+    threads: int = 0,
+) -> tuple[list[str], _F64Array]: ...
+def requirement_grid(
+    grid_json: str,
+    reflectivities: Sequence[float],
+    tolerance: float = 0.01,
+    bins: int = 24,
+    threads: int = 0,
+) -> tuple[list[str], _F64Array]: ...

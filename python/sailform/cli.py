@@ -1,4 +1,5 @@
-"""The ``sailform`` command line: ``reproduce``, ``simulate``, ``design`` and ``sweep``.
+"""The ``sailform`` command line: ``reproduce``, ``simulate``, ``design``, ``sweep`` and
+``maps``.
 
 Exit codes: 0 success; 1 the design cannot work or the integration failed; 2 bad input (a bad
 scenario file, a value out of range, a usage error); 130 interrupted (Ctrl-C).
@@ -192,6 +193,111 @@ def _sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def _dinc_at(am: Any, dincs: Any, level: float) -> float:
+    """The inclination difference [rad] at which the A/m0 ``am`` (along ``dincs``) reaches
+    ``level``, interpolated in log-log (A/m0 is nearly proportional to it); NaN if out of
+    range."""
+    import numpy as np
+
+    ok = np.isfinite(am) & (am > 0)
+    if ok.sum() < 2 or not (am[ok].min() <= level <= am[ok].max()):
+        return math.nan
+    return float(np.exp(np.interp(math.log(level), np.log(am[ok]), np.log(dincs[ok]))))
+
+
+def _am_at(am: Any, dincs: Any, dinc: float) -> float:
+    """The A/m0 [m^2/kg] along ``dincs`` [rad] at ``dinc``, interpolated in log-log."""
+    import numpy as np
+
+    ok = np.isfinite(am) & (am > 0)
+    if ok.sum() < 2:
+        return math.nan
+    return float(np.exp(np.interp(math.log(dinc), np.log(dincs[ok]), np.log(am[ok]))))
+
+
+def _maps(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from . import maps, plotting
+
+    out = Path(args.out)
+    try:
+        started = time.perf_counter()
+        m = maps.required_area_map(year=args.year, shadow=args.shadow, threads=args.threads)
+        c = maps.required_area_vs_sun_angle(reflectivities=(0.0, 0.9, 1.0), threads=args.threads)
+        paper = [maps.required_area_to_mass(reflectivity=e) for e in (0.0, 0.9, 1.0)]
+        elapsed = time.perf_counter() - started
+    except ValueError as e:
+        print(f"sailform: error: {e}", file=sys.stderr)
+        return 2
+    out.mkdir(parents=True, exist_ok=True)
+    files = [
+        m.write_csv(out / "requirement_map.csv"),
+        c.write_csv(out / "requirement_vs_sun_angle.csv"),
+    ]
+    for fig, name in [
+        (plotting.figure_requirement_map(m), "requirement_map.png"),
+        (plotting.figure_requirement_vs_sun_angle(c), "requirement_vs_sun_angle.png"),
+    ]:
+        fig.savefig(out / name, dpi=80)
+        files.append(out / name)
+    n = m["area_to_mass"].size
+    print(
+        f"sailform maps: {m.days.size} days x {m.radii.size} radii x {m.dincs.size} inclination "
+        f"differences x {m.reflectivities.size} sails = {n} points, plus the paper orbit's "
+        f"curve, in {elapsed:.2f} s ({1e3 * m.wall_time / n:.2f} ms per map point)"
+    )
+    b, r9, r1 = paper
+    print(
+        f"paper's case (7400 km, di = 0.1 deg, Sun from 13a): black {b.area_to_mass:.3f} m^2/kg "
+        f"(node only {b.node_only_area_to_mass:.3f}, the paper's A cos(beta)/m0), "
+        f"reflective eps' 0.9 {r9.area_to_mass:.3f}, eps' 1 {r1.area_to_mass:.3f} m^2/kg"
+    )
+    k = int(np.argmin(np.abs(m.radii - 7.4e6)))
+    di = math.radians(0.1)
+    j = int(np.argmin(np.abs(m.dincs - di)))
+    print(
+        f"dawn-dusk SSO at {m.radii[k] / 1e3:.0f} km, di = 0.1 deg (interpolated; A/m0 in "
+        "m^2/kg; the di at which A/m0 = 1 m^2/kg):"
+    )
+    for i, day in enumerate(m.days):
+        parts = []
+        for e, refl in enumerate(m.reflectivities):
+            if m["feasible"][i, k, j, e] > 0.5:
+                am = m["area_to_mass"][i, k, :, e]
+                parts.append(
+                    f"eps' {refl:g}: {_am_at(am, m.dincs, di):.2f} (1 m^2/kg at "
+                    f"{math.degrees(_dinc_at(am, m.dincs, 1.0)):.4f} deg)"
+                )
+            else:
+                node = m["node_only_area_to_mass"][i, k, :, e]
+                parts.append(
+                    f"eps' {refl:g}: cannot hold (node only {_am_at(node, m.dincs, di):.2f}, "
+                    "1 m^2/kg at "
+                    f"{math.degrees(_dinc_at(node, m.dincs, 1.0)):.4f} deg)"
+                )
+        ang = math.degrees(m["sun_normal_angle"][i, k, j, 0])
+        print(
+            f"  {plotting._season_name(float(day))} (day {day:g}, Sun {ang:.1f} deg off normal): "
+            + "; ".join(parts)
+        )
+    print("paper orbit, A/m0 [m^2/kg] against the Sun-normal angle (azimuth 0 / 90 deg):")
+    for q, a in enumerate(c.angles):
+        deg = math.degrees(a)
+        if min(abs(deg - x) for x in (0, 10, 20, 30, 45, 60)) > 1e-6:
+            continue
+        node = c["node_only_area_to_mass"][0, q, 0]
+        refl = " ".join(
+            f"eps' {e:g} {c['area_to_mass'][0, q, s]:.2f}/{c['area_to_mass'][1, q, s]:.2f}"
+            for s, e in enumerate(c.reflectivities)
+            if e > 0
+        )
+        black = c["area_to_mass"][0, q, 0]
+        print(f"  {deg:4.0f} deg: black {black:.2f} (node only {node:.2f}), {refl}")
+    print("wrote: " + ", ".join(str(f) for f in files))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``sailform`` command."""
     parser = argparse.ArgumentParser(
@@ -310,6 +416,30 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_sweep)
+
+    p = sub.add_parser(
+        "maps",
+        help="maps of the sail A/m0 a formation needs; write PNGs and CSVs",
+        description=(
+            "Map the smallest sail area-to-mass ratio that cancels the differential J2 drift "
+            "of dawn-dusk Sun-synchronous formations over orbit radius (7000-8000 km), "
+            "inclination difference (0.005-0.2 deg) and season (the 2026 equinoxes and "
+            "solstices), for a black and a reflective (eps' = 0.9) sail, and the paper orbit's "
+            "requirement against the angle between the Sun and its orbit normal (0-60 deg). "
+            "Writes requirement_map.png/.csv and requirement_vs_sun_angle.png/.csv and prints "
+            "the headline numbers. One linear programme per point, no propagation."
+        ),
+    )
+    p.add_argument("--out", default="maps-out", help="output folder (default: %(default)s)")
+    p.add_argument("--year", type=int, default=2026, help="year of the seasons (default: 2026)")
+    p.add_argument(
+        "--shadow",
+        choices=("none", "cylindrical", "conical"),
+        default="cylindrical",
+        help="shadow model for the map (default: %(default)s)",
+    )
+    p.add_argument("--threads", type=int, default=0, help="threads (default: 0, one per core)")
+    p.set_defaults(func=_maps)
     return parser
 
 

@@ -26,6 +26,8 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
+    from .maps import RequirementCurve, RequirementMap
+
 __all__ = [
     "VIEW_TITLES",
     "plot_projection",
@@ -37,6 +39,10 @@ __all__ = [
     "figure_trajectory_3d",
     "save_figures",
     "shared_limits",
+    "REAL_SAIL_LEVELS",
+    "plot_requirement_map",
+    "figure_requirement_map",
+    "figure_requirement_vs_sun_angle",
 ]
 
 VIEW_TITLES: Mapping[str, str] = {
@@ -573,3 +579,167 @@ def save_figures(
                 f"sail_acceleration_{label}.png",
             )
     return written
+
+
+REAL_SAIL_LEVELS: tuple[float, ...] = (0.5, 1.0, 2.5)
+"""A/m0 [m^2/kg] of real sails (drawn as contour lines): 0.5 to 2.5 m^2/kg spans the sails
+flown or built so far, from CubeSat sails to the largest; 1 m^2/kg is a good one."""
+_AM_LEVELS = np.geomspace(0.05, 50.0, 19)
+_BLACK_CANNOT = "black sail cannot hold: Sun off normal"
+
+
+def _season_name(day: float) -> str:
+    from .maps import SEASONS_2026
+
+    for name, d in SEASONS_2026.items():
+        if abs(d - day) < 0.5:
+            return name
+    return f"day {day:g}"
+
+
+def _sail_name(reflectivity: float) -> str:
+    if reflectivity == 0.0:
+        return "black sail (eps' = 0)"
+    return f"reflective sail (eps' = {reflectivity:g})"
+
+
+def plot_requirement_map(
+    m: RequirementMap, day_index: int = 0, sail_index: int = 0, ax: Axes | None = None
+) -> Axes:
+    """Filled contours of the required A/m0 [m^2/kg] over radius [km] and inclination
+    difference [deg, log scale] for one day and one sail of a :class:`RequirementMap`.
+
+    Contour lines mark :data:`REAL_SAIL_LEVELS`. Where no sail holds the formation the panel
+    is hatched and labelled; for a black sail there, the colours (faded) and dashed lines are
+    the A/m0 that cancels the node alone, and the label gives the drift of p and e it leaves.
+    """
+    from matplotlib.colors import LogNorm
+
+    if ax is None:
+        ax = _new_axes()
+    x = m.radii / 1e3
+    y = np.degrees(m.dincs)
+    am = m["area_to_mass"][day_index, :, :, sail_index].T
+    feasible = m["feasible"][day_index, :, :, sail_index].T > 0.5
+    node = m["node_only_area_to_mass"][day_index, :, :, sail_index].T
+    norm = LogNorm(vmin=float(_AM_LEVELS[0]), vmax=float(_AM_LEVELS[-1]))
+    kw: dict[str, Any] = {"levels": _AM_LEVELS, "norm": norm, "cmap": "viridis", "extend": "both"}
+    if feasible.any():
+        ax.contourf(x, y, np.where(feasible, am, np.nan), **kw)
+        lines = ax.contour(
+            x, y, np.where(feasible, am, np.nan), levels=REAL_SAIL_LEVELS, colors="white"
+        )
+        ax.clabel(lines, fmt="%g m²/kg", fontsize=7)
+    if (~feasible).any():
+        if np.isfinite(node[~feasible]).any():
+            faded = np.where(~feasible, node, np.nan)
+            ax.contourf(x, y, faded, alpha=0.35, **kw)
+            lines = ax.contour(
+                x, y, faded, levels=REAL_SAIL_LEVELS, colors="k", linestyles="dashed"
+            )
+            ax.clabel(lines, fmt="node only %g", fontsize=7)
+        ax.contourf(
+            x, y, (~feasible).astype(float), levels=[0.5, 1.5], colors="none", hatches=["//"]
+        )
+        reason = m["reason"][day_index, :, :, sail_index].T
+        if (reason[~feasible] == 1).any():
+            dp = np.nanmax(np.abs(m["node_only_p_per_rev"][day_index, :, :, sail_index]))
+            de = np.nanmax(m["node_only_e_per_rev"][day_index, :, :, sail_index])
+            text = f"{_BLACK_CANNOT}\nnode only leaves |dp| <= {dp:.2g} m/rev, de <= {de:.2g}/rev"
+        else:
+            text = "no sail holds the formation here"
+        ax.text(
+            0.5,
+            0.96,
+            text,
+            transform=ax.transAxes,
+            ha="center",
+            va="top",
+            fontsize=7,
+            bbox={"facecolor": "white", "alpha": 0.85, "edgecolor": "0.5"},
+        )
+    ax.set_yscale("log")
+    ax.set_xlabel("orbit radius [km]")
+    ax.set_ylabel("inclination difference [deg]")
+    ang = np.degrees(m["sun_normal_angle"][day_index, :, :, sail_index])
+    shadow = m["shadow_fraction"][day_index, :, :, sail_index]
+    season = _season_name(float(m.days[day_index]))
+    ax.set_title(
+        f"{season}, {_sail_name(float(m.reflectivities[sail_index]))}"
+        f"\nSun {ang.min():.1f}-{ang.max():.1f} deg off the normal, "
+        f"shadow up to {100 * shadow.max():.0f}% of the orbit",
+        fontsize=8,
+    )
+    return ax
+
+
+def figure_requirement_map(m: RequirementMap, *, title: str = "") -> Figure:
+    """The required sail A/m0 of a :class:`RequirementMap`: one panel per day (rows) and per
+    sail (columns), with one log colour scale [m^2/kg] (see :func:`plot_requirement_map`)."""
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import LogNorm
+    from matplotlib.figure import Figure
+
+    nd, ne = m.days.size, m.reflectivities.size
+    fig = Figure(figsize=(4.6 * ne + 1.2, 3.6 * nd + 0.8), layout="constrained")
+    axes = fig.subplots(nd, ne, squeeze=False)
+    for i in range(nd):
+        for j in range(ne):
+            plot_requirement_map(m, i, j, axes[i][j])
+    norm = LogNorm(vmin=float(_AM_LEVELS[0]), vmax=float(_AM_LEVELS[-1]))
+    fig.colorbar(
+        ScalarMappable(norm=norm, cmap="viridis"),
+        ax=axes,
+        label="required sail area-to-mass ratio A/m0 [m²/kg]",
+        shrink=0.6,
+    )
+    fig.suptitle(
+        title
+        or (
+            f"Sail A/m0 that cancels the differential J2 drift, dawn-dusk Sun-synchronous "
+            f"formation, {m.year}"
+        )
+    )
+    return fig
+
+
+def figure_requirement_vs_sun_angle(c: RequirementCurve, *, title: str = "") -> Figure:
+    """The required sail A/m0 [m^2/kg] of a :class:`RequirementCurve` against the angle
+    between the Sun and the deputy's orbit normal [deg], for each sail and Sun azimuth. For a
+    black sail the dashed line is the A/m0 that cancels the node alone (the paper's
+    A cos(beta)/m0), which leaves p and e drifting once the Sun is off the normal."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(7.4, 4.8), layout="constrained")
+    ax = fig.add_subplot()
+    ang = np.degrees(c.angles)
+    styles = ["-", ":", "-.", (0, (5, 1))]
+    for j, refl in enumerate(c.reflectivities):
+        color = f"C{j}"
+        for k, az in enumerate(c.azimuths):
+            am = c["area_to_mass"][k, :, j]
+            label = f"{_sail_name(float(refl))}, Sun azimuth {np.degrees(az):.0f} deg"
+            if refl == 0.0:
+                if k == 0:
+                    ax.plot(
+                        ang,
+                        c["node_only_area_to_mass"][k, :, j],
+                        "--",
+                        color="0.4",
+                        label="black sail, node only (leaves p and e drifting)",
+                    )
+                ok = np.isfinite(am)
+                ax.plot(ang[ok], am[ok], "o", color=color, label=f"{label}: holds")
+            else:
+                ax.plot(ang, am, linestyle=styles[k % len(styles)], color=color, label=label)
+    for level in REAL_SAIL_LEVELS:
+        ax.axhline(level, color="0.6", linewidth=0.8, linestyle=":")
+    ax.set_yscale("log")
+    ax.set_xlabel("angle between the Sun and the deputy's orbit normal [deg]")
+    ax.set_ylabel("required A/m0 [m²/kg]")
+    ax.set_title(
+        title or "Required sail against the Sun-normal angle (dotted: 0.5, 1, 2.5 m²/kg)",
+        fontsize=9,
+    )
+    ax.legend(fontsize=7)
+    return fig

@@ -502,6 +502,9 @@ fn min_peak(
     let lp_settings = DefaultSettingsBuilder::default()
         .verbose(false)
         .max_iter(200)
+        // The KKT systems here are well conditioned (the variables are metres of drift per
+        // m²/kg): refinement only triples the time, and the paper case's A/m0 agrees to 1e-10.
+        .iterative_refinement_enable(false)
         .build()
         .map_err(|e| RequirementError::Solver {
             status: format!("{e:?}"),
