@@ -225,7 +225,7 @@ def _maps(args: argparse.Namespace) -> int:
         started = time.perf_counter()
         m = maps.required_area_map(year=args.year, shadow=args.shadow, threads=args.threads)
         c = maps.required_area_vs_sun_angle(reflectivities=(0.0, 0.9, 1.0), threads=args.threads)
-        paper = [maps.required_area_to_mass(reflectivity=e) for e in (0.0, 0.9, 1.0)]
+        paper = [maps.required_area_to_mass(reflectivity=x) for x in (0.0, 0.9, 1.0)]
         elapsed = time.perf_counter() - started
     except ValueError as e:
         print(f"sailform: error: {e}", file=sys.stderr)
@@ -262,15 +262,15 @@ def _maps(args: argparse.Namespace) -> int:
     )
     for i, day in enumerate(m.days):
         parts = []
-        for e, refl in enumerate(m.reflectivities):
-            if m["feasible"][i, k, j, e] > 0.5:
-                am = m["area_to_mass"][i, k, :, e]
+        for sail, refl in enumerate(m.reflectivities):
+            if m["feasible"][i, k, j, sail] > 0.5:
+                am = m["area_to_mass"][i, k, :, sail]
                 parts.append(
                     f"eps' {refl:g}: {_am_at(am, m.dincs, di):.2f} (1 m^2/kg at "
                     f"{math.degrees(_dinc_at(am, m.dincs, 1.0)):.4f} deg)"
                 )
             else:
-                node = m["node_only_area_to_mass"][i, k, :, e]
+                node = m["node_only_area_to_mass"][i, k, :, sail]
                 parts.append(
                     f"eps' {refl:g}: cannot hold (node only {_am_at(node, m.dincs, di):.2f}, "
                     "1 m^2/kg at "
