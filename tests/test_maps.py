@@ -151,3 +151,24 @@ def test_the_maps_command_writes_pngs_and_csvs(tmp_path: Path) -> None:
 def test_the_maps_command_refuses_bad_input(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["maps", "--out", "unused", "--threads", "-1"]) == 2
     assert "`threads` = -1" in capsys.readouterr().err
+
+
+def test_a_sweep_grid_of_scenarios() -> None:
+    g = sailform.required_area_sweep({"dinc_deg": [0.05, 0.1]}, reflectivities=(0.0, 0.9))
+    assert g["area_to_mass"].shape == (2, 2)
+    one = sailform.required_area_to_mass(reflectivity=0.9)
+    assert g["area_to_mass"][1, 1] == pytest.approx(one.area_to_mass, rel=1e-12)
+    assert g["area_to_mass"][0, 1] == pytest.approx(0.5 * one.area_to_mass, rel=0.01)
+    with pytest.raises(ValueError, match="bogus"):
+        sailform.required_area_sweep({"chief.bogus": [1.0]})
+
+
+def test_finer_normals_need_no_larger_sail() -> None:
+    # The LP picks the best of a finite set of normals: a superset (tilts 10, 20, ... 60 deg
+    # contain 20, 40, 60 deg; 16 azimuths contain the 8) can only do as well or better.
+    kw = {"angles": np.radians([30.0, 45.0]), "sun_azimuths": [0.0], "reflectivities": (0.9,)}
+    coarse = sailform.required_area_vs_sun_angle(**kw)  # type: ignore[arg-type]
+    fine = sailform.required_area_vs_sun_angle(**kw, tilts=6, normal_azimuths=16)  # type: ignore[arg-type]
+    assert (fine["area_to_mass"] <= coarse["area_to_mass"] * (1 + 1e-6)).all()
+    with pytest.raises(ValueError, match="`normal_azimuths` = 100"):
+        sailform.required_area_to_mass(normal_azimuths=100)

@@ -114,7 +114,13 @@ def propagate(
 ) -> tuple[_F64Array, _F64Array, _I64Array, _I64Array]: ...
 def requirement_units() -> list[str]: ...
 def requirement(
-    scenario_json: str, reflectivity: float, tolerance: float = 0.01, bins: int = 24
+    scenario_json: str,
+    reflectivity: float,
+    tolerance: float = 0.01,
+    bins: int = 24,
+    tilts: int = 3,
+    azimuths: int = 8,
+    max_tilt: float = ...,
 ) -> str: ...
 def requirement_map(
     days: Sequence[float],
@@ -126,6 +132,9 @@ def requirement_map(
     pressure: float = ...,
     tolerance: float = 0.01,
     bins: int = 24,
+    tilts: int = 3,
+    azimuths: int = 8,
+    max_tilt: float = ...,
     threads: int = 0,
 ) -> tuple[list[str], _F64Array]: ...
 def requirement_curve(
@@ -135,6 +144,9 @@ def requirement_curve(
     reflectivities: Sequence[float],
     tolerance: float = 0.01,
     bins: int = 24,
+    tilts: int = 3,
+    azimuths: int = 8,
+    max_tilt: float = ...,
     threads: int = 0,
 ) -> tuple[list[str], _F64Array]: ...
 def requirement_grid(
@@ -142,5 +154,8 @@ def requirement_grid(
     reflectivities: Sequence[float],
     tolerance: float = 0.01,
     bins: int = 24,
+    tilts: int = 3,
+    azimuths: int = 8,
+    max_tilt: float = ...,
     threads: int = 0,
 ) -> tuple[list[str], _F64Array]: ...

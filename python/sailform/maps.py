@@ -49,6 +49,8 @@ __all__ = [
     "required_area_to_mass",
     "required_area_map",
     "required_area_vs_sun_angle",
+    "RequirementGrid",
+    "required_area_sweep",
 ]
 
 _F64 = npt.NDArray[np.float64]
@@ -86,11 +88,35 @@ def _axis(name: str, values: npt.ArrayLike, *, positive: bool = False) -> _F64:
     return arr
 
 
-def _settings(tolerance: float, bins: int) -> None:
+_MAX_TILT = math.radians(60.0)
+
+
+def _settings(
+    tolerance: float,
+    bins: int,
+    tilts: int = 3,
+    normal_azimuths: int = 8,
+    max_tilt: float = _MAX_TILT,
+) -> dict[str, Any]:
+    """The LP's settings as keyword arguments of the native functions, checked."""
     if not (isinstance(tolerance, (int, float)) and 0.0 < tolerance < 1.0):
         raise ValueError(f"`tolerance` = {tolerance} is invalid: must be in (0, 1)")
-    if not (isinstance(bins, int) and 4 <= bins <= 720):
-        raise ValueError(f"`bins` = {bins} is invalid: must be an integer in [4, 720]")
+    for name, value, lo, hi in [("bins", bins, 4, 720), ("tilts", tilts, 0, 30)]:
+        if not (isinstance(value, int) and lo <= value <= hi):
+            raise ValueError(f"`{name}` = {value} is invalid: must be an integer in [{lo}, {hi}]")
+    if not (isinstance(normal_azimuths, int) and 0 <= normal_azimuths <= 72):
+        raise ValueError(
+            f"`normal_azimuths` = {normal_azimuths} is invalid: must be an integer in [0, 72]"
+        )
+    if not (isinstance(max_tilt, (int, float)) and 0.0 <= max_tilt < 0.5 * math.pi):
+        raise ValueError(f"`max_tilt` = {max_tilt} is invalid: must be in [0, pi/2) rad")
+    return {
+        "tolerance": float(tolerance),
+        "bins": bins,
+        "tilts": tilts,
+        "azimuths": normal_azimuths,
+        "max_tilt": float(max_tilt),
+    }
 
 
 def _reflectivities(values: Sequence[float]) -> _F64:
@@ -169,6 +195,9 @@ def required_area_to_mass(
     *,
     tolerance: float = 0.01,
     bins: int = 24,
+    tilts: int = 3,
+    normal_azimuths: int = 8,
+    max_tilt: float = _MAX_TILT,
 ) -> Requirement:
     """The smallest sail A/m0 [m^2/kg] that cancels a scenario's differential J2 drift.
 
@@ -184,6 +213,11 @@ def required_area_to_mass(
         weighted target element [-] (the node is cancelled exactly).
     bins : int
         Arcs of the argument of latitude per revolution [-].
+    tilts, normal_azimuths, max_tilt
+        A reflective sail's candidate normals, as the closed loop's planner flies them:
+        ``tilts`` tilts k max_tilt / tilts [rad] from the Sun (k = 1..tilts) in
+        ``normal_azimuths`` directions about it. The LP's A/m0 is the best over this finite
+        set, an upper bound on the best over every normal within ``max_tilt``.
 
     Examples
     --------
@@ -192,11 +226,11 @@ def required_area_to_mass(
     >>> round(r.node_only_area_to_mass, 2)  # the paper's A cos(beta)/m0
     9.3
     """
-    _settings(tolerance, bins)
+    lp = _settings(tolerance, bins, tilts, normal_azimuths, max_tilt)
     if not (isinstance(reflectivity, (int, float)) and 0.0 <= reflectivity <= 1.0):
         raise ValueError(f"`reflectivity` = {reflectivity} is invalid: must be in [0, 1]")
     sc = as_scenario(scenario) if scenario is not None else paper_scenario()
-    doc = json.loads(_native.requirement(sc.to_json(), float(reflectivity), tolerance, bins))
+    doc = json.loads(_native.requirement(sc.to_json(), float(reflectivity), **lp))
     node = doc.get("node_only") or {}
     return Requirement(
         area_to_mass=_nan(doc["area_to_mass"]),
@@ -307,6 +341,9 @@ def required_area_map(
     shadow: str = "cylindrical",
     tolerance: float = 0.01,
     bins: int = 24,
+    tilts: int = 3,
+    normal_azimuths: int = 8,
+    max_tilt: float = _MAX_TILT,
     threads: int = 0,
 ) -> RequirementMap:
     """Map the required sail A/m0 [m^2/kg] of dawn-dusk Sun-synchronous formations.
@@ -330,7 +367,7 @@ def required_area_map(
         The year the days count in (the analytic Sun's epoch).
     shadow : str
         Shadow model: "none", "cylindrical" or "conical".
-    tolerance, bins
+    tolerance, bins, tilts, normal_azimuths, max_tilt
         As :func:`required_area_to_mass`.
     threads : int
         Threads (0: one per core).
@@ -349,7 +386,7 @@ def required_area_map(
     )
     d = _axis("days", list(SEASONS_2026.values()) if days is None else days)
     e = _reflectivities(reflectivities)
-    _settings(tolerance, bins)
+    lp = _settings(tolerance, bins, tilts, normal_azimuths, max_tilt)
     if shadow not in _SHADOWS:
         raise ValueError(f"`shadow` = {shadow!r} is invalid: must be one of {_SHADOWS}")
     if not (isinstance(threads, int) and threads >= 0):
@@ -362,9 +399,8 @@ def required_area_map(
         e.tolist(),
         year,
         shadow,
-        tolerance=tolerance,
-        bins=bins,
         threads=threads,
+        **lp,
     )
     wall = time.perf_counter() - started
     return RequirementMap(
@@ -387,7 +423,7 @@ class RequirementCurve:
     ----------
     angles : numpy.ndarray
         Angles between the Sun and the deputy's orbit normal [rad], shape (n_angles,).
-    azimuths : numpy.ndarray
+    sun_azimuths : numpy.ndarray
         Directions of the Sun's in-plane component, from the node [rad], shape (n_az,).
     reflectivities : numpy.ndarray
         Sail reflectivities [-], shape (n_sails,).
@@ -398,7 +434,7 @@ class RequirementCurve:
     """
 
     angles: _F64
-    azimuths: _F64
+    sun_azimuths: _F64
     reflectivities: _F64
     columns: dict[str, _F64]
     units: dict[str, str]
@@ -409,7 +445,7 @@ class RequirementCurve:
 
     def write_csv(self, path: str | os.PathLike[str]) -> Path:
         """Write one line per point (a comment line, then the header with units)."""
-        az = np.broadcast_to(self.azimuths[:, None, None], self.columns["area_to_mass"].shape)
+        az = np.broadcast_to(self.sun_azimuths[:, None, None], self.columns["area_to_mass"].shape)
         return _write_csv(
             path,
             {"sun_azimuth": np.ascontiguousarray(az), **self.columns},
@@ -422,18 +458,21 @@ class RequirementCurve:
 def required_area_vs_sun_angle(
     scenario: ScenarioLike | None = None,
     angles: npt.ArrayLike | None = None,
-    azimuths: npt.ArrayLike = (0.0, 0.5 * math.pi),
+    sun_azimuths: npt.ArrayLike = (0.0, 0.5 * math.pi),
     reflectivities: Sequence[float] = (0.0, 0.9),
     *,
     tolerance: float = 0.01,
     bins: int = 24,
+    tilts: int = 3,
+    normal_azimuths: int = 8,
+    max_tilt: float = _MAX_TILT,
     threads: int = 0,
 ) -> RequirementCurve:
     """The required sail A/m0 [m^2/kg] of a fixed orbit against the Sun-normal angle.
 
     The Sun is fixed at each angle from the deputy's orbit normal, its in-plane part pointing
-    at each azimuth from the ascending node (0: along the node line, the paper's A; pi/2: the
-    paper's B).
+    at each of ``sun_azimuths`` from the ascending node (0: along the node line, the paper's
+    A; pi/2: the paper's B).
 
     Parameters
     ----------
@@ -441,16 +480,16 @@ def required_area_vs_sun_angle(
         The formation (default the paper's case; its own Sun is not used).
     angles : array_like, optional
         Sun-normal angles [rad] (default 0 to 60 deg in 2.5 deg steps).
-    azimuths : array_like
+    sun_azimuths : array_like
         Directions of the Sun's in-plane component from the node [rad].
-    reflectivities, tolerance, bins, threads
+    reflectivities, tolerance, bins, tilts, normal_azimuths, max_tilt, threads
         As :func:`required_area_map`.
     """
     sc = as_scenario(scenario) if scenario is not None else paper_scenario()
     a = _axis("angles", np.radians(np.arange(0.0, 60.01, 2.5)) if angles is None else angles)
-    az = _axis("azimuths", azimuths)
+    az = _axis("sun_azimuths", sun_azimuths)
     e = _reflectivities(reflectivities)
-    _settings(tolerance, bins)
+    lp = _settings(tolerance, bins, tilts, normal_azimuths, max_tilt)
     if not (isinstance(threads, int) and threads >= 0):
         raise ValueError(f"`threads` = {threads} is invalid: must be an integer >= 0")
     text = sc.to_json()
@@ -458,13 +497,83 @@ def required_area_vs_sun_angle(
     parts = []
     for phi in az:
         names, values = _native.requirement_curve(
-            text, a.tolist(), float(phi), e.tolist(), tolerance, bins, threads
+            text, a.tolist(), float(phi), e.tolist(), threads=threads, **lp
         )
         parts.append(values)
     return RequirementCurve(
         angles=a,
-        azimuths=az,
+        sun_azimuths=az,
         reflectivities=e,
         columns=_table(names, np.concatenate(parts), (az.size, a.size, e.size)),
         units=_units(names),
+    )
+
+
+@dataclass(frozen=True)
+class RequirementGrid:
+    """The requirement over a sweep grid of scenarios (SI units, radians).
+
+    Attributes
+    ----------
+    axes : dict of str to numpy.ndarray
+        The grid's axes, in their own units (``dinc_deg`` in deg, ``radius_m`` in m, ...).
+    reflectivities : numpy.ndarray
+        Sail reflectivities [-], shape (n_sails,).
+    columns : dict of str to numpy.ndarray
+        As :class:`RequirementMap`'s, shaped (*axis sizes, n_sails) (``day`` is NaN).
+    units : dict of str to str
+        The unit of each column.
+    """
+
+    axes: dict[str, _F64]
+    reflectivities: _F64
+    columns: dict[str, _F64]
+    units: dict[str, str]
+
+    def __getitem__(self, name: str) -> _F64:
+        """The column ``name``, shaped (*axis sizes, n_sails)."""
+        return self.columns[name]
+
+
+def required_area_sweep(
+    grid: Mapping[str, npt.ArrayLike],
+    base: ScenarioLike | None = None,
+    reflectivities: Sequence[float] = (0.0, 0.9),
+    *,
+    tolerance: float = 0.01,
+    bins: int = 24,
+    tilts: int = 3,
+    normal_azimuths: int = 8,
+    max_tilt: float = _MAX_TILT,
+    threads: int = 0,
+) -> RequirementGrid:
+    """The required sail A/m0 [m^2/kg] of every scenario of a sweep grid, as
+    :func:`required_area_to_mass` (one LP each, no propagation, in parallel).
+
+    Parameters
+    ----------
+    grid : mapping of str to array_like
+        Axes over the base scenario's fields, as :func:`sailform.sweep` takes them (e.g.
+        ``{"dinc_deg": [...], "sun.longitude_deg": [...]}``), the last varying fastest.
+    base : Scenario, dict, str or path, optional
+        The base scenario (default the paper's case).
+    reflectivities, tolerance, bins, tilts, normal_azimuths, max_tilt, threads
+        As :func:`required_area_map`.
+    """
+    from .sweeps import _clear_from_13a, _grid_axes
+
+    axes = _grid_axes(grid)
+    sc = as_scenario(base) if base is not None else paper_scenario()
+    e = _reflectivities(reflectivities)
+    lp = _settings(tolerance, bins, tilts, normal_azimuths, max_tilt)
+    if not (isinstance(threads, int) and threads >= 0):
+        raise ValueError(f"`threads` = {threads} is invalid: must be an integer >= 0")
+    doc = {
+        "base": _clear_from_13a(sc.data, list(axes)),
+        "axes": [{"field": name, "values": arr.tolist()} for name, arr in axes.items()],
+    }
+    names, values = _native.requirement_grid(json.dumps(doc), e.tolist(), threads=threads, **lp)
+    shape = (*(a.size for a in axes.values()), e.size)
+    return RequirementGrid(
+        axes=axes, reflectivities=e, columns=_table(names, values, shape), units=_units(names)
     )

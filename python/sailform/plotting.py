@@ -716,7 +716,7 @@ def figure_requirement_vs_sun_angle(c: RequirementCurve, *, title: str = "") -> 
     styles = ["-", ":", "-.", (0, (5, 1))]
     for j, refl in enumerate(c.reflectivities):
         color = f"C{j}"
-        for k, az in enumerate(c.azimuths):
+        for k, az in enumerate(c.sun_azimuths):
             am = c["area_to_mass"][k, :, j]
             label = f"{_sail_name(float(refl))}, Sun azimuth {np.degrees(az):.0f} deg"
             if refl == 0.0:

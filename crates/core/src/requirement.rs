@@ -354,6 +354,12 @@ fn validate(
     if !(p.max_tilt.is_finite() && (0.0..FRAC_PI_2).contains(&p.max_tilt)) {
         return Err(invalid("max_tilt", p.max_tilt, "must be in [0, pi/2) rad"));
     }
+    if p.tilts > 30 {
+        return Err(invalid("tilts", p.tilts as f64, "must be at most 30"));
+    }
+    if p.azimuths > 72 {
+        return Err(invalid("azimuths", p.azimuths as f64, "must be at most 72"));
+    }
     Ok(())
 }
 

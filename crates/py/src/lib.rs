@@ -74,10 +74,21 @@ mod _native {
         (MAP_COLUMNS.to_vec(), array.into_pyarray(py))
     }
 
-    fn requirement_settings(tolerance: f64, bins: usize) -> RequirementSettings {
+    /// The LP's settings: `tolerance`, `bins` u-bins, and the reflective sail's candidate
+    /// normals, `tilts` tilts up to `max_tilt` [rad] in `azimuths` directions.
+    fn requirement_settings(
+        tolerance: f64,
+        bins: usize,
+        tilts: usize,
+        azimuths: usize,
+        max_tilt: f64,
+    ) -> RequirementSettings {
         RequirementSettings {
             planner: PlannerSettings {
                 bins,
+                tilts,
+                azimuths,
+                max_tilt,
                 ..PlannerSettings::default()
             },
             tolerance,
@@ -551,18 +562,23 @@ mod _native {
     /// at t = 0 (its elements taken as mean elements) with a sail of `reflectivity`, as the
     /// JSON text of the core's `Requirement` (SI, radians; `area_to_mass` [m^2/kg] is NaN,
     /// written null, when infeasible). `tolerance` is the residual allowed on i, a, q, k as a
-    /// fraction of the largest weighted target element; `bins` the u-bins per revolution.
+    /// fraction of the largest weighted target element; `bins` the u-bins per revolution;
+    /// `tilts`, `azimuths` and `max_tilt` [rad] the reflective sail's candidate normals (the
+    /// planner's: tilts of max_tilt k / tilts from S, k = 1..tilts, in `azimuths` directions).
     #[pyfunction(name = "requirement")]
-    #[pyo3(signature = (scenario_json, reflectivity, tolerance = 0.01, bins = 24))]
+    #[pyo3(signature = (scenario_json, reflectivity, tolerance = 0.01, bins = 24, tilts = 3, azimuths = 8, max_tilt = std::f64::consts::FRAC_PI_3))]
     fn requirement_py(
         py: Python<'_>,
         scenario_json: &str,
         reflectivity: f64,
         tolerance: f64,
         bins: usize,
+        tilts: usize,
+        azimuths: usize,
+        max_tilt: f64,
     ) -> PyResult<String> {
         let scenario = Scenario::from_json_str(scenario_json).map_err(to_py_err)?;
-        let settings = requirement_settings(tolerance, bins);
+        let settings = requirement_settings(tolerance, bins, tilts, azimuths, max_tilt);
         let r = py
             .detach(|| requirement::requirement_for_scenario(&scenario, reflectivity, &settings))
             .map_err(to_py_err)?;
@@ -578,7 +594,7 @@ mod _native {
     /// Returns `(columns, values)`: the column names and an (n_rows, n_columns) float64
     /// array, one row per (day, radius, dinc, reflectivity), the last varying fastest.
     #[pyfunction]
-    #[pyo3(signature = (days, radii, dincs, reflectivities, year = 2026, shadow = "cylindrical", pressure = SOLAR_PRESSURE, tolerance = 0.01, bins = 24, threads = 0))]
+    #[pyo3(signature = (days, radii, dincs, reflectivities, year = 2026, shadow = "cylindrical", pressure = SOLAR_PRESSURE, tolerance = 0.01, bins = 24, tilts = 3, azimuths = 8, max_tilt = std::f64::consts::FRAC_PI_3, threads = 0))]
     fn requirement_map<'py>(
         py: Python<'py>,
         days: Vec<f64>,
@@ -590,6 +606,9 @@ mod _native {
         pressure: f64,
         tolerance: f64,
         bins: usize,
+        tilts: usize,
+        azimuths: usize,
+        max_tilt: f64,
         threads: usize,
     ) -> PyResult<TableOut<'py>> {
         if !(pressure.is_finite() && pressure > 0.0) {
@@ -606,7 +625,7 @@ mod _native {
             reflectivities,
             pressure,
             shadow: shadow_from_py(shadow)?,
-            settings: requirement_settings(tolerance, bins),
+            settings: requirement_settings(tolerance, bins, tilts, azimuths, max_tilt),
             threads,
         };
         let t = py.detach(|| requirement::map(&spec)).map_err(to_py_err)?;
@@ -619,7 +638,7 @@ mod _native {
     /// in-plane Sun component along the node line), for each reflectivity: `(columns,
     /// values)` as `requirement_map`, angle slowest.
     #[pyfunction]
-    #[pyo3(signature = (scenario_json, angles, azimuth, reflectivities, tolerance = 0.01, bins = 24, threads = 0))]
+    #[pyo3(signature = (scenario_json, angles, azimuth, reflectivities, tolerance = 0.01, bins = 24, tilts = 3, azimuths = 8, max_tilt = std::f64::consts::FRAC_PI_3, threads = 0))]
     fn requirement_curve<'py>(
         py: Python<'py>,
         scenario_json: &str,
@@ -628,10 +647,13 @@ mod _native {
         reflectivities: Vec<f64>,
         tolerance: f64,
         bins: usize,
+        tilts: usize,
+        azimuths: usize,
+        max_tilt: f64,
         threads: usize,
     ) -> PyResult<TableOut<'py>> {
         let scenario = Scenario::from_json_str(scenario_json).map_err(to_py_err)?;
-        let settings = requirement_settings(tolerance, bins);
+        let settings = requirement_settings(tolerance, bins, tilts, azimuths, max_tilt);
         let t = py
             .detach(|| {
                 let base = requirement::scenario_input(&scenario, 0.0)?;
@@ -651,13 +673,16 @@ mod _native {
     /// The requirement of every scenario of a sweep grid (JSON text, as `expand_grid`) for
     /// each reflectivity: `(columns, values)` as `requirement_map`, scenario slowest.
     #[pyfunction]
-    #[pyo3(signature = (grid_json, reflectivities, tolerance = 0.01, bins = 24, threads = 0))]
+    #[pyo3(signature = (grid_json, reflectivities, tolerance = 0.01, bins = 24, tilts = 3, azimuths = 8, max_tilt = std::f64::consts::FRAC_PI_3, threads = 0))]
     fn requirement_grid<'py>(
         py: Python<'py>,
         grid_json: &str,
         reflectivities: Vec<f64>,
         tolerance: f64,
         bins: usize,
+        tilts: usize,
+        azimuths: usize,
+        max_tilt: f64,
         threads: usize,
     ) -> PyResult<TableOut<'py>> {
         let grid: Grid = serde_json::from_str(grid_json).map_err(|e| {
@@ -665,7 +690,7 @@ mod _native {
                 "grid: {e}"
             )))
         })?;
-        let settings = requirement_settings(tolerance, bins);
+        let settings = requirement_settings(tolerance, bins, tilts, azimuths, max_tilt);
         let t = py
             .detach(|| requirement::grid(&grid, &reflectivities, &settings, threads))
             .map_err(to_py_err)?;
