@@ -644,8 +644,14 @@ def plot_requirement_map(
         reason = m["reason"][day_index, :, :, sail_index].T
         if (reason[~feasible] == 1).any():
             dp = np.nanmax(np.abs(m["node_only_p_per_rev"][day_index, :, :, sail_index]))
-            de = np.nanmax(m["node_only_e_per_rev"][day_index, :, :, sail_index])
-            text = f"{_BLACK_CANNOT}\nnode only leaves |dp| <= {dp:.2g} m/rev, de <= {de:.2g}/rev"
+            # The growth of e as metres of relative-orbit size, a de.
+            ade = np.nanmax(
+                m["node_only_e_per_rev"][day_index, :, :, sail_index] * m.radii[:, None]
+            )
+            text = (
+                f"{_BLACK_CANNOT}\n(dashed: A/m0 for the node alone; it leaves\n"
+                f"|dp| up to {dp:.2g} m/rev and a de up to {ade:.2g} m/rev)"
+            )
         else:
             text = "no sail holds the formation here"
         ax.text(
