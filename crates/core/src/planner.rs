@@ -247,6 +247,25 @@ fn arc_nodes(orbit: &OrbitPath, u1: f64, u2: f64) -> ArcNodes {
     })
 }
 
+/// The sail's Gauss rates d(Omega, i, p, q, k)/du at one node: the frame and the rates at the
+/// (osculating) elements `el_u` and their own u; the Sun at the mean u, which stands for the
+/// time.
+fn node_rates(
+    mu: f64,
+    el_u: &OrbitElements,
+    u_mean: f64,
+    sun: &SunPath,
+    pressure: f64,
+    sail: &SailLimits,
+    attitude: &Attitude,
+) -> [f64; 5] {
+    let m = osc_matrix(el_u.raan, el_u.inc, el_u.u);
+    let s = sun.at(u_mean);
+    let n = attitude.normal(&s, &m);
+    let f = m * sail_acceleration(pressure, sail.area_to_mass, sail.reflectivity, &s, &n);
+    gauss_rates_first_order(mu, el_u, el_u.u, &f)
+}
+
 fn nodes_sensitivity(
     mu: f64,
     nodes: &ArcNodes,
@@ -257,13 +276,7 @@ fn nodes_sensitivity(
 ) -> [f64; 5] {
     let mut acc = [0.0; 5];
     for (hw, u_mean, el_u) in nodes {
-        // The frame and the rates at the (osculating) elements and their own u; the Sun at the
-        // mean u, which stands for the time.
-        let m = osc_matrix(el_u.raan, el_u.inc, el_u.u);
-        let s = sun.at(*u_mean);
-        let n = attitude.normal(&s, &m);
-        let f = m * sail_acceleration(pressure, sail.area_to_mass, sail.reflectivity, &s, &n);
-        let r = gauss_rates_first_order(mu, el_u, el_u.u, &f);
+        let r = node_rates(mu, el_u, *u_mean, sun, pressure, sail, attitude);
         // a from p, q, k point by point: da = (dp + 2 a (q dq + k dk)) / (1 - e²).
         let e2 = el_u.q * el_u.q + el_u.k * el_u.k;
         let a = el_u.p / (1.0 - e2);
@@ -405,7 +418,20 @@ pub fn plan_on(
         let (u1, u2) = (b as f64 * du, (b + 1) as f64 * du);
         let part = match shadow {
             ShadowModel::None => Some((u1, u2)),
-            _ => lit_part(el, &sun.at(0.5 * (u1 + u2)), body_radius, u1, u2),
+            _ => {
+                let s_mid = sun.at(0.5 * (u1 + u2));
+                lit_part(el, &s_mid, body_radius, u1, u2).map(|(l1, l2)| {
+                    // Shadow edges inside the bin, refined on the orbit the sail flies.
+                    let edge = |u: f64| {
+                        if u > u1 && u < u2 {
+                            refine_shadow_edge(mu, orbit, &s_mid, body_radius, u).clamp(u1, u2)
+                        } else {
+                            u
+                        }
+                    };
+                    (edge(l1), edge(l2))
+                })
+            }
         };
         lit_parts.push(part);
         let Some((l1, l2)) = part else {
@@ -427,7 +453,7 @@ pub fn plan_on(
     let ident = nalgebra::Matrix3::identity();
     let normal_of = |c: usize| cands[c].normal(&s0, &ident);
     let mut allowed: Option<(Vector3<f64>, f64)> = None;
-    let (x, status, arcs, duty, eff, slew) = loop {
+    let (_x, status, arcs, duty, eff, slew, achieved) = loop {
         let active: Vec<bool> = cols
             .iter()
             .map(|(_, c, _)| {
@@ -442,25 +468,62 @@ pub fn plan_on(
             .filter(|(_, a)| **a)
             .map(|(c, _)| *c)
             .collect();
-        let (xu, status) =
-            solve_polished(&used_cols, nb, &wts, target, settings, sail.area_to_mass)?;
-        let mut it = xu.iter();
-        let x: Vec<f64> = active
-            .iter()
-            .map(|a| {
-                if *a {
-                    *it.next().expect("one per active")
-                } else {
-                    0.0
+        // A fraction x of a bin flies a centred sub-arc, whose effect is x times the whole
+        // bin's only to second order in the bin width (relative error about
+        // (1 - x²) w² / 24, 0.3% at 24 bins): a few partly used mirror bins at 15 m²/kg leave
+        // some 0.1-0.3 m of a per revolution unplanned once the Sun is off the normal. So
+        // the profile's exact change is computed on its arcs and the target corrected for
+        // the difference, twice (a fixed point; it converges because the error varies
+        // slowly with the fractions).
+        let mut goal = *target;
+        let mut pass = 0;
+        let (x, status, arcs, duty, eff, exact) = loop {
+            let (xu, status) =
+                solve_polished(&used_cols, nb, &wts, &goal, settings, sail.area_to_mass)?;
+            let mut it = xu.iter();
+            let x: Vec<f64> = active
+                .iter()
+                .map(|a| {
+                    if *a {
+                        *it.next().expect("one per active")
+                    } else {
+                        0.0
+                    }
+                })
+                .collect();
+            let (arcs, duty, eff) = build_arcs(&cols, &x, &lit_parts, &cands, sail);
+            let mut exact = [0.0; 5];
+            for a in &arcs {
+                let g = arc_sensitivity_on(
+                    mu,
+                    orbit,
+                    sun,
+                    pressure,
+                    &SailLimits {
+                        area_to_mass: a.area_to_mass,
+                        ..*sail
+                    },
+                    &a.attitude,
+                    a.u_start,
+                    a.u_end,
+                );
+                for e in 0..5 {
+                    exact[e] += g[e];
                 }
-            })
-            .collect();
-        let (arcs, duty, eff) = build_arcs(&cols, &x, &lit_parts, &cands, sail);
+            }
+            pass += 1;
+            if pass == 3 || status.starts_with(QP_FAILED) {
+                break (x, status, arcs, duty, eff, exact);
+            }
+            for e in 0..5 {
+                goal[e] += target[e] - exact[e];
+            }
+        };
         let slew = slew_travel(&arcs, &s0);
         let fits = settings.max_slew.is_none_or(|m| slew <= m + 1e-12);
         let half = allowed.map_or(settings.max_tilt, |(_, h)| 0.5 * h);
         if fits || half < 1e-4 {
-            break (x, status, arcs, duty, eff, slew);
+            break (x, status, arcs, duty, eff, slew, exact);
         }
         // The dominant normal: the candidate carrying the largest total fraction.
         let mut per_cand = vec![0.0; cands.len()];
@@ -472,12 +535,6 @@ pub fn plan_on(
             .unwrap_or(0);
         allowed = Some((normal_of(dominant), half));
     };
-    let mut achieved = [0.0; 5];
-    for ((_, _, g), xi) in cols.iter().zip(&x) {
-        for e in 0..5 {
-            achieved[e] += xi * g[e];
-        }
-    }
     let schedule =
         ArcSchedule::new(arcs).map_err(|e| PlanError::Solver(format!("profile: {e}")))?;
     let mut residual_m = [0.0; 5];
@@ -561,6 +618,49 @@ fn lit_part(
         .max_by(|x, y| (x.1 - x.0).total_cmp(&(y.1 - y.0)))
         .expect("at least one piece");
     (l2 - l1 > 1e-6 * (u2 - u1)).then_some((l1, l2))
+}
+
+/// The mean argument of latitude [rad] near `u0` where the orbit along `orbit` crosses the
+/// edge of the cylindrical shadow of a body of radius `body_radius` [m] for Sun direction
+/// `sun`: the root of |r|² - (r.S)² - R² (the distance from the shadow axis equal to R),
+/// by the secant method from the circular-orbit estimate `u0` of [`lit_part`]. The
+/// osculating orbit differs from the mean circle by J2's short-period terms (some 1e-3 rad
+/// in u, 3e-4 rad in the plane, kilometres in r), which move the edge by about 1e-3 rad:
+/// at 15 m²/kg a mirror bin changes a by some 140 m per radian of arc, so an edge 1e-3 rad
+/// off is 0.1 m of a per revolution that the plan does not know about.
+fn refine_shadow_edge(
+    mu: f64,
+    orbit: &OrbitPath,
+    sun: &Vector3<f64>,
+    body_radius: f64,
+    u0: f64,
+) -> f64 {
+    let f = |u: f64| {
+        let st = orbit.at(u).to_state(mu);
+        let r = Vector3::new(st[0], st[1], st[2]);
+        let rs = r.dot(sun);
+        r.norm_squared() - rs * rs - body_radius * body_radius
+    };
+    let (mut a, mut b) = (u0, u0 + 1e-4);
+    let (mut fa, mut fb) = (f(a), f(b));
+    for _ in 0..8 {
+        if fb == fa {
+            break;
+        }
+        let c = b - fb * (b - a) / (fb - fa);
+        (a, fa) = (b, fb);
+        b = c;
+        fb = f(b);
+        if (b - a).abs() < 1e-12 {
+            break;
+        }
+    }
+    // A secant that wandered (no edge nearby) keeps the estimate.
+    if b.is_finite() && (b - u0).abs() < 0.05 {
+        b
+    } else {
+        u0
+    }
 }
 
 /// [`solve_fractions`], then a polish: interior-point solutions sit a hair inside their

@@ -123,3 +123,115 @@ fn maintain_needs_the_sail_size() {
     .unwrap_err();
     assert!(err.to_string().contains("sail.area_to_mass"), "{err}");
 }
+
+#[test]
+fn one_planned_revolution_does_what_the_plan_says() {
+    // Open loop, one revolution of the paper's deputy (after the along-track fix) with a
+    // mirror of 15 m²/kg and the Sun 20 deg off the (13a) direction: the plan cancels the
+    // node drift and raises a by 0.5 m. The independent model is the integrated Gauss
+    // equations (J2 + sail, DOP853 at 1e-13) with and without the sail from the same start,
+    // both mapped to mean elements at the next node. (The 0.02 m allowed on a is what one
+    // bin's second-order terms and the J2 x sail coupling leave; the closed loop's observer
+    // learns what remains.)
+    use nalgebra::{Rotation3, Vector3};
+    use sailform_core::control::{Arc, ArcSchedule};
+    use sailform_core::dynamics::{Dynamics, propagate_gauss_u};
+    use sailform_core::maintain::{j2_mean_drift, osculating_u};
+    use sailform_core::mean::{
+        EccentricityTarget, MeanRates, match_along_track_rate, osculating_to_mean,
+    };
+    use sailform_core::perturbations::{Force, J2, Sail};
+    use sailform_core::planner::{OrbitPath, PlannerSettings, SailLimits, SunPath, plan_on};
+    use sailform_core::sun::SunModel;
+    use std::f64::consts::TAU;
+
+    let f = Scenario::paper().resolve().unwrap().formation;
+    let body = f.env.body;
+    let d0 = match_along_track_rate(&body, &f.chief, &f.deputy, EccentricityTarget::MatchChief)
+        .unwrap()
+        .deputy;
+    let c_mean = osculating_to_mean(&body, &f.chief).unwrap();
+    let d_mean = osculating_to_mean(&body, &d0).unwrap();
+    let inp = f.design_input(0.0, &f.chief, &d0);
+    let s = Rotation3::from_axis_angle(&Vector3::z_axis(), 20f64.to_radians()) * inp.sun_dir;
+    let j2 = j2_mean_drift(&body, &c_mean, &d_mean, body.period(c_mean.a()));
+    let target = [-j2[0], 0.0, 0.5, 0.0, 0.0];
+    let rates = MeanRates::of(&body, &d_mean);
+    let sail = SailLimits {
+        area_to_mass: 15.0,
+        reflectivity: 1.0,
+    };
+    let path = OrbitPath {
+        mean: d_mean,
+        raan_rate: rates.raan / rates.arg_lat,
+        body: Some(&body),
+    };
+    let p = plan_on(
+        body.mu,
+        body.radius,
+        &path,
+        &SunPath::fixed(s),
+        inp.pressure,
+        ShadowModel::None,
+        &sail,
+        &target,
+        &PlannerSettings::default(),
+    )
+    .unwrap();
+    let arcs: Vec<Arc> = p
+        .schedule
+        .arcs()
+        .iter()
+        .map(|a| {
+            let s0 = osculating_u(&body, &d_mean, a.u_start).clamp(0.0, TAU - 1e-9);
+            let s1 = osculating_u(&body, &d_mean, a.u_end).min(s0 + TAU);
+            Arc {
+                u_start: s0,
+                u_end: s1.max(s0 + 1e-9),
+                ..*a
+            }
+        })
+        .collect();
+    let schedule = ArcSchedule::new(arcs).unwrap();
+    let mut env = f.env;
+    env.sun = SunModel::Direction {
+        direction: s,
+        obliquity: 0.409,
+    };
+    let mut settings = f.integrator;
+    settings.rtol = 1e-13;
+    settings.atol = 1e-13;
+    let end_mean = |forces: &[Force]| {
+        let dynamics = Dynamics {
+            env: &env,
+            forces,
+            control: &schedule,
+        };
+        let end = propagate_gauss_u(&dynamics, &d0, 0.0, d0.u + TAU, &settings, |_| {}).unwrap();
+        let mut e = end.elements;
+        e.u -= TAU;
+        osculating_to_mean(&body, &e).unwrap()
+    };
+    let without = end_mean(&[Force::J2(J2 { body })]);
+    let with = end_mean(&[
+        Force::J2(J2 { body }),
+        Force::Sail(Sail { reflectivity: 1.0 }),
+    ]);
+    let d_raan = with.raan - without.raan;
+    let d_a = with.a() - without.a();
+    assert!(
+        (p.achieved[0] - target[0]).abs() < 1e-3 * target[0] && (p.achieved[2] - 0.5).abs() < 1e-3,
+        "{:?}",
+        p.achieved
+    );
+    assert!(
+        (d_raan / p.achieved[0] - 1.0).abs() < 2e-3,
+        "{d_raan} vs {}",
+        p.achieved[0]
+    );
+    assert!(
+        (d_a - p.achieved[2]).abs() < 0.02,
+        "{d_a} m vs {} m",
+        p.achieved[2]
+    );
+}
