@@ -68,3 +68,27 @@ def test_differential_drift_is_eq_5() -> None:
     d = sailform.differential_j2_drift(chief, deputy)
     assert d.raan == pytest.approx(expected, rel=1e-12)
     assert (d.inc, d.p, d.q, d.k) == (0.0, 0.0, 0.0, 0.0)
+
+
+def test_sun_synchronous_inclination_from_the_closed_form() -> None:
+    # cos i = -(2 pi / 365.2422 d) / ((3/2) n J2 (R/a)^2), evaluated here independently; the
+    # commonly tabulated 98.2 deg at 700 km altitude.
+    import math
+
+    import pytest
+
+    import sailform
+
+    body = sailform.EARTH
+    for a in (7.0e6, 7.078137e6, 7.4e6):
+        n = math.sqrt(body.mu / a**3)
+        cos_i = -(2 * math.pi / (365.2422 * 86400.0)) / (1.5 * n * body.j2 * (body.radius / a) ** 2)
+        expected = math.degrees(math.acos(cos_i))
+        assert sailform.sun_synchronous_inclination_deg(a) == pytest.approx(expected, abs=1e-9)
+    assert sailform.sun_synchronous_inclination_deg(body.radius + 700e3) == pytest.approx(
+        98.19, abs=0.01
+    )
+    with pytest.raises(ValueError, match="`a` = 20000000"):
+        sailform.sun_synchronous_inclination_deg(2.0e7)
+    with pytest.raises(ValueError, match="`e` = 1.5"):
+        sailform.sun_synchronous_inclination_deg(7.0e6, e=1.5)

@@ -90,6 +90,32 @@ def j2_drift(elements: OrbitElements, body: Body = EARTH) -> ElementDrift:
     return ElementDrift(*_native.j2_drift(astuple(elements), body.mu, body.radius, body.j2))
 
 
+def sun_synchronous_inclination_deg(a_m: float, e: float = 0.0, body: Body = EARTH) -> float:
+    """Inclination [deg] of a Sun-synchronous orbit: the first-order secular J2 node rate
+    -(3/2) n J2 (R/p)^2 cos(i) equal to the Sun's mean motion (360 deg per tropical year of
+    365.2422 days).
+
+    Parameters
+    ----------
+    a_m : float
+        Mean semi-major axis [m] (the orbit radius of a circular orbit).
+    e : float
+        Mean eccentricity [-] (default 0).
+    body : Body
+        Central body (mu [m^3/s^2], radius [m], J2).
+
+    Raises
+    ------
+    ValueError
+        ``a`` not above the body's radius or too high for J2 to turn the node with the Sun
+        (about 12,350 km for Earth), ``e`` outside [0, 1), naming the field and value.
+    """
+    inc = _native.sun_synchronous_inclination(
+        float(a_m), float(e), body.mu, body.radius, body.j2
+    )
+    return math.degrees(inc)
+
+
 def differential_j2_drift(
     chief: OrbitElements, deputy: OrbitElements, body: Body = EARTH
 ) -> ElementDrift:

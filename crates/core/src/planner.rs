@@ -408,44 +408,22 @@ pub fn plan_on(
     }
     let cands = candidates(settings, sail.reflectivity);
     let nb = settings.bins;
-    let du = TAU / nb as f64;
     let wts = weights(el);
-    // Columns: (bin, candidate) for the lit part of each bin.
-    let mut cols: Vec<(usize, usize, [f64; 5])> = Vec::with_capacity(nb * cands.len());
-    let mut lit_parts: Vec<Option<(f64, f64)>> = Vec::with_capacity(nb);
-    let mut lit_total = 0.0;
-    for b in 0..nb {
-        let (u1, u2) = (b as f64 * du, (b + 1) as f64 * du);
-        let part = match shadow {
-            ShadowModel::None => Some((u1, u2)),
-            _ => {
-                let s_mid = sun.at(0.5 * (u1 + u2));
-                lit_part(el, &s_mid, body_radius, u1, u2).map(|(l1, l2)| {
-                    // Shadow edges inside the bin, refined on the orbit the sail flies.
-                    let edge = |u: f64| {
-                        if u > u1 && u < u2 {
-                            refine_shadow_edge(mu, orbit, &s_mid, body_radius, u).clamp(u1, u2)
-                        } else {
-                            u
-                        }
-                    };
-                    (edge(l1), edge(l2))
-                })
-            }
-        };
-        lit_parts.push(part);
-        let Some((l1, l2)) = part else {
-            continue;
-        };
-        lit_total += l2 - l1;
-        let nodes = arc_nodes(orbit, l1, l2);
-        for (c, att) in cands.iter().enumerate() {
-            let g = nodes_sensitivity(mu, &nodes, sun, pressure, sail, att);
-            if g.iter().any(|x| x.abs() > 0.0) {
-                cols.push((b, c, g));
-            }
-        }
-    }
+    let Columns {
+        cols,
+        lit_parts,
+        lit_total,
+    } = columns(
+        mu,
+        body_radius,
+        orbit,
+        sun,
+        pressure,
+        shadow,
+        sail,
+        &cands,
+        nb,
+    );
     // Fractions, then the schedule; with a slew limit, re-solved on a shrinking cone of
     // candidate normals about the plan's dominant one until the normal's travel over the
     // revolution fits.
@@ -567,6 +545,75 @@ pub fn plan_on(
         limits,
         status,
     })
+}
+
+/// The planner's columns: for each bin of u its lit part (None: all in shadow) and, for each
+/// candidate normal, the change of (Omega, i, a, q, k) from the sail flying it over that part.
+pub(crate) struct Columns {
+    /// (bin, candidate, sensitivity) with a non-zero sensitivity.
+    pub cols: Vec<(usize, usize, [f64; 5])>,
+    /// The lit part of each bin (mean u [rad]).
+    pub lit_parts: Vec<Option<(f64, f64)>>,
+    /// Total lit length [rad].
+    pub lit_total: f64,
+}
+
+/// The sensitivities of `nb` equal bins of u along `orbit` for the candidate normals
+/// `cands`, on the lit part of each bin (shadow edges from the circular-orbit estimate of
+/// [`lit_part`], refined on the orbit by [`refine_shadow_edge`]).
+pub(crate) fn columns(
+    mu: f64,
+    body_radius: f64,
+    orbit: &OrbitPath,
+    sun: &SunPath,
+    pressure: f64,
+    shadow: ShadowModel,
+    sail: &SailLimits,
+    cands: &[Attitude],
+    nb: usize,
+) -> Columns {
+    let el = &orbit.mean;
+    let du = TAU / nb as f64;
+    let mut cols: Vec<(usize, usize, [f64; 5])> = Vec::with_capacity(nb * cands.len());
+    let mut lit_parts: Vec<Option<(f64, f64)>> = Vec::with_capacity(nb);
+    let mut lit_total = 0.0;
+    for b in 0..nb {
+        let (u1, u2) = (b as f64 * du, (b + 1) as f64 * du);
+        let part = match shadow {
+            ShadowModel::None => Some((u1, u2)),
+            _ => {
+                let s_mid = sun.at(0.5 * (u1 + u2));
+                lit_part(el, &s_mid, body_radius, u1, u2).map(|(l1, l2)| {
+                    // Shadow edges inside the bin, refined on the orbit the sail flies.
+                    let edge = |u: f64| {
+                        if u > u1 && u < u2 {
+                            refine_shadow_edge(mu, orbit, &s_mid, body_radius, u).clamp(u1, u2)
+                        } else {
+                            u
+                        }
+                    };
+                    (edge(l1), edge(l2))
+                })
+            }
+        };
+        lit_parts.push(part);
+        let Some((l1, l2)) = part else {
+            continue;
+        };
+        lit_total += l2 - l1;
+        let nodes = arc_nodes(orbit, l1, l2);
+        for (c, att) in cands.iter().enumerate() {
+            let g = nodes_sensitivity(mu, &nodes, sun, pressure, sail, att);
+            if g.iter().any(|x| x.abs() > 0.0) {
+                cols.push((b, c, g));
+            }
+        }
+    }
+    Columns {
+        cols,
+        lit_parts,
+        lit_total,
+    }
 }
 
 /// The lit part [l1, l2] of the bin [u1, u2] of mean argument of latitude [rad], or None if

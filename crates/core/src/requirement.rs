@@ -50,7 +50,7 @@ use crate::design::SUN_NORMAL_MIN;
 use crate::elements::{ElementsError, OrbitElements};
 use crate::maintain::j2_mean_drift;
 use crate::mean::MeanRates;
-use crate::planner::{PlannerSettings, SailLimits, SunPath, arc_sensitivity, candidates, weights};
+use crate::planner::{PlannerSettings, SailLimits, SunPath, candidates, weights};
 use crate::scenario::{Scenario, ScenarioError};
 use crate::shadow::ShadowModel;
 use crate::sun::{analytic_sun, direction_from_longitude, julian_date};
@@ -95,7 +95,7 @@ pub struct RequirementInput {
     pub pressure: f64,
     /// The sail's specular reflectivity eps' in [0, 1] (0: black, eq. 7).
     pub reflectivity: f64,
-    /// Shadow model (bins whose middle is in shadow get no force).
+    /// Shadow model (the sail gives no force on the shadowed part of each bin).
     pub shadow: ShadowModel,
 }
 
@@ -367,57 +367,29 @@ fn validate(
 type Column = (usize, [f64; 5]);
 
 /// The columns of the lit bins, and the number of bins in shadow.
-fn columns(inp: &RequirementInput, settings: &PlannerSettings) -> (Vec<Column>, usize) {
+fn columns(inp: &RequirementInput, settings: &PlannerSettings) -> (Vec<Column>, f64) {
+    // The planner's own columns at unit A/m0, on the frozen mean orbit with the node
+    // regressing (the requirement is a property of the mean geometry).
     let cands: Vec<Attitude> = candidates(settings, inp.reflectivity);
-    let nb = settings.bins;
-    let du = TAU / nb as f64;
     let unit = SailLimits {
         area_to_mass: 1.0,
         reflectivity: inp.reflectivity,
     };
-    let mu = inp.body.mu;
-    let mut cols = Vec::with_capacity(nb * cands.len());
-    let mut shadowed = 0;
-    for b in 0..nb {
-        let (u1, u2) = (b as f64 * du, (b + 1) as f64 * du);
-        let mid = OrbitElements {
-            u: 0.5 * (u1 + u2),
-            ..inp.deputy
-        };
-        let lit = match inp.shadow {
-            ShadowModel::None => 1.0,
-            model => {
-                let st = mid.to_state(mu);
-                let r = Vector3::new(st[0], st[1], st[2]);
-                model.illumination(
-                    &r,
-                    &(inp.sun.at(mid.u) * ASTRONOMICAL_UNIT),
-                    inp.body.radius,
-                )
-            }
-        };
-        if lit < 0.5 {
-            shadowed += 1;
-            continue;
-        }
-        for att in &cands {
-            let g = arc_sensitivity(
-                mu,
-                &inp.deputy,
-                inp.raan_rate,
-                &inp.sun,
-                inp.pressure,
-                &unit,
-                att,
-                u1,
-                u2,
-            );
-            if g.iter().any(|x| *x != 0.0) {
-                cols.push((b, g));
-            }
-        }
-    }
-    (cols, shadowed)
+    let c = crate::planner::columns(
+        inp.body.mu,
+        inp.body.radius,
+        &crate::planner::OrbitPath::frozen(&inp.deputy, inp.raan_rate),
+        &inp.sun,
+        inp.pressure,
+        inp.shadow,
+        &unit,
+        &cands,
+        settings.bins,
+    );
+    (
+        c.cols.into_iter().map(|(b, _, g)| (b, g)).collect(),
+        1.0 - c.lit_total / TAU,
+    )
 }
 
 /// How the LP holds an element.
@@ -579,8 +551,7 @@ pub fn requirement(
     let wts = weights(&inp.deputy);
     let sun = SunGeometry::new(&inp.sun.start.normalize(), inp.deputy.raan, inp.deputy.inc);
     let nb = settings.planner.bins;
-    let (cols, shadowed) = columns(inp, &settings.planner);
-    let shadow_fraction = shadowed as f64 / nb as f64;
+    let (cols, shadow_fraction) = columns(inp, &settings.planner);
     let scale = (0..5)
         .map(|e| (wts[e] * target[e]).abs())
         .fold(0.0, f64::max);

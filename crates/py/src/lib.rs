@@ -319,6 +319,15 @@ mod _native {
         Ok(drift_to_py(&averaged::j2_drift(&body, &el)))
     }
 
+    /// Inclination [rad] of a Sun-synchronous orbit of mean semi-major axis `a` [m] and
+    /// eccentricity `e` about a body (mu [m^3/s^2], radius [m], j2).
+    #[pyfunction]
+    fn sun_synchronous_inclination(a: f64, e: f64, mu: f64, radius: f64, j2: f64) -> PyResult<f64> {
+        body_from_py(mu, radius, j2)?
+            .sun_synchronous_inclination(a, e)
+            .map_err(to_py_err)
+    }
+
     /// Differential J2 drift per revolution, deputy minus chief, eqs. (4)-(5).
     #[pyfunction]
     fn differential_j2_drift(
