@@ -76,7 +76,6 @@ def test_sun_synchronous_inclination_from_the_closed_form() -> None:
     import math
 
     import pytest
-
     import sailform
 
     body = sailform.EARTH

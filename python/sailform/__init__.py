@@ -32,7 +32,6 @@ from .averaged import (
     inc_from_13b,
     inc_from_13b_deg,
     j2_drift,
-    sun_synchronous_inclination_deg,
     longitudes_from_13a,
     longitudes_from_13a_deg,
     raan_from_13a,
@@ -40,6 +39,7 @@ from .averaged import (
     sail_drift_circular_black,
     sun_direction,
     sun_direction_deg,
+    sun_synchronous_inclination_deg,
 )
 from .elements import (
     EARTH,

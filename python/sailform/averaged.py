@@ -110,9 +110,7 @@ def sun_synchronous_inclination_deg(a_m: float, e: float = 0.0, body: Body = EAR
         ``a`` not above the body's radius or too high for J2 to turn the node with the Sun
         (about 12,350 km for Earth), ``e`` outside [0, 1), naming the field and value.
     """
-    inc = _native.sun_synchronous_inclination(
-        float(a_m), float(e), body.mu, body.radius, body.j2
-    )
+    inc = _native.sun_synchronous_inclination(float(a_m), float(e), body.mu, body.radius, body.j2)
     return math.degrees(inc)
 
 
