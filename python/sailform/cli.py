@@ -271,6 +271,11 @@ def _am_at(am: Any, dincs: Any, dinc: float) -> float:
     return float(np.exp(np.interp(math.log(dinc), np.log(dincs[ok]), np.log(am[ok]))))
 
 
+def _am_text(am: float) -> str:
+    """An A/m0 [m^2/kg] for the table, or "cannot hold" where no sail holds (NaN)."""
+    return f"{am:.2f}" if math.isfinite(am) else "cannot hold"
+
+
 def _maps(args: argparse.Namespace) -> int:
     import numpy as np
 
@@ -344,12 +349,13 @@ def _maps(args: argparse.Namespace) -> int:
             continue
         node = c["node_only_area_to_mass"][0, q, 0]
         refl = " ".join(
-            f"eps' {e:g} {c['area_to_mass'][0, q, s]:.2f}/{c['area_to_mass'][1, q, s]:.2f}"
+            f"eps' {e:g} {_am_text(c['area_to_mass'][0, q, s])}/"
+            f"{_am_text(c['area_to_mass'][1, q, s])}"
             for s, e in enumerate(c.reflectivities)
             if e > 0
         )
-        black = c["area_to_mass"][0, q, 0]
-        print(f"  {deg:4.0f} deg: black {black:.2f} (node only {node:.2f}), {refl}")
+        black = _am_text(c["area_to_mass"][0, q, 0])
+        print(f"  {deg:4.0f} deg: black {black} (node only {node:.2f}), {refl}")
     print("wrote: " + ", ".join(str(f) for f in files))
     return 0
 
