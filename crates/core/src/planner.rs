@@ -289,34 +289,9 @@ fn nodes_sensitivity(
 }
 
 /// The averaged per-revolution change of (Omega, i, a, q, k) from a sail flying `attitude` at
-/// full area over [u1, u2] (u from the node), for elements `el` frozen but for the node,
-/// which moves at `raan_rate` [rad per rad of u] (the J2 regression), and Sun direction
-/// `sun` (first order; eq. 1 with gamma = 1; a from p, q, k by
-/// da = (dp + 2 a (q dq + k dk)) / (1 - e²)). [`arc_sensitivity_on`] takes any [`OrbitPath`].
-pub fn arc_sensitivity(
-    mu: f64,
-    el: &OrbitElements,
-    raan_rate: f64,
-    sun: &SunPath,
-    pressure: f64,
-    sail: &SailLimits,
-    attitude: &Attitude,
-    u1: f64,
-    u2: f64,
-) -> [f64; 5] {
-    arc_sensitivity_on(
-        mu,
-        &OrbitPath::frozen(el, raan_rate),
-        sun,
-        pressure,
-        sail,
-        attitude,
-        u1,
-        u2,
-    )
-}
-
-/// [`arc_sensitivity`] along `orbit` (u1, u2: mean argument of latitude [rad]).
+/// full area over [u1, u2] (mean argument of latitude from the node [rad]) along `orbit`,
+/// with Sun direction `sun` (first order: eq. 1 with gamma = 1 at the orbit's elements; a
+/// from p, q, k by da = (dp + 2 a (q dq + k dk)) / (1 - e²), point by point).
 pub fn arc_sensitivity_on(
     mu: f64,
     orbit: &OrbitPath,

@@ -5,7 +5,7 @@
 //! ## The linear programme
 //! The sail's per-revolution changes of the deputy's (Omega, i, a, q, k) are linear in A/m0
 //! (eqs. 1, 6: every force scales with P A/m0). With the planner's columns G (one per
-//! u-bin and candidate normal, [`crate::planner::arc_sensitivity`] evaluated at A/m0 =
+//! u-bin and candidate normal, [`crate::planner::arc_sensitivity_on`] evaluated at A/m0 =
 //! 1 m²/kg) and y = (A/m0) x, where x is the fraction of the bin flown with that normal, a
 //! sail of A/m0 = s can fly y iff y >= 0 and the y of each bin sum to at most s. So the
 //! requirement is the linear programme
