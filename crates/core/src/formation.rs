@@ -573,23 +573,15 @@ pub fn simulate_all(
     keep_trajectory: bool,
     progress: Progress<'_>,
 ) -> Result<Vec<Run>, FormationError> {
-    f.validate()?;
-    let n = strategies.len().max(1) as f64;
-    let mut done = 0.0;
-    let chief = {
-        let mut p = |x: f64| progress(x / n);
-        sample_chief(f, &mut p)?
-    };
-    let mut runs = Vec::with_capacity(strategies.len());
-    for s in strategies {
-        let started = std::time::Instant::now();
-        let mut p = |x: f64| progress((done + x) / n);
-        let mut run = simulate_with_chief(f, s, keep_trajectory, &chief, &mut p)?;
-        run.wall_time = started.elapsed().as_secs_f64();
-        runs.push(run);
-        done += 1.0;
-    }
-    Ok(runs)
+    let specs: Vec<RunSpec> = strategies
+        .iter()
+        .map(|s| RunSpec {
+            label: s.label().to_string(),
+            strategy: s.clone(),
+            sail: f.sail,
+        })
+        .collect();
+    simulate_runs(f, &specs, keep_trajectory, progress)
 }
 
 /// One run of a comparison: a strategy, the sail it flies and its label in the results. It
