@@ -474,19 +474,25 @@ pub fn plan_on(
         };
         let slew = slew_travel(&arcs, &s0);
         let fits = settings.max_slew.is_none_or(|m| slew <= m + 1e-12);
-        let half = allowed.map_or(settings.max_tilt, |(_, h)| 0.5 * h);
-        if fits || half < 1e-4 {
+        if fits || allowed.is_some_and(|(_, h)| h < 1e-4) {
             break (x, status, arcs, duty, eff, slew, exact);
         }
-        // The dominant normal: the candidate carrying the largest total fraction.
+        // The cone of allowed normals is centred on the Sun direction (the untilted normal,
+        // candidate 0) and shrinks by a fifth from the widest tilt the plan used: the
+        // profiles tilt their normal to both sides to steer a, q and k, and a cone about S
+        // keeps both sides while it bounds the turns (a cone about the most used, tilted
+        // normal left pushes of one sign only, and a changed by decimetres per revolution).
         let mut per_cand = vec![0.0; cands.len()];
         for ((_, c, _), xi) in cols.iter().zip(&x) {
             per_cand[*c] += xi;
         }
-        let dominant = (0..cands.len())
-            .max_by(|a, b| per_cand[*a].total_cmp(&per_cand[*b]))
-            .unwrap_or(0);
-        allowed = Some((normal_of(dominant), half));
+        let centre = normal_of(0);
+        let widest = (0..cands.len())
+            .filter(|c| per_cand[*c] > 0.0)
+            .map(|c| normal_of(c).dot(&centre).clamp(-1.0, 1.0).acos())
+            .fold(0.0, f64::max);
+        let half = 0.8 * allowed.map_or(widest, |(_, h)| h.min(widest));
+        allowed = Some((centre, if half < 1e-4 { 0.0 } else { half }));
     };
     let schedule =
         ArcSchedule::new(arcs).map_err(|e| PlanError::Solver(format!("profile: {e}")))?;
