@@ -18,8 +18,12 @@
 //!     times, [`along_track_at_node`]) against the rate -(s - s0) / tau_along that would
 //!     close the along-track error, turned into a change of a over tau_a revolutions (a mean-a
 //!     offset of 1 m drifts the deputy along-track by -3 pi m per revolution).
-//! - **Plan.** [`crate::planner::plan`] picks the profile within the sail's area and normal
-//!   cone; bins in shadow get no force.
+//! - **Observe.** [`Observer`] compares each revolution's measured change of the mean
+//!   elements with the J2 drift plus what the plan predicted, and feeds its running estimate
+//!   of the difference forward into the next target (integral action).
+//! - **Plan.** [`crate::planner::plan_on`] picks the profile within the sail's area, normal
+//!   cone and slew limit, on the deputy's osculating orbit; the shadowed parts of the orbit
+//!   get no force.
 
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
