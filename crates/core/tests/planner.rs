@@ -268,3 +268,46 @@ fn shadowed_parts_of_the_orbit_get_no_force() {
     }
     assert!(on > 0.0);
 }
+
+#[test]
+fn a_black_sail_cannot_move_the_node_without_moving_p() {
+    // The identity behind "a black sail cannot hold off the normal": for a black sail the
+    // force is -P (A/m) cos(beta) S whatever the profile, so to first order (eq. 1 averaged
+    // with frozen elements, circular orbit) every on-profile gives
+    // dp = (2 p / D) (B di - A sin(i) dOmega), with A = S.P, B = S.Q the Sun's components
+    // along the radial directions at u = 0 and u = pi/2 and D = S.X2 (derived by hand: the
+    // in-plane force along X1 is -F(-A sin u + B cos u), the normal one -F D, and
+    // dp/du = 2 r³/mu F1, di/du = r³/(mu p) F2 cos u, dOmega/du = r³/(mu p) F2 sin u / sin i).
+    // Checked here on arbitrary arcs with the planner's sensitivities.
+    let deputy = OrbitElements::circular(0.7, 1.2, 7.4e6, 0.0).unwrap();
+    let body = Body::EARTH;
+    let s = nalgebra::Vector3::new(0.3, -0.5, 0.8).normalize();
+    let g = sailform_core::averaged::SunGeometry::new(&s, deputy.raan, deputy.inc);
+    let black = SailLimits {
+        area_to_mass: 10.0,
+        reflectivity: 0.0,
+    };
+    let orbit = sailform_core::planner::OrbitPath::frozen(&deputy, 0.0);
+    let att = sailform_core::control::Attitude::SunCone {
+        cos_beta: 1.0,
+        azimuth: 0.0,
+    };
+    for (u1, u2) in [(0.0, PI), (0.3, 1.9), (2.0, 5.5), (4.0, 6.2)] {
+        let d = sailform_core::planner::arc_sensitivity_on(
+            body.mu,
+            &orbit,
+            &SunPath::fixed(s),
+            SOLAR_PRESSURE,
+            &black,
+            &att,
+            u1,
+            u2,
+        );
+        let identity = 2.0 * deputy.p / g.d * (g.b * d[1] - g.a * deputy.inc.sin() * d[0]);
+        assert!(
+            (d[2] - identity).abs() < 1e-9 * d[2].abs().max(1e-6),
+            "arc [{u1}, {u2}]: da {} vs {identity}",
+            d[2]
+        );
+    }
+}
