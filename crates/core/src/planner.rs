@@ -8,16 +8,25 @@
 //! ([`Attitude::SunCone`]): for a black sail only cos(beta) = 1 is useful (eq. 7: the force is
 //! -P (A/m) cos(beta) S whatever the tilt direction, and a smaller cos(beta) is the same as a
 //! smaller fraction), for a reflective sail (eq. 6) tilts up to `max_tilt` in `azimuths`
-//! directions. The first-order averaged theory (eq. 1 with frozen elements, gamma = 1, by
-//! quadrature) gives each (bin, normal) pair's change of the elements per unit fraction: the
-//! columns of a sensitivity matrix G. Bins in Earth's shadow (cylindrical model at the bin's
-//! middle) have no columns. The planner solves the quadratic program
+//! directions. The first-order averaged theory (eq. 1 with gamma = 1, by quadrature along
+//! the deputy's osculating orbit, [`OrbitPath`]) gives each (bin, normal) pair's change of
+//! the elements per unit fraction: the columns of a sensitivity matrix G. Each bin's columns
+//! cover only its lit part (the cylindrical shadow arc, its edges refined on the orbit). The
+//! planner solves the quadratic program
 //!
 //! min 1/2 |W (G x - target)|² + rho sum(x)  subject to  x >= 0,  sum over a bin's normals <= 1,
 //!
 //! with Clarabel, W converting each element to metres of relative position (Omega: r sin i,
 //! i: r, a: 3 pi, the along-track metres per revolution per metre of a; q, k: 2 r) and rho a
 //! small price on sail use. The residual W (G x - target) is what the sail cannot cancel.
+//! Fractions at their bounds are then fixed and the rest re-solved (a polish), and the
+//! profile's exact change, computed on its arcs rather than as fractions of bins, corrects
+//! the target twice. With a slew limit the normals are restricted to a shrinking cone about
+//! the Sun direction until the profile turns the normal by no more than the limit.
+//!
+//! The identity behind the black sail's limits, to first order for a circular orbit:
+//! dp = (2 p / D) (B di - A sin(i) dOmega) for any on-profile (A = S.P, B = S.Q along the
+//! radial directions at u = 0 and pi/2, D = S.X2; a test checks it on arbitrary arcs).
 //!
 //! ## What a black sail cannot do
 //! From the averaged Gauss equations, for a black sail with the Sun at angle from the orbit
