@@ -827,23 +827,7 @@ fn simulate_with_chief(
             });
             // Arc edges from the planner's mean u to the osculating u the integration switches
             // on (this revolution starts at the osculating node, u = 0).
-            let arcs: Vec<crate::control::Arc> = p
-                .schedule
-                .arcs()
-                .iter()
-                .map(|a| {
-                    let s0 = crate::maintain::osculating_u(&f.env.body, &d_mean, a.u_start)
-                        .clamp(0.0, TAU - 1e-9);
-                    let s1 =
-                        crate::maintain::osculating_u(&f.env.body, &d_mean, a.u_end).min(s0 + TAU);
-                    crate::control::Arc {
-                        u_start: s0,
-                        u_end: s1.max(s0 + 1e-9),
-                        ..*a
-                    }
-                })
-                .collect();
-            schedule = ArcSchedule::new(arcs).unwrap_or(p.schedule);
+            schedule = crate::maintain::osculating_schedule(&f.env.body, &d_mean, &p.schedule);
             if let Some(e) = plan_events.last_mut() {
                 e.arcs = schedule.arcs().to_vec();
             }

@@ -164,6 +164,31 @@ pub fn osculating_u(body: &Body, mean: &OrbitElements, u_mean: f64) -> f64 {
     }
 }
 
+/// A plan's schedule (arcs in mean u from the mean node) with its arc edges moved to the
+/// osculating u the integration switches on ([`osculating_u`]), for the revolution that
+/// starts at the osculating node, u = 0. Falls back to `schedule` itself if the moved arcs
+/// do not form a valid schedule.
+pub fn osculating_schedule(
+    body: &Body,
+    mean: &OrbitElements,
+    schedule: &crate::control::ArcSchedule,
+) -> crate::control::ArcSchedule {
+    let arcs: Vec<crate::control::Arc> = schedule
+        .arcs()
+        .iter()
+        .map(|a| {
+            let s0 = osculating_u(body, mean, a.u_start).clamp(0.0, 2.0 * PI - 1e-9);
+            let s1 = osculating_u(body, mean, a.u_end).min(s0 + 2.0 * PI);
+            crate::control::Arc {
+                u_start: s0,
+                u_end: s1.max(s0 + 1e-9),
+                ..*a
+            }
+        })
+        .collect();
+    crate::control::ArcSchedule::new(arcs).unwrap_or_else(|_| schedule.clone())
+}
+
 /// The differential J2 drift of the mean elements per revolution (deputy minus chief) of
 /// duration `period` [s]: Omega from the secular rates, the eccentricity vector's rotation at
 /// domega/dt (d(q, k)/dt = domega/dt (-k, q)); i and a have none.

@@ -134,9 +134,8 @@ fn one_planned_revolution_does_what_the_plan_says() {
     // bin's second-order terms and the J2 x sail coupling leave; the closed loop's observer
     // learns what remains.)
     use nalgebra::{Rotation3, Vector3};
-    use sailform_core::control::{Arc, ArcSchedule};
     use sailform_core::dynamics::{Dynamics, propagate_gauss_u};
-    use sailform_core::maintain::{j2_mean_drift, osculating_u};
+    use sailform_core::maintain::{j2_mean_drift, osculating_schedule};
     use sailform_core::mean::{
         EccentricityTarget, MeanRates, match_along_track_rate, osculating_to_mean,
     };
@@ -178,21 +177,9 @@ fn one_planned_revolution_does_what_the_plan_says() {
         &PlannerSettings::default(),
     )
     .unwrap();
-    let arcs: Vec<Arc> = p
-        .schedule
-        .arcs()
-        .iter()
-        .map(|a| {
-            let s0 = osculating_u(&body, &d_mean, a.u_start).clamp(0.0, TAU - 1e-9);
-            let s1 = osculating_u(&body, &d_mean, a.u_end).min(s0 + TAU);
-            Arc {
-                u_start: s0,
-                u_end: s1.max(s0 + 1e-9),
-                ..*a
-            }
-        })
-        .collect();
-    let schedule = ArcSchedule::new(arcs).unwrap();
+    let schedule = osculating_schedule(&body, &d_mean, &p.schedule);
+    // The edges moved to osculating u (a valid schedule, not the fallback to mean u).
+    assert_ne!(schedule.arcs(), p.schedule.arcs());
     let mut env = f.env;
     env.sun = SunModel::Direction {
         direction: s,
