@@ -12,15 +12,23 @@ use std::f64::consts::PI;
 
 const DEG: f64 = PI / 180.0;
 
-#[test]
-fn black_sail_at_the_design_instant_recovers_the_half_orbit() {
-    // A deputy plane that meets (13a-b) exactly, so that S lies along its normal.
+/// A deputy plane that meets (13a-b) exactly for the Sun at ecliptic longitude 60 deg (so
+/// that S lies along its normal), at 7400 km, and a chief 0.1 deg less inclined: (th, deputy,
+/// chief).
+fn design_plane() -> (f64, OrbitElements, OrbitElements) {
     let th = 60.0 * DEG;
     let raan = sailform_core::design::raan_from_13a(th, OBLIQUITY_PAPER)[0];
     let inc = inc_from_13b(th, OBLIQUITY_PAPER, raan);
     let deputy = OrbitElements::circular(raan, inc, 7.4e6, 0.0).unwrap();
     let chief = OrbitElements::circular(raan, inc - 0.1 * DEG, 7.4e6, 0.0).unwrap();
-    assert!((longitudes_from_13a(raan, OBLIQUITY_PAPER)[0] - th).abs() < 1e-12);
+    (th, deputy, chief)
+}
+
+#[test]
+fn black_sail_at_the_design_instant_recovers_the_half_orbit() {
+    // A deputy plane that meets (13a-b) exactly, so that S lies along its normal.
+    let (th, deputy, chief) = design_plane();
+    assert!((longitudes_from_13a(deputy.raan, OBLIQUITY_PAPER)[0] - th).abs() < 1e-12);
     let s = direction_from_longitude(th, OBLIQUITY_PAPER);
     let body = Body::EARTH;
     let rep = design(&DesignInput {
@@ -101,11 +109,7 @@ fn black_sail_at_the_design_instant_recovers_the_half_orbit() {
 
 #[test]
 fn black_sail_off_the_normal_reports_the_coupling() {
-    let th = 60.0 * DEG;
-    let raan = sailform_core::design::raan_from_13a(th, OBLIQUITY_PAPER)[0];
-    let inc = inc_from_13b(th, OBLIQUITY_PAPER, raan);
-    let deputy = OrbitElements::circular(raan, inc, 7.4e6, 0.0).unwrap();
-    let chief = OrbitElements::circular(raan, inc - 0.1 * DEG, 7.4e6, 0.0).unwrap();
+    let (th, deputy, chief) = design_plane();
     // The Sun 20 deg further along the ecliptic: far off the normal.
     let s = direction_from_longitude(th + 20.0 * DEG, OBLIQUITY_PAPER);
     let body = Body::EARTH;
@@ -164,11 +168,7 @@ fn black_sail_off_the_normal_reports_the_coupling() {
 fn the_slew_limit_bounds_the_normal_s_travel_over_a_revolution() {
     // The mirror of the previous test, off the normal, turns its normal from arc to arc; with
     // a slew limit the plan keeps within it (a limit of 0 leaves a single normal).
-    let th = 60.0 * DEG;
-    let raan = sailform_core::design::raan_from_13a(th, OBLIQUITY_PAPER)[0];
-    let inc = inc_from_13b(th, OBLIQUITY_PAPER, raan);
-    let deputy = OrbitElements::circular(raan, inc, 7.4e6, 0.0).unwrap();
-    let chief = OrbitElements::circular(raan, inc - 0.1 * DEG, 7.4e6, 0.0).unwrap();
+    let (th, deputy, chief) = design_plane();
     let s = direction_from_longitude(th + 20.0 * DEG, OBLIQUITY_PAPER);
     let body = Body::EARTH;
     let d_omega = differential_j2_drift(&body, &chief, &deputy).raan;
@@ -225,10 +225,7 @@ fn shadowed_parts_of_the_orbit_get_no_force() {
     // orbit, the plan must still keep every arc in sunlight: checked at 21 points per arc
     // with the shadow model's own illumination function, independent of the planner's
     // closed-form shadow arc.
-    let th = 60.0 * DEG;
-    let raan = sailform_core::design::raan_from_13a(th, OBLIQUITY_PAPER)[0];
-    let inc = inc_from_13b(th, OBLIQUITY_PAPER, raan);
-    let deputy = OrbitElements::circular(raan, inc, 7.4e6, 0.0).unwrap();
+    let (th, deputy, _) = design_plane();
     let body = Body::EARTH;
     let s = direction_from_longitude(th + 80.0 * DEG, OBLIQUITY_PAPER);
     let mirror = SailLimits {
