@@ -22,24 +22,44 @@
 //!   uses them.
 #![doc(html_no_source)]
 
-pub mod averaged;
-pub mod body;
-pub mod control;
-pub mod design;
-pub mod dynamics;
-pub mod elements;
-pub mod formation;
-pub mod frames;
-pub mod integrators;
-pub mod maintain;
-pub mod mean;
-pub mod perturbations;
-pub mod planner;
-pub mod requirement;
-pub mod scenario;
-pub mod shadow;
-pub mod sun;
-pub mod sweep;
+//! ## Layout
+//! One layer per folder, each importing only from the layers listed before it:
+//!
+//! | Layer | What it holds |
+//! |---|---|
+//! | [`environment`] | body and constants, the Sun, Earth's shadow |
+//! | [`orbit`] | elements and states, the OSC frame, the mean-osculating map |
+//! | [`forces`] | J2 (eq. 3), the sail (eqs. 6-7) and the attitude profile it flies |
+//! | [`integrators`] | Runge-Kutta methods, the solver, dense output, roots |
+//! | [`dynamics`] | the three forms of the equations of motion (eq. 1 in u and t, Cowell), events |
+//! | [`theory`] | per-revolution averages (eqs. 4-5) and quadrature |
+//! | [`control`] | the paper's design (eqs. 8-13), the planner, the closed loop, the requirement LP |
+//! | [`simulation`] | the formation loop, both views, metrics |
+//! | [`io`] | scenario files, sweep grids, the maps drivers |
+//!
+//! `tests/layers.rs` checks the order. The method behind the code is `docs/method.md` in the
+//! repository.
 
-pub use body::{Body, OBLIQUITY_J2000, OBLIQUITY_PAPER, SOLAR_PRESSURE};
-pub use elements::{ElementsError, KeplerElements, OrbitElements, State};
+pub mod control;
+pub mod dynamics;
+pub mod environment;
+pub mod forces;
+pub mod integrators;
+pub mod io;
+pub mod orbit;
+pub mod simulation;
+pub mod theory;
+
+// The flat module paths of earlier releases, kept so that `sailform_core::body::Body`,
+// `sailform_core::formation::simulate` and the like still resolve.
+pub use control::{design, maintain, planner, requirement};
+pub use environment::{body, shadow, sun};
+pub use forces as perturbations;
+pub use io::{scenario, sweep};
+pub use orbit::{elements, frames, mean};
+pub use simulation::formation;
+pub use theory::averaged;
+
+pub use environment::body::{Body, OBLIQUITY_J2000, OBLIQUITY_PAPER, SOLAR_PRESSURE};
+pub use orbit::elements::{ElementsError, KeplerElements, OrbitElements};
+pub use orbit::state::State;

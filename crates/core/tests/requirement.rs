@@ -6,11 +6,13 @@
 use sailform_core::OrbitElements;
 use sailform_core::averaged::{SunGeometry, sail_drift_circular_black};
 use sailform_core::body::{Body, OBLIQUITY_J2000, SOLAR_PRESSURE};
+use sailform_core::io::maps::{
+    MAP_COLUMNS, MapSpec, map, requirement_for_scenario, scenario_input, sun_angle_curve,
+};
 use sailform_core::planner::SunPath;
 use sailform_core::requirement::{
-    Infeasibility, MAP_COLUMNS, MapSpec, RequirementInput, RequirementSettings,
-    dawn_dusk_formation, map, requirement, requirement_for_scenario, scenario_input,
-    sun_angle_curve, sun_at_normal_angle, sun_on_day,
+    Infeasibility, RequirementInput, RequirementSettings, dawn_dusk_formation, requirement,
+    sun_at_normal_angle, sun_on_day,
 };
 use sailform_core::scenario::Scenario;
 use sailform_core::shadow::ShadowModel;
@@ -319,7 +321,7 @@ fn the_sso_map_is_ordered_monotonic_and_black_never_holds() {
         ..spec.clone()
     })
     .unwrap();
-    let bits = |m: &sailform_core::requirement::MapTable| -> Vec<u64> {
+    let bits = |m: &sailform_core::io::maps::MapTable| -> Vec<u64> {
         m.values.iter().map(|v| v.to_bits()).collect()
     };
     assert_eq!(bits(&one), bits(&t));
@@ -392,7 +394,7 @@ fn a_sweep_grid_gives_the_same_requirements() {
         }],
     };
     let settings = RequirementSettings::default();
-    let t = sailform_core::requirement::grid(&g, &[0.0, 0.9], &settings, 2).unwrap();
+    let t = sailform_core::io::maps::grid(&g, &[0.0, 0.9], &settings, 2).unwrap();
     assert_eq!(t.n_rows, 4);
     let w = MAP_COLUMNS.len();
     let col = MAP_COLUMNS

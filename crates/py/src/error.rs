@@ -12,6 +12,7 @@ use sailform_core::dynamics::PropagationError;
 use sailform_core::elements::ElementsError as CoreElementsError;
 use sailform_core::formation::FormationError;
 use sailform_core::integrators::IntegrationError as CoreIntegrationError;
+use sailform_core::io::maps::MapError;
 use sailform_core::requirement::RequirementError;
 use sailform_core::scenario::ScenarioError as CoreScenarioError;
 use sailform_core::sweep::SweepError;
@@ -66,8 +67,10 @@ pub enum CoreError {
     Propagation(PropagationError),
     /// A sweep that could not start.
     Sweep(SweepError),
-    /// A requirement or map with bad input or a failed LP.
+    /// A requirement with bad input or a failed LP.
     Requirement(RequirementError),
+    /// A map with a bad scenario, or a failed requirement.
+    Map(MapError),
 }
 
 impl From<CoreScenarioError> for CoreError {
@@ -105,6 +108,11 @@ impl From<RequirementError> for CoreError {
         CoreError::Requirement(e)
     }
 }
+impl From<MapError> for CoreError {
+    fn from(e: MapError) -> Self {
+        CoreError::Map(e)
+    }
+}
 impl From<SweepError> for CoreError {
     fn from(e: SweepError) -> Self {
         CoreError::Sweep(e)
@@ -121,6 +129,9 @@ pub fn to_py_err(err: impl Into<CoreError>) -> PyErr {
     use CoreError as C;
     use FormationError as F;
     let err = err.into();
+    if let C::Map(MapError::Requirement(e)) = err {
+        return to_py_err(e);
+    }
     let msg = match &err {
         C::Scenario(e) => e.to_string(),
         C::Elements(e) => e.to_string(),
@@ -130,6 +141,7 @@ pub fn to_py_err(err: impl Into<CoreError>) -> PyErr {
         C::Propagation(e) => e.to_string(),
         C::Sweep(e) => e.to_string(),
         C::Requirement(e) => e.to_string(),
+        C::Map(e) => e.to_string(),
     };
     match err {
         C::Scenario(_) => ScenarioError::new_err(msg),
@@ -158,7 +170,7 @@ pub fn to_py_err(err: impl Into<CoreError>) -> PyErr {
         C::Sweep(_) => PyRuntimeError::new_err(msg),
         C::Requirement(RequirementError::Invalid { .. }) => PyValueError::new_err(msg),
         C::Requirement(RequirementError::Elements { .. }) => ElementsError::new_err(msg),
-        C::Requirement(RequirementError::Scenario(_)) => ScenarioError::new_err(msg),
+        C::Map(_) => ScenarioError::new_err(msg),
         C::Requirement(RequirementError::Solver { .. }) => PyRuntimeError::new_err(msg),
     }
 }

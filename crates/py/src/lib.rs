@@ -25,10 +25,9 @@ mod _native {
     use sailform_core::design::{inc_from_13b, longitudes_from_13a, raan_from_13a};
     use sailform_core::elements::{KeplerElements, OrbitElements};
     use sailform_core::formation::{self, COLUMN_UNITS, COLUMNS, FormationError};
+    use sailform_core::io::maps::{self, MAP_COLUMNS, MAP_UNITS, MapSpec, MapTable};
     use sailform_core::planner::PlannerSettings;
-    use sailform_core::requirement::{
-        self, MAP_COLUMNS, MAP_UNITS, MapSpec, MapTable, RequirementSettings,
-    };
+    use sailform_core::requirement::RequirementSettings;
     use sailform_core::scenario::{PAPER_2009_TOML, Resolved, Scenario};
     use sailform_core::shadow::ShadowModel;
     use sailform_core::sun::direction_from_longitude;
@@ -589,7 +588,7 @@ mod _native {
         let scenario = Scenario::from_json_str(scenario_json).map_err(to_py_err)?;
         let settings = requirement_settings(tolerance, bins, tilts, azimuths, max_tilt);
         let r = py
-            .detach(|| requirement::requirement_for_scenario(&scenario, reflectivity, &settings))
+            .detach(|| maps::requirement_for_scenario(&scenario, reflectivity, &settings))
             .map_err(to_py_err)?;
         to_json(&r)
     }
@@ -637,7 +636,7 @@ mod _native {
             settings: requirement_settings(tolerance, bins, tilts, azimuths, max_tilt),
             threads,
         };
-        let t = py.detach(|| requirement::map(&spec)).map_err(to_py_err)?;
+        let t = py.detach(|| maps::map(&spec)).map_err(to_py_err)?;
         Ok(table_to_py(py, t))
     }
 
@@ -665,15 +664,8 @@ mod _native {
         let settings = requirement_settings(tolerance, bins, tilts, azimuths, max_tilt);
         let t = py
             .detach(|| {
-                let base = requirement::scenario_input(&scenario, 0.0)?;
-                requirement::sun_angle_curve(
-                    &base,
-                    &angles,
-                    azimuth,
-                    &reflectivities,
-                    &settings,
-                    threads,
-                )
+                let base = maps::scenario_input(&scenario, 0.0)?;
+                maps::sun_angle_curve(&base, &angles, azimuth, &reflectivities, &settings, threads)
             })
             .map_err(to_py_err)?;
         Ok(table_to_py(py, t))
@@ -701,7 +693,7 @@ mod _native {
         })?;
         let settings = requirement_settings(tolerance, bins, tilts, azimuths, max_tilt);
         let t = py
-            .detach(|| requirement::grid(&grid, &reflectivities, &settings, threads))
+            .detach(|| maps::grid(&grid, &reflectivities, &settings, threads))
             .map_err(to_py_err)?;
         Ok(table_to_py(py, t))
     }

@@ -1,10 +1,10 @@
 //! Keeping a formation bounded for months (beyond the paper): the closed loop that, at every
 //! node passage of the deputy, estimates both satellites' mean elements, updates the Sun, and
-//! re-plans the next revolution's sail profile with the [`crate::planner`].
+//! re-plans the next revolution's sail profile with the [`crate::control::planner`].
 //!
 //! ## The loop
 //! - **Estimate.** Both satellites' osculating elements at their node passages are mapped to
-//!   mean elements with the same first-order map ([`crate::mean::osculating_to_mean`]), so
+//!   mean elements with the same first-order map ([`crate::orbit::mean::osculating_to_mean`]), so
 //!   that the differential mean elements (Omega, i, a, q, k) and the equal-time along-track
 //!   separation s = r (Delta lambda) are consistent (METHOD.md: mixing mean and osculating
 //!   elements leaves metres per revolution). The along-track phase is
@@ -21,17 +21,17 @@
 //! - **Observe.** [`Observer`] compares each revolution's measured change of the mean
 //!   elements with the J2 drift plus what the plan predicted, and feeds its running estimate
 //!   of the difference forward into the next target (integral action).
-//! - **Plan.** [`crate::planner::plan_on`] picks the profile within the sail's area, normal
+//! - **Plan.** [`crate::control::planner::plan_on`] picks the profile within the sail's area, normal
 //!   cone and slew limit, on the deputy's osculating orbit; the shadowed parts of the orbit
 //!   get no force.
 
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-use crate::body::Body;
-use crate::elements::{OrbitElements, wrap_pi};
-use crate::mean::{MeanRates, mean_argument_of_latitude, osculating_to_mean};
-use crate::planner::PlannerSettings;
+use crate::control::planner::PlannerSettings;
+use crate::environment::body::Body;
+use crate::orbit::elements::{OrbitElements, wrap_pi};
+use crate::orbit::mean::{MeanRates, mean_argument_of_latitude, osculating_to_mean};
 
 /// Settings of the closed loop.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -46,7 +46,7 @@ pub struct MaintainSettings {
     /// Time constant for the along-track error [revolutions] (longer than `tau_a_revs`).
     pub tau_along_revs: f64,
     /// Re-initialise the deputy's mean semi-major axis at t = 0 so that the differential mean
-    /// rate of the along-track phase is zero ([`crate::mean::match_along_track_rate`]).
+    /// rate of the along-track phase is zero ([`crate::orbit::mean::match_along_track_rate`]).
     pub match_along_track: bool,
     /// Gain in [0, 1] of the disturbance observer ([`Observer`]): the fraction of each
     /// revolution's prediction error (measured change minus J2 drift minus the plan) taken
@@ -104,7 +104,7 @@ pub struct PlanEvent {
     pub limits: Vec<String>,
     /// The profile flown over the revolution (arcs in the deputy's osculating u, each with
     /// its attitude): the sail's duty and attitude history.
-    pub arcs: Vec<crate::control::Arc>,
+    pub arcs: Vec<crate::forces::attitude::Arc>,
 }
 
 /// Errors of the loop's estimation.
@@ -158,7 +158,7 @@ pub fn measure(
 /// every arc's edges and bias the changes of a and i the plan delivers.
 pub fn osculating_u(body: &Body, mean: &OrbitElements, u_mean: f64) -> f64 {
     let at = OrbitElements { u: u_mean, ..*mean };
-    match crate::mean::mean_to_osculating(body, &at) {
+    match crate::orbit::mean::mean_to_osculating(body, &at) {
         Ok(osc) => u_mean + wrap_pi(osc.u - u_mean),
         Err(_) => u_mean,
     }
@@ -171,22 +171,22 @@ pub fn osculating_u(body: &Body, mean: &OrbitElements, u_mean: f64) -> f64 {
 pub fn osculating_schedule(
     body: &Body,
     mean: &OrbitElements,
-    schedule: &crate::control::ArcSchedule,
-) -> crate::control::ArcSchedule {
-    let arcs: Vec<crate::control::Arc> = schedule
+    schedule: &crate::forces::attitude::ArcSchedule,
+) -> crate::forces::attitude::ArcSchedule {
+    let arcs: Vec<crate::forces::attitude::Arc> = schedule
         .arcs()
         .iter()
         .map(|a| {
             let s0 = osculating_u(body, mean, a.u_start).clamp(0.0, 2.0 * PI - 1e-9);
             let s1 = osculating_u(body, mean, a.u_end).min(s0 + 2.0 * PI);
-            crate::control::Arc {
+            crate::forces::attitude::Arc {
                 u_start: s0,
                 u_end: s1.max(s0 + 1e-9),
                 ..*a
             }
         })
         .collect();
-    crate::control::ArcSchedule::new(arcs).unwrap_or_else(|_| schedule.clone())
+    crate::forces::attitude::ArcSchedule::new(arcs).unwrap_or_else(|_| schedule.clone())
 }
 
 /// The differential J2 drift of the mean elements per revolution (deputy minus chief) of

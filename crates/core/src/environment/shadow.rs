@@ -35,7 +35,7 @@ impl ShadowModel {
     ///   plane count as lit. Only the direction of `r_sun` matters.
     /// - [`ShadowModel::Conical`] (Montenbruck & Gill, sec. 3.4.2): the
     ///   apparent radii of the Sun, a = asin(R_sun/|r_sun − r_sat|) with R_sun =
-    ///   [`crate::body::SUN_RADIUS`], and of the body, b = asin(R/|r_sat|), and their apparent
+    ///   [`crate::environment::body::SUN_RADIUS`], and of the body, b = asin(R/|r_sat|), and their apparent
     ///   separation c = ∠(−r_sat, r_sun − r_sat) give
     ///   - nu = 1 if c ≥ a + b (no overlap),
     ///   - nu = 0 if c ≤ b − a (total eclipse, umbra),
@@ -79,7 +79,12 @@ impl ShadowModel {
         match self {
             ShadowModel::None => 1.0,
             ShadowModel::Cylindrical => cylindrical(r_sat, r_sun, body_radius),
-            ShadowModel::Conical => conical(r_sat, r_sun, body_radius, crate::body::SUN_RADIUS),
+            ShadowModel::Conical => conical(
+                r_sat,
+                r_sun,
+                body_radius,
+                crate::environment::body::SUN_RADIUS,
+            ),
         }
     }
 }
@@ -121,7 +126,12 @@ impl ShadowModel {
                 [(g - body_radius) / body_radius, 1.0]
             }
             ShadowModel::Conical => {
-                match conical_angles(r_sat, r_sun, body_radius, crate::body::SUN_RADIUS) {
+                match conical_angles(
+                    r_sat,
+                    r_sun,
+                    body_radius,
+                    crate::environment::body::SUN_RADIUS,
+                ) {
                     Some((a, b, c)) => [c - (a + b), c - (b - a).abs()],
                     None => [1.0, 1.0],
                 }
@@ -308,7 +318,7 @@ pub fn eclipse_onset_angle(radius: f64, body_radius: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::body::{ASTRONOMICAL_UNIT, SUN_RADIUS};
+    use crate::environment::body::{ASTRONOMICAL_UNIT, SUN_RADIUS};
     use proptest::prelude::*;
 
     const R_E: f64 = 6_378_137.0;

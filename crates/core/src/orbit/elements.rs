@@ -14,14 +14,13 @@
 //! accepts either. Note that u differs by pi between the two, so an on-arc given in one
 //! representation's u moves by pi in the other's.
 
-use nalgebra::{SVector, Vector3};
+use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{PI, TAU};
 
-use crate::frames::osc_matrix;
+use crate::orbit::frames::osc_matrix;
 
-/// Cartesian state in ECI: position r [m] (components 0-2), velocity v [m/s] (3-5).
-pub type State = SVector<f64, 6>;
+pub use crate::orbit::state::State;
 
 /// Smallest |sin i| the nonsingular elements accept: eq. (1) divides by sin i.
 pub const SIN_I_MIN: f64 = 1e-9;
@@ -92,6 +91,12 @@ pub fn wrap_two_pi(x: f64) -> f64 {
 pub fn wrap_pi(x: f64) -> f64 {
     let w = wrap_two_pi(x);
     if w > PI { w - TAU } else { w }
+}
+
+/// Whether elements use the negative-inclination representation (i wrapped to (-pi, pi] is
+/// negative).
+pub fn is_flipped(el: &OrbitElements) -> bool {
+    wrap_pi(el.inc) < 0.0
 }
 
 /// The paper's nonsingular elements (eq. 1-2).

@@ -13,15 +13,15 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-use crate::averaged::{
+use crate::environment::body::Body;
+use crate::environment::shadow::{eclipse_onset_angle, orbit_shadow_free};
+use crate::environment::sun::direction_from_longitude;
+use crate::forces::attitude::{ArcSchedule, Attitude};
+use crate::orbit::elements::{ElementsError, OrbitElements, wrap_pi, wrap_two_pi};
+use crate::theory::averaged::{
     ElementDrift, SunGeometry, differential_j2_drift, nodal_period_circular, sail_drift,
     sail_drift_circular_black,
 };
-use crate::body::Body;
-use crate::control::{ArcSchedule, Attitude};
-use crate::elements::{ElementsError, OrbitElements, wrap_pi, wrap_two_pi};
-use crate::shadow::{eclipse_onset_angle, orbit_shadow_free};
-use crate::sun::direction_from_longitude;
 
 /// |sin i| below which the design is refused: eq. (1) divides by sin i, and the node is
 /// ill-defined. sin(1 deg).
@@ -145,7 +145,7 @@ pub struct DesignReport {
     pub drift_with_sail: ElementDrift,
     /// Predicted along-track drift per revolution at equal time [m/rev], first order,
     /// assuming both orbits circular and at their nodes at the design instant
-    /// ([`crate::averaged::nodal_period_circular`]): -r (2 pi / T) dT_N + r cos(i1) dOmega_J.
+    /// ([`crate::theory::averaged::nodal_period_circular`]): -r (2 pi / T) dT_N + r cos(i1) dOmega_J.
     /// A sail force along the orbit normal does not change it (it moves u and Omega by
     /// opposite amounts); only the equal-u view loses its node term.
     pub along_track_equal_time_per_rev: f64,
@@ -484,7 +484,7 @@ impl DesignReport {
             (Some(am), Some(cb)) if am > 0.0 => (am, cb),
             _ => (self.required_area_to_mass, 1.0),
         };
-        ArcSchedule::new(vec![crate::control::Arc {
+        ArcSchedule::new(vec![crate::forces::attitude::Arc {
             u_start: self.on_arc[0],
             u_end: self.on_arc[1],
             area_to_mass: area,

@@ -10,11 +10,11 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 use std::ops::{Add, Mul, Sub};
 
-use crate::body::Body;
-use crate::control::{ArcSchedule, Attitude};
-use crate::elements::OrbitElements;
-use crate::frames::osc_matrix;
-use crate::perturbations::sail_acceleration;
+use crate::environment::body::Body;
+use crate::forces::attitude::{ArcSchedule, Attitude};
+use crate::forces::sail_acceleration;
+use crate::orbit::elements::OrbitElements;
+use crate::orbit::frames::osc_matrix;
 
 /// Per-revolution changes of (Omega, i, p, q, k).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -308,26 +308,12 @@ pub fn nodal_period_circular(body: &Body, p: f64, inc: f64) -> f64 {
     2.0 * PI * (p * p * p / body.mu).sqrt() * (1.0 + 0.5 * eps * (5.0 * inc.sin().powi(2) - 6.0))
 }
 
-/// First-order secular J2 rates of mean elements (Brouwer/Kozai; Vallado eqs. 9-41): for
-/// mean semi-major axis `a` [m], eccentricity `e` and inclination `inc` [rad], returns
-/// (dOmega/dt, domega/dt, dM/dt) [rad/s], dM/dt including the mean motion n.
-pub fn j2_secular_rates(body: &Body, a: f64, e: f64, inc: f64) -> (f64, f64, f64) {
-    let n = (body.mu / (a * a * a)).sqrt();
-    let p = a * (1.0 - e * e);
-    let f = 1.5 * body.j2 * (body.radius / p).powi(2) * n;
-    let c = inc.cos();
-    let eta = (1.0 - e * e).sqrt();
-    (
-        -f * c,
-        0.5 * f * (5.0 * c * c - 1.0),
-        n + 0.5 * f * eta * (3.0 * c * c - 1.0),
-    )
-}
+pub use crate::orbit::mean::j2_secular_rates;
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::Arc;
+    use crate::forces::attitude::Arc;
     use approx::assert_relative_eq;
 
     #[test]

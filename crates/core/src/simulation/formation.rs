@@ -21,22 +21,22 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
 
-use crate::averaged::ElementDrift;
-use crate::control::{ArcSchedule, NoSail, SailControl, Segment};
-use crate::design::{DesignError, DesignInput, DesignReport, design};
+use crate::control::design::{DesignError, DesignInput, DesignReport, design};
+use crate::control::maintain::{
+    DiffState, MaintainSettings, PlanEvent, j2_mean_drift, measure, target as maintain_target,
+};
+use crate::control::planner::{OrbitPath, SailLimits, SunPath, plan_on};
 use crate::dynamics::{
     Dynamics, Environment, PropagationError, ShadowStops, Vector6, gauss_u_position,
 };
-use crate::elements::{ElementsError, OrbitElements, State, wrap_pi};
-use crate::frames::relative_position;
+use crate::environment::shadow::ShadowModel;
+use crate::forces::attitude::{ArcSchedule, NoSail, SailControl, Segment};
+use crate::forces::{Force, J2, Perturbation, Sail};
 use crate::integrators::{DenseStep, IntegrationError, Settings, Solver, Stats, find_root};
-use crate::maintain::{
-    DiffState, MaintainSettings, PlanEvent, j2_mean_drift, measure, target as maintain_target,
-};
-use crate::mean::{EccentricityTarget, match_along_track_rate};
-use crate::perturbations::{Force, J2, Perturbation, Sail};
-use crate::planner::{OrbitPath, SailLimits, SunPath, plan_on};
-use crate::shadow::ShadowModel;
+use crate::orbit::elements::{ElementsError, OrbitElements, State, wrap_pi};
+use crate::orbit::frames::relative_position;
+use crate::orbit::mean::{EccentricityTarget, match_along_track_rate};
+use crate::theory::averaged::ElementDrift;
 
 /// What the deputy's sail does.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -51,7 +51,7 @@ pub enum Strategy {
     Retargeted,
     /// A given schedule of arcs, kept.
     Schedule(ArcSchedule),
-    /// The closed loop of [`crate::maintain`]: mean elements estimated and the next
+    /// The closed loop of [`crate::control::maintain`]: mean elements estimated and the next
     /// revolution planned at every node passage of the deputy.
     Maintain(MaintainSettings),
 }
@@ -399,7 +399,7 @@ impl Formation {
     ) -> DesignInput {
         let sun = self.env.sun.position(t);
         let d = sun.norm();
-        let au_d = crate::body::ASTRONOMICAL_UNIT / d;
+        let au_d = crate::environment::body::ASTRONOMICAL_UNIT / d;
         DesignInput {
             body: self.env.body,
             chief: *chief,
@@ -676,7 +676,7 @@ fn simulate_with_chief(
                 let code = d
                     .warnings
                     .iter()
-                    .find(|w| w.severity == crate::design::Severity::Fatal)
+                    .find(|w| w.severity == crate::control::design::Severity::Fatal)
                     .map_or("infeasible", |w| fatal_code(&w.code));
                 return Err(FormationError::Infeasible { code });
             }
@@ -698,7 +698,7 @@ fn simulate_with_chief(
     let mut el = f.deputy;
     let mut loop_design: Option<DiffState> = None;
     let mut prev_along: Option<f64> = None;
-    let mut observer = crate::maintain::Observer::default();
+    let mut observer = crate::control::maintain::Observer::default();
     let sail_limits = SailLimits {
         area_to_mass: f.sail.area_to_mass.unwrap_or(0.0),
         reflectivity: f.sail.reflectivity,
@@ -766,7 +766,7 @@ fn simulate_with_chief(
             let design_state = *loop_design.get_or_insert(now);
             let period = f.env.body.period(c_mean.a());
             let j2 = j2_mean_drift(&f.env.body, &c_mean, &d_mean, period);
-            let s_raw = crate::maintain::along_track_at_node(
+            let s_raw = crate::control::maintain::along_track_at_node(
                 mu,
                 &c_el,
                 t - chief.y[jn][5],
@@ -780,7 +780,7 @@ fn simulate_with_chief(
                 *g -= d;
             }
             let inp = f.design_input(t, &c_el, &d_el);
-            let rates = crate::mean::MeanRates::of(&f.env.body, &d_mean);
+            let rates = crate::orbit::mean::MeanRates::of(&f.env.body, &d_mean);
             let p = plan_on(
                 mu,
                 f.env.body.radius,
@@ -827,7 +827,8 @@ fn simulate_with_chief(
             });
             // Arc edges from the planner's mean u to the osculating u the integration switches
             // on (this revolution starts at the osculating node, u = 0).
-            schedule = crate::maintain::osculating_schedule(&f.env.body, &d_mean, &p.schedule);
+            schedule =
+                crate::control::maintain::osculating_schedule(&f.env.body, &d_mean, &p.schedule);
             if let Some(e) = plan_events.last_mut() {
                 e.arcs = schedule.arcs().to_vec();
             }
@@ -920,11 +921,11 @@ fn simulate_with_chief(
     metrics.deputy_stats = solver.stats();
     metrics.raan_drift_predicted_per_rev = match (&design0, strategy) {
         (Some(d), Strategy::Kept | Strategy::Retargeted) if d.feasible => d.drift_with_sail.raan,
-        _ => crate::averaged::differential_j2_drift(&f.env.body, &f.chief, &f.deputy).raan,
+        _ => crate::theory::averaged::differential_j2_drift(&f.env.body, &f.chief, &f.deputy).raan,
     };
     if let Strategy::Schedule(s) = strategy {
         let inp = f.design_input(0.0, &f.chief, &f.deputy);
-        let sd = crate::averaged::sail_drift(
+        let sd = crate::theory::averaged::sail_drift(
             mu,
             &f.deputy,
             &inp.sun_dir,
@@ -1001,7 +1002,7 @@ fn sail_sample<C: SailControl + ?Sized>(
     }
     let (_, ctx) = dynamics.perturbation_osc(seg, t, dep.raan, dep.inc, dep.p, dep.q, dep.k, dep.u);
     let a = sail.acceleration(&ctx);
-    let m = crate::frames::osc_matrix(dep.raan, dep.inc, dep.u);
+    let m = crate::orbit::frames::osc_matrix(dep.raan, dep.inc, dep.u);
     (m * a, a.dot(&ctx.sun_dir), illum, angle)
 }
 
@@ -1107,7 +1108,7 @@ fn compute_metrics(f: &Formation, chief: &ChiefSamples, traj: &Trajectory) -> Me
             continue;
         }
         let cs = chief.state[row];
-        let m_c = crate::frames::osc_matrix_of_state(&cs);
+        let m_c = crate::orbit::frames::osc_matrix_of_state(&cs);
         let r_dep = Vector3::new(cs[0], cs[1], cs[2]) + m_c.transpose() * rel;
         let sun = f.env.sun.position(t);
         // On the sunward side of the terminator plane a satellite above the surface sees the

@@ -1,12 +1,18 @@
-//! Perturbing forces: one [`Perturbation`] trait, one force per file.
+//! Perturbing forces: one [`Perturbation`] trait, one force per file, and the sail's attitude
+//! profile ([`attitude`]) they act with.
 //!
 //! A force returns its acceleration in ECI ([`Perturbation::acceleration`]); the Gauss forms
 //! use its OSC components (F1, F2, F3) from [`Perturbation::acceleration_osc`], which by
 //! default rotates the ECI vector and which J2 overrides with the paper's eq. (3) directly.
 //! Both read a [`Context`] built once per right-hand-side evaluation.
 
+pub mod attitude;
 mod j2;
 mod sail;
+
+pub use attitude::{
+    Arc, ArcSchedule, Attitude, NoSail, SailCommand, SailControl, ScheduleError, Segment,
+};
 
 pub use j2::{
     J2, j2_acceleration_eci, j2_acceleration_osc, j2_acceleration_osc_trig, j2_potential,
@@ -15,8 +21,6 @@ pub use sail::{Sail, sail_acceleration};
 
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
-
-use crate::control::SailCommand;
 
 /// What force models may read; built once per right-hand-side evaluation. SI units, ECI.
 #[derive(Debug, Clone, Copy, PartialEq)]

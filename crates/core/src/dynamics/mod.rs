@@ -16,14 +16,14 @@ use nalgebra::{Matrix3, SVector, Vector3};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-use crate::body::{ASTRONOMICAL_UNIT, Body, SOLAR_PRESSURE};
-use crate::control::{SailCommand, SailControl, Segment};
-use crate::elements::{ElementsError, OrbitElements, State, wrap_pi};
-use crate::frames::{osc_matrix_of_state, osc_matrix_trig};
+use crate::environment::body::{ASTRONOMICAL_UNIT, Body, SOLAR_PRESSURE};
+use crate::environment::shadow::ShadowModel;
+use crate::environment::sun::SunModel;
+use crate::forces::attitude::{SailCommand, SailControl, Segment};
+use crate::forces::{Context, Force, OscGeometry, Perturbation, j2_acceleration_osc_trig};
 use crate::integrators::{DenseStep, IntegrationError, Settings, Solver, Stats, find_root};
-use crate::perturbations::{Context, Force, OscGeometry, Perturbation, j2_acceleration_osc_trig};
-use crate::shadow::ShadowModel;
-use crate::sun::SunModel;
+use crate::orbit::elements::{ElementsError, OrbitElements, State, wrap_pi};
+use crate::orbit::frames::{osc_matrix_of_state, osc_matrix_trig};
 
 /// sin and cos of the inclination and of the argument of latitude.
 #[derive(Debug, Clone, Copy)]
@@ -361,11 +361,7 @@ pub fn unwrap_near(u: f64, near: f64) -> f64 {
     near + wrap_pi(u - near)
 }
 
-/// Whether elements use the negative-inclination representation (i wrapped to (-pi, pi] is
-/// negative).
-pub fn is_flipped(el: &OrbitElements) -> bool {
-    wrap_pi(el.inc) < 0.0
-}
+pub use crate::orbit::elements::is_flipped;
 
 /// Stops an integration at the shadow model's switching points (entry into and exit from the
 /// shadow cylinder, or the outer and inner penumbra cones; see

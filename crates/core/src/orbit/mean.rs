@@ -57,10 +57,9 @@ use std::f64::consts::TAU;
 
 use serde::{Deserialize, Serialize};
 
-use crate::averaged::j2_secular_rates;
-use crate::body::Body;
-use crate::dynamics::is_flipped;
-use crate::elements::{ElementsError, OrbitElements, wrap_pi};
+use crate::environment::body::Body;
+use crate::orbit::elements::is_flipped;
+use crate::orbit::elements::{ElementsError, OrbitElements, wrap_pi};
 
 /// Largest eccentricity (exclusive) the map accepts: the formation tools are for
 /// near-circular orbits.
@@ -431,6 +430,22 @@ pub fn mean_argument_of_latitude(mean: &OrbitElements) -> f64 {
     let w = mean.argp();
     let f = mean.u - w;
     mean.u + (true_to_mean(f, mean.e()) - f)
+}
+
+/// First-order secular J2 rates of mean elements (Brouwer/Kozai; Vallado eqs. 9-41): for
+/// mean semi-major axis `a` [m], eccentricity `e` and inclination `inc` [rad], returns
+/// (dOmega/dt, domega/dt, dM/dt) [rad/s], dM/dt including the mean motion n.
+pub fn j2_secular_rates(body: &Body, a: f64, e: f64, inc: f64) -> (f64, f64, f64) {
+    let n = (body.mu / (a * a * a)).sqrt();
+    let p = a * (1.0 - e * e);
+    let f = 1.5 * body.j2 * (body.radius / p).powi(2) * n;
+    let c = inc.cos();
+    let eta = (1.0 - e * e).sqrt();
+    (
+        -f * c,
+        0.5 * f * (5.0 * c * c - 1.0),
+        n + 0.5 * f * eta * (3.0 * c * c - 1.0),
+    )
 }
 
 /// Secular J2 rates of mean elements (first order; [`j2_secular_rates`]).

@@ -1,4 +1,6 @@
-//! Sail control laws: what the sail's area and normal are at each point of the orbit.
+//! The attitude profile a sail flies: what its area and normal are at each point of the orbit.
+//! The profile is what the forces act with, so it sits with them, below the dynamics; the code
+//! that *chooses* a profile (design, planner, closed loop) is in [`crate::control`].
 //!
 //! A law implements [`SailControl`]. The propagators split the integration at the law's
 //! switching points ([`SailControl::next_switch`]) and hand the law the current
@@ -166,7 +168,7 @@ pub struct Arc {
 
 /// Errors of [`ArcSchedule::new`].
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
-pub enum ControlError {
+pub enum ScheduleError {
     /// An arc field is out of range.
     #[error("sail arc {index}: `{field}` = {value} is invalid: {requirement}")]
     InvalidArc {
@@ -199,10 +201,10 @@ impl ArcSchedule {
     /// A schedule of non-overlapping arcs, each inside [0, 4 pi) with length in (0, 2 pi].
     ///
     /// # Errors
-    /// [`ControlError`] naming the arc and field.
-    pub fn new(mut arcs: Vec<Arc>) -> Result<Self, ControlError> {
+    /// [`ScheduleError`] naming the arc and field.
+    pub fn new(mut arcs: Vec<Arc>) -> Result<Self, ScheduleError> {
         for (index, a) in arcs.iter().enumerate() {
-            let bad = |field, value, requirement| ControlError::InvalidArc {
+            let bad = |field, value, requirement| ScheduleError::InvalidArc {
                 index,
                 field,
                 value,
@@ -254,7 +256,7 @@ impl ArcSchedule {
                 arcs.first().map_or(f64::INFINITY, |a| a.u_start + TAU)
             };
             if arcs.len() > 1 && arcs[j].u_end > next_start {
-                return Err(ControlError::Overlap {
+                return Err(ScheduleError::Overlap {
                     first: j,
                     second: (j + 1) % arcs.len(),
                 });
@@ -268,7 +270,7 @@ impl ArcSchedule {
     ///
     /// # Errors
     /// As [`ArcSchedule::new`].
-    pub fn half_orbit(u_start: f64, area_to_mass: f64) -> Result<Self, ControlError> {
+    pub fn half_orbit(u_start: f64, area_to_mass: f64) -> Result<Self, ScheduleError> {
         Self::new(vec![Arc {
             u_start,
             u_end: u_start + std::f64::consts::PI,
@@ -394,7 +396,7 @@ mod tests {
         };
         assert!(matches!(
             ArcSchedule::new(vec![arc1, arc2]),
-            Err(ControlError::Overlap { .. })
+            Err(ScheduleError::Overlap { .. })
         ));
         let arc3 = Arc {
             area_to_mass: 1.0,

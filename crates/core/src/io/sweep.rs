@@ -15,8 +15,8 @@ use serde_json::Value;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
-use crate::formation::{Run, Strategy, compare, simulate_all};
-use crate::scenario::{Scenario, ScenarioError};
+use crate::io::scenario::{Scenario, ScenarioError};
+use crate::simulation::formation::{Run, Strategy, compare, simulate_all};
 
 /// One axis of a grid: a scenario field (dotted path as in the file, e.g. `deputy.inc_deg`)
 /// and its values. Derived axes: `radius_m` sets both `chief.p_m` and `deputy.p_m`;

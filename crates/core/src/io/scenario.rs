@@ -9,15 +9,15 @@
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-use crate::body::{Body, OBLIQUITY_J2000, OBLIQUITY_PAPER, SOLAR_PRESSURE};
-use crate::design::longitudes_from_13a;
+use crate::control::design::longitudes_from_13a;
+use crate::control::maintain::MaintainSettings;
 use crate::dynamics::Environment;
-use crate::elements::OrbitElements;
-use crate::formation::{Formation, RunSpec, SailSpec, Strategy};
+use crate::environment::body::{Body, OBLIQUITY_J2000, OBLIQUITY_PAPER, SOLAR_PRESSURE};
+use crate::environment::shadow::ShadowModel;
+use crate::environment::sun::{MEAN_SOLAR_RATE, SunModel, julian_date};
 use crate::integrators::{Method, Settings};
-use crate::maintain::MaintainSettings;
-use crate::shadow::ShadowModel;
-use crate::sun::{MEAN_SOLAR_RATE, SunModel, julian_date};
+use crate::orbit::elements::OrbitElements;
+use crate::simulation::formation::{Formation, RunSpec, SailSpec, Strategy};
 
 const D2R: f64 = PI / 180.0;
 
@@ -214,7 +214,7 @@ impl Default for SimulationFile {
 }
 
 /// The closed loop's settings in a file (`[maintain]`, mapping to [`MaintainSettings`] and its
-/// [`crate::planner::PlannerSettings`]), with degrees at the edge. Every field is optional:
+/// [`crate::control::planner::PlannerSettings`]), with degrees at the edge. Every field is optional:
 /// omitted ones take [`MaintainSettings::default`]'s values. Used only when
 /// `simulation.strategies` lists `maintain`.
 ///
@@ -445,7 +445,7 @@ pub struct Scenario {
 }
 
 /// The paper's case, `scenarios/paper-2009.toml`, embedded.
-pub const PAPER_2009_TOML: &str = include_str!("../../../scenarios/paper-2009.toml");
+pub const PAPER_2009_TOML: &str = include_str!("../../../../scenarios/paper-2009.toml");
 
 /// A resolved scenario: SI units and radians.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -562,11 +562,13 @@ impl Scenario {
         };
         el.validate().map_err(|e| {
             let (field, value) = match e {
-                crate::elements::ElementsError::Equatorial { .. } => {
+                crate::orbit::elements::ElementsError::Equatorial { .. } => {
                     ("inc_deg", s.inc_deg.to_string())
                 }
-                crate::elements::ElementsError::NonPositive { .. } => ("p_m", s.p_m.to_string()),
-                crate::elements::ElementsError::NotElliptic { value, .. } => {
+                crate::orbit::elements::ElementsError::NonPositive { .. } => {
+                    ("p_m", s.p_m.to_string())
+                }
+                crate::orbit::elements::ElementsError::NotElliptic { value, .. } => {
                     ("q, k", format!("e = {value}"))
                 }
                 _ => ("elements", String::new()),
@@ -588,7 +590,7 @@ impl Scenario {
             j2: b.j2.unwrap_or(Body::EARTH.j2),
         };
         body.validate().map_err(|e| match e {
-            crate::body::BodyError::Invalid {
+            crate::environment::body::BodyError::Invalid {
                 field,
                 value,
                 requirement,

@@ -4,7 +4,7 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use super::{Context, OscGeometry, Perturbation};
-use crate::body::Body;
+use crate::environment::body::Body;
 
 /// J2 acceleration of a [`Body`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -79,8 +79,8 @@ impl Perturbation for J2 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::elements::OrbitElements;
-    use crate::frames::osc_matrix;
+    use crate::orbit::elements::OrbitElements;
+    use crate::orbit::frames::osc_matrix;
     use approx::assert_relative_eq;
 
     #[test]

@@ -5,7 +5,7 @@
 //! ## The linear programme
 //! The sail's per-revolution changes of the deputy's (Omega, i, a, q, k) are linear in A/m0
 //! (eqs. 1, 6: every force scales with P A/m0). With the planner's columns G (one per
-//! u-bin and candidate normal, [`crate::planner::arc_sensitivity_on`] evaluated at A/m0 =
+//! u-bin and candidate normal, [`crate::control::planner::arc_sensitivity_on`] evaluated at A/m0 =
 //! 1 m²/kg) and y = (A/m0) x, where x is the fraction of the bin flown with that normal, a
 //! sail of A/m0 = s can fly y iff y >= 0 and the y of each bin sum to at most s. So the
 //! requirement is the linear programme
@@ -24,7 +24,7 @@
 //! ## What a black sail cannot do
 //! A black sail's force is -P (A/m0) cos(beta) S whatever its tilt (eq. 7), so with S's
 //! components A, B in the orbit plane and D along the normal ([`SunGeometry`]) every firing
-//! changes, per revolution (averaged Gauss equations, [`crate::averaged::sail_drift_circular_black`]),
+//! changes, per revolution (averaged Gauss equations, [`crate::theory::averaged::sail_drift_circular_black`]),
 //! dp ~ -int x (-A sin u + B cos u) du, dq ~ -int x (-A sin u cos u + B (1 + cos² u)) du,
 //! dk ~ -int x (-A (1 + sin² u) + B sin u cos u) du, while dOmega ~ -D int x sin u du / sin i.
 //! Moving the node needs int x sin u != 0, so dp = 0 with di ~ int x cos u = 0 needs A = 0,
@@ -39,22 +39,19 @@ use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, ZeroConeT,
 };
 use nalgebra::Vector3;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, TAU};
 
-use crate::averaged::SunGeometry;
-use crate::body::{ASTRONOMICAL_UNIT, Body};
-use crate::control::Attitude;
-use crate::design::SUN_NORMAL_MIN;
-use crate::elements::{ElementsError, OrbitElements};
-use crate::maintain::j2_mean_drift;
-use crate::mean::MeanRates;
-use crate::planner::{PlannerSettings, SailLimits, SunPath, candidates, weights};
-use crate::scenario::{Scenario, ScenarioError};
-use crate::shadow::ShadowModel;
-use crate::sun::{analytic_sun, direction_from_longitude, julian_date};
-use crate::sweep::Grid;
+use crate::control::design::SUN_NORMAL_MIN;
+use crate::control::maintain::j2_mean_drift;
+use crate::control::planner::{PlannerSettings, SailLimits, SunPath, candidates, weights};
+use crate::environment::body::Body;
+use crate::environment::shadow::ShadowModel;
+use crate::environment::sun::{analytic_sun, julian_date};
+use crate::forces::attitude::Attitude;
+use crate::orbit::elements::{ElementsError, OrbitElements};
+use crate::orbit::mean::MeanRates;
+use crate::theory::averaged::SunGeometry;
 
 /// Settings of the requirement.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -274,9 +271,6 @@ pub enum RequirementError {
         /// The elements' error.
         source: ElementsError,
     },
-    /// A bad scenario.
-    #[error(transparent)]
-    Scenario(#[from] ScenarioError),
     /// The LP solver stopped without a solution or a certificate of infeasibility.
     #[error(
         "the requirement LP stopped with status {status}: loosen `tolerance` or use fewer bins"
@@ -287,7 +281,11 @@ pub enum RequirementError {
     },
 }
 
-fn invalid(field: &'static str, value: f64, requirement: &'static str) -> RequirementError {
+pub(crate) fn invalid(
+    field: &'static str,
+    value: f64,
+    requirement: &'static str,
+) -> RequirementError {
     RequirementError::Invalid {
         field,
         value,
@@ -312,7 +310,7 @@ fn validate(
             source,
         })?;
     inp.body.validate().map_err(|e| match e {
-        crate::body::BodyError::Invalid { field, value, .. } => {
+        crate::environment::body::BodyError::Invalid { field, value, .. } => {
             invalid(field, value, "must be a finite, positive body constant")
         }
     })?;
@@ -375,10 +373,10 @@ fn columns(inp: &RequirementInput, settings: &PlannerSettings) -> (Vec<Column>, 
         area_to_mass: 1.0,
         reflectivity: inp.reflectivity,
     };
-    let c = crate::planner::columns(
+    let c = crate::control::planner::columns(
         inp.body.mu,
         inp.body.radius,
-        &crate::planner::OrbitPath::frozen(&inp.deputy, inp.raan_rate),
+        &crate::control::planner::OrbitPath::frozen(&inp.deputy, inp.raan_rate),
         &inp.sun,
         inp.pressure,
         inp.shadow,
@@ -656,29 +654,13 @@ pub fn requirement(
     Ok(out)
 }
 
-/// The requirement for a scenario at its t = 0, for a sail of reflectivity `reflectivity`
-/// (the scenario's own sail reflectivity is not used): its body, shadow model, pressure and
-/// Sun (the direction at t = 0 and one chief period later), and its chief and deputy elements
-/// taken as mean elements (as the paper's design takes them), the deputy's node regressing at
-/// its J2 rate.
-///
-/// # Errors
-/// [`RequirementError::Scenario`] for a bad scenario, else as [`requirement`].
-pub fn requirement_for_scenario(
-    scenario: &Scenario,
-    reflectivity: f64,
-    settings: &RequirementSettings,
-) -> Result<Requirement, RequirementError> {
-    requirement(&scenario_input(scenario, reflectivity)?, settings)
-}
-
 /// The unit Sun direction at angle `angle` [rad] from the orbit normal X2 of the plane
 /// (`raan`, `inc`) [rad], tilted towards the in-plane direction at argument of latitude
 /// `azimuth` [rad] from the node: S = cos(angle) X2 + sin(angle) X3(azimuth), so that
 /// (A, B, D) = (sin(angle) cos(azimuth), sin(angle) sin(azimuth), cos(angle)) in
 /// [`SunGeometry`]'s terms.
 pub fn sun_at_normal_angle(raan: f64, inc: f64, angle: f64, azimuth: f64) -> Vector3<f64> {
-    let m = crate::frames::osc_matrix(raan, inc, azimuth);
+    let m = crate::orbit::frames::osc_matrix(raan, inc, azimuth);
     let x2 = m.row(1).transpose();
     let x3 = m.row(2).transpose();
     x2 * angle.cos() + x3 * angle.sin()
@@ -726,321 +708,12 @@ pub fn dawn_dusk_formation(
     Ok((el(inc)?, el(inc + dinc)?))
 }
 
-/// A grid of dawn-dusk Sun-synchronous formations ([`dawn_dusk_formation`]) over season,
-/// radius and inclination difference, for each sail reflectivity.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MapSpec {
-    /// The central body.
-    pub body: Body,
-    /// The year whose days `days` count (the analytic Sun's epoch).
-    pub year: i32,
-    /// Days of the year (1.0 = January 1, 00:00 TT): the season. The node follows the Sun in
-    /// a Sun-synchronous orbit, so each day has its own node (LTAN 18:00).
-    pub days: Vec<f64>,
-    /// Orbit radii [m].
-    pub radii: Vec<f64>,
-    /// Inclination differences deputy - chief [rad].
-    pub dincs: Vec<f64>,
-    /// Sail reflectivities eps' (0: black).
-    pub reflectivities: Vec<f64>,
-    /// Solar radiation pressure at 1 AU [N/m²] (scaled by (1 AU / d)² with the Sun's distance).
-    pub pressure: f64,
-    /// Shadow model.
-    pub shadow: ShadowModel,
-    /// LP settings.
-    pub settings: RequirementSettings,
-    /// Worker threads (0: one per core).
-    pub threads: usize,
-}
-
-/// Names of the columns of [`MapTable::values`], in order; units in [`MAP_UNITS`].
-pub const MAP_COLUMNS: [&str; 17] = [
-    "day",
-    "radius",
-    "dinc",
-    "reflectivity",
-    "area_to_mass",
-    "feasible",
-    "reason",
-    "sun_normal_angle",
-    "shadow_fraction",
-    "duty",
-    "node_only_area_to_mass",
-    "node_only_p_per_rev",
-    "node_only_e_per_rev",
-    "chief_inc",
-    "raan",
-    "sun_a",
-    "sun_b",
-];
-
-/// Units of [`MAP_COLUMNS`] ("code": [`Infeasibility::code`], 0 when feasible).
-pub const MAP_UNITS: [&str; 17] = [
-    "day", "m", "rad", "-", "m^2/kg", "0/1", "code", "rad", "-", "-", "m^2/kg", "m/rev", "1/rev",
-    "rad", "rad", "-", "-",
-];
-
-/// The evaluated map: one row per (day, radius, dinc, reflectivity), the last varying
-/// fastest.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct MapTable {
-    /// Number of rows.
-    pub n_rows: usize,
-    /// Row-major values, [`MAP_COLUMNS`] wide.
-    pub values: Vec<f64>,
-}
-
-fn row(
-    day: f64,
-    radius: f64,
-    dinc: f64,
-    refl: f64,
-    chief: &OrbitElements,
-    r: &Requirement,
-) -> [f64; 17] {
-    let n = r.node_only;
-    let pick = |f: fn(&NodeOnly) -> f64| n.as_ref().map_or(f64::NAN, f);
-    [
-        day,
-        radius,
-        dinc,
-        refl,
-        r.area_to_mass,
-        if r.feasible() { 1.0 } else { 0.0 },
-        r.infeasible.map_or(0.0, |i| f64::from(i.code())),
-        r.sun_normal_angle,
-        r.shadow_fraction,
-        r.duty,
-        pick(|n| n.area_to_mass),
-        pick(|n| n.p_per_rev),
-        pick(|n| n.e_per_rev),
-        chief.inc,
-        chief.raan,
-        r.sun.a,
-        r.sun.b,
-    ]
-}
-
-/// Evaluates `spec` in parallel (one LP per point and sail, no propagation), rows in order
-/// and bit-identical for any thread count.
-///
-/// # Errors
-/// [`RequirementError::Invalid`] naming the first bad axis value, or a solver failure.
-pub fn map(spec: &MapSpec) -> Result<MapTable, RequirementError> {
-    for &d in &spec.days {
-        if !d.is_finite() {
-            return Err(invalid("days", d, "must be finite [day of year]"));
-        }
-    }
-    for &r in &spec.radii {
-        spec.body
-            .sun_synchronous_inclination(r, 0.0)
-            .map_err(|_| invalid("radii", r, "must allow a Sun-synchronous orbit [m]"))?;
-    }
-    for &d in &spec.dincs {
-        if !(d.is_finite() && d.abs() < 0.1) {
-            return Err(invalid(
-                "dincs",
-                d,
-                "must be finite and below 0.1 rad in size",
-            ));
-        }
-    }
-    for &e in &spec.reflectivities {
-        if !(0.0..=1.0).contains(&e) {
-            return Err(invalid("reflectivities", e, "must be in [0, 1]"));
-        }
-    }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(spec.threads)
-        .build()
-        .map_err(|_| {
-            invalid(
-                "threads",
-                spec.threads as f64,
-                "could not start the thread pool",
-            )
-        })?;
-    let (nr, ni, ne) = (
-        spec.radii.len(),
-        spec.dincs.len(),
-        spec.reflectivities.len(),
-    );
-    let n = spec.days.len() * nr * ni * ne;
-    let rows: Result<Vec<[f64; 17]>, RequirementError> = pool.install(|| {
-        (0..n)
-            .into_par_iter()
-            .map(|idx| {
-                let refl = spec.reflectivities[idx % ne];
-                let dinc = spec.dincs[(idx / ne) % ni];
-                let radius = spec.radii[(idx / (ne * ni)) % nr];
-                let day = spec.days[idx / (ne * ni * nr)];
-                let (th, jd) = sun_on_day(spec.year, day);
-                let (_, dist) = analytic_sun(jd, 0.0);
-                let s0 = direction_from_longitude(th, crate::OBLIQUITY_J2000);
-                let (chief, deputy) = dawn_dusk_formation(&spec.body, radius, dinc, &s0)?;
-                let period = spec.body.period(radius);
-                let s1 =
-                    direction_from_longitude(analytic_sun(jd, period).0, crate::OBLIQUITY_J2000);
-                let au_d = ASTRONOMICAL_UNIT / dist;
-                let inp = RequirementInput::new(
-                    spec.body,
-                    chief,
-                    deputy,
-                    SunPath { start: s0, end: s1 },
-                    spec.pressure * au_d * au_d,
-                    refl,
-                    spec.shadow,
-                );
-                let r = requirement(&inp, &spec.settings)?;
-                Ok(row(day, radius, dinc, refl, &chief, &r))
-            })
-            .collect()
-    });
-    let rows = rows?;
-    Ok(MapTable {
-        n_rows: rows.len(),
-        values: rows.into_iter().flatten().collect(),
-    })
-}
-
-/// The requirement of the formation of `base` with the Sun moved to each angle of `angles`
-/// [rad] from the deputy's orbit normal, towards the in-plane direction at `azimuth` [rad]
-/// from the node ([`sun_at_normal_angle`]; a fixed Sun), for each reflectivity of
-/// `reflectivities`: rows of [`MAP_COLUMNS`] (day NaN; radius the deputy's p; dinc the
-/// inclination difference), angle slowest, evaluated in parallel on `threads` threads (0: one
-/// per core).
-///
-/// # Errors
-/// [`RequirementError::Invalid`] for a non-finite angle or azimuth or a bad reflectivity, else
-/// as [`requirement`].
-pub fn sun_angle_curve(
-    base: &RequirementInput,
-    angles: &[f64],
-    azimuth: f64,
-    reflectivities: &[f64],
-    settings: &RequirementSettings,
-    threads: usize,
-) -> Result<MapTable, RequirementError> {
-    for &a in angles {
-        if !a.is_finite() {
-            return Err(invalid("angles", a, "must be finite [rad]"));
-        }
-    }
-    if !azimuth.is_finite() {
-        return Err(invalid("azimuth", azimuth, "must be finite [rad]"));
-    }
-    for &e in reflectivities {
-        if !(0.0..=1.0).contains(&e) {
-            return Err(invalid("reflectivities", e, "must be in [0, 1]"));
-        }
-    }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|_| invalid("threads", threads as f64, "could not start the thread pool"))?;
-    let ne = reflectivities.len();
-    let d = &base.deputy;
-    let rows: Result<Vec<[f64; 17]>, RequirementError> = pool.install(|| {
-        (0..angles.len() * ne)
-            .into_par_iter()
-            .map(|idx| {
-                let refl = reflectivities[idx % ne];
-                let s = sun_at_normal_angle(d.raan, d.inc, angles[idx / ne], azimuth);
-                let inp = RequirementInput {
-                    sun: SunPath::fixed(s),
-                    reflectivity: refl,
-                    ..*base
-                };
-                let r = requirement(&inp, settings)?;
-                let dinc = d.inc - base.chief.inc;
-                Ok(row(f64::NAN, d.p, dinc, refl, &base.chief, &r))
-            })
-            .collect()
-    });
-    let rows = rows?;
-    Ok(MapTable {
-        n_rows: rows.len(),
-        values: rows.into_iter().flatten().collect(),
-    })
-}
-
-/// The [`RequirementInput`] of a scenario at t = 0 (see [`requirement_for_scenario`]) for a
-/// sail of reflectivity `reflectivity`.
-///
-/// # Errors
-/// [`RequirementError::Scenario`] for a bad scenario.
-pub fn scenario_input(
-    scenario: &Scenario,
-    reflectivity: f64,
-) -> Result<RequirementInput, RequirementError> {
-    let f = scenario.resolve()?.formation;
-    let inp0 = f.design_input(0.0, &f.chief, &f.deputy);
-    let period = f.env.body.period(f.chief.a());
-    let sun = SunPath {
-        start: inp0.sun_dir,
-        end: f.env.sun.direction(period),
-    };
-    Ok(RequirementInput::new(
-        f.env.body,
-        f.chief,
-        f.deputy,
-        sun,
-        inp0.pressure,
-        reflectivity,
-        f.env.shadow,
-    ))
-}
-
-/// The requirement for every scenario of a sweep grid ([`Grid::scenarios`], e.g. axes
-/// `dinc_deg`, `radius_m`, `sun.longitude_deg`) and every reflectivity of `reflectivities`,
-/// each as [`requirement_for_scenario`]: rows of [`MAP_COLUMNS`] (day NaN; radius the
-/// deputy's p; dinc the inclination difference), scenario slowest, in parallel on `threads`
-/// threads (0: one per core). No propagation: one LP per row.
-///
-/// # Errors
-/// [`RequirementError::Scenario`] for a bad grid, else as [`requirement`].
-pub fn grid(
-    grid: &Grid,
-    reflectivities: &[f64],
-    settings: &RequirementSettings,
-    threads: usize,
-) -> Result<MapTable, RequirementError> {
-    for &e in reflectivities {
-        if !(0.0..=1.0).contains(&e) {
-            return Err(invalid("reflectivities", e, "must be in [0, 1]"));
-        }
-    }
-    let scenarios = grid.scenarios()?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|_| invalid("threads", threads as f64, "could not start the thread pool"))?;
-    let ne = reflectivities.len();
-    let rows: Result<Vec<[f64; 17]>, RequirementError> = pool.install(|| {
-        (0..scenarios.len() * ne)
-            .into_par_iter()
-            .map(|idx| {
-                let inp = scenario_input(&scenarios[idx / ne], reflectivities[idx % ne])?;
-                let r = requirement(&inp, settings)?;
-                let (c, d) = (&inp.chief, &inp.deputy);
-                Ok(row(f64::NAN, d.p, d.inc - c.inc, inp.reflectivity, c, &r))
-            })
-            .collect()
-    });
-    let rows = rows?;
-    Ok(MapTable {
-        n_rows: rows.len(),
-        values: rows.into_iter().flatten().collect(),
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::body::{OBLIQUITY_PAPER, SOLAR_PRESSURE};
-    use crate::design::{DesignInput, design, inc_from_13b, raan_from_13a};
+    use crate::control::design::{DesignInput, design, inc_from_13b, raan_from_13a};
+    use crate::environment::body::{OBLIQUITY_PAPER, SOLAR_PRESSURE};
+    use crate::environment::sun::direction_from_longitude;
     use std::f64::consts::PI;
 
     const DEG: f64 = PI / 180.0;

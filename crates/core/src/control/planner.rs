@@ -44,12 +44,12 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{PI, TAU};
 
-use crate::averaged::{SunGeometry, gauss_legendre, gauss_rates_first_order};
-use crate::control::{Arc, ArcSchedule, Attitude};
-use crate::elements::OrbitElements;
-use crate::frames::osc_matrix;
-use crate::perturbations::sail_acceleration;
-use crate::shadow::ShadowModel;
+use crate::environment::shadow::ShadowModel;
+use crate::forces::attitude::{Arc, ArcSchedule, Attitude};
+use crate::forces::sail_acceleration;
+use crate::orbit::elements::OrbitElements;
+use crate::orbit::frames::osc_matrix;
+use crate::theory::averaged::{SunGeometry, gauss_legendre, gauss_rates_first_order};
 
 /// The Sun direction over the planned revolution: from `start` at u = 0 to `end` at u = 2 pi,
 /// interpolated linearly and normalised (the Sun moves about 0.07 deg per revolution, which
@@ -216,7 +216,7 @@ pub struct OrbitPath<'a> {
     /// Node rate [rad per rad of u].
     pub raan_rate: f64,
     /// The body for the mean-to-osculating map; None keeps the frozen mean orbit.
-    pub body: Option<&'a crate::body::Body>,
+    pub body: Option<&'a crate::environment::body::Body>,
 }
 
 impl OrbitPath<'_> {
@@ -238,7 +238,7 @@ impl OrbitPath<'_> {
             ..self.mean
         };
         match self.body {
-            Some(b) => crate::mean::mean_to_osculating(b, &m).unwrap_or(m),
+            Some(b) => crate::orbit::mean::mean_to_osculating(b, &m).unwrap_or(m),
             None => m,
         }
     }

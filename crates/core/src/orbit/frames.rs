@@ -7,7 +7,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use crate::elements::State;
+use crate::orbit::state::State;
 
 /// The paper's geocentric-to-OSC matrix (sec. 3) for node Omega, inclination i and argument of
 /// latitude u [rad]. Rows: X1 (transverse), X2 (normal), X3 (radial).
@@ -59,7 +59,7 @@ pub fn relative_position(chief: &State, deputy: &State) -> Vector3<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::elements::OrbitElements;
+    use crate::orbit::elements::OrbitElements;
     use approx::assert_relative_eq;
 
     #[test]

@@ -48,7 +48,7 @@ pub enum SunModel {
         obliquity: f64,
     },
     /// Montenbruck & Gill's low-precision analytic ephemeris (sec. 3.3.2), referred to the
-    /// mean equator and equinox of J2000 with eps = [`crate::OBLIQUITY_J2000`]; see
+    /// mean equator and equinox of J2000 with eps = [`crate::environment::body::OBLIQUITY_J2000`]; see
     /// [`analytic_sun`] for the formulas, frame and accuracy.
     Analytic {
         /// Julian date (TT) of t = 0, e.g. from [`julian_date`].
@@ -79,7 +79,7 @@ impl SunModel {
     pub fn paper(th: f64) -> Self {
         SunModel::Fixed {
             longitude: th,
-            obliquity: crate::OBLIQUITY_PAPER,
+            obliquity: crate::environment::body::OBLIQUITY_PAPER,
         }
     }
 
@@ -159,13 +159,13 @@ impl SunModel {
     }
 
     /// Obliquity [rad] the model uses: the `obliquity` field for [`SunModel::Fixed`] and
-    /// [`SunModel::MeanMotion`], [`crate::OBLIQUITY_J2000`] for [`SunModel::Analytic`].
+    /// [`SunModel::MeanMotion`], [`crate::environment::body::OBLIQUITY_J2000`] for [`SunModel::Analytic`].
     pub fn obliquity(&self) -> f64 {
         match *self {
             SunModel::Fixed { obliquity, .. }
             | SunModel::MeanMotion { obliquity, .. }
             | SunModel::Direction { obliquity, .. } => obliquity,
-            SunModel::Analytic { .. } => crate::OBLIQUITY_J2000,
+            SunModel::Analytic { .. } => crate::environment::body::OBLIQUITY_J2000,
         }
     }
 
@@ -200,9 +200,9 @@ impl SunModel {
         match *self {
             SunModel::Analytic { epoch_jd } => {
                 let (lambda, r) = analytic_sun(epoch_jd, t);
-                r * direction_from_longitude(lambda, crate::OBLIQUITY_J2000)
+                r * direction_from_longitude(lambda, crate::environment::body::OBLIQUITY_J2000)
             }
-            _ => crate::body::ASTRONOMICAL_UNIT * self.direction(t),
+            _ => crate::environment::body::ASTRONOMICAL_UNIT * self.direction(t),
         }
     }
 }
@@ -224,7 +224,7 @@ impl SunModel {
 /// about 0.0008°, far below the accuracy of the series.
 ///
 /// **Frame.** λ is referred to the mean ecliptic and equinox of J2000, and rotating it by
-/// ε = [`crate::OBLIQUITY_J2000`] about the x axis gives the mean equator and equinox of J2000
+/// ε = [`crate::environment::body::OBLIQUITY_J2000`] about the x axis gives the mean equator and equinox of J2000
 /// (EME2000), which is how [`SunModel::Analytic`] uses it. Three checks support this reading:
 /// Montenbruck & Gill's accompanying software (`SAT_Force.cpp`, function `Sun`, the same
 /// series) documents its output as "with respect to the mean equator and equinox of J2000
@@ -294,7 +294,7 @@ pub fn julian_date(year: i32, month: u32, day: u32, hour: u32, minute: u32, seco
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{OBLIQUITY_J2000, OBLIQUITY_PAPER};
+    use crate::environment::body::{OBLIQUITY_J2000, OBLIQUITY_PAPER};
     use std::f64::consts::{FRAC_PI_2, PI};
 
     /// TT − UTC in 2000: 32.184 s + 32 leap seconds (IERS Bulletin C: TAI − UTC = 32 s from
@@ -401,7 +401,7 @@ mod tests {
         assert_eq!(fixed.longitude(1e9), 0.3);
         assert_eq!(fixed.obliquity(), 0.1);
         let p = fixed.position(0.0);
-        assert!((p.norm() - crate::body::ASTRONOMICAL_UNIT).abs() < 1e-3);
+        assert!((p.norm() - crate::environment::body::ASTRONOMICAL_UNIT).abs() < 1e-3);
     }
 
     #[test]
@@ -443,7 +443,7 @@ mod tests {
         let lon_j2000 = (199.909_88 - 1.3972 * t_cy).to_radians();
         let model = SunModel::Analytic { epoch_jd: jd };
         let dlon = angle_diff(model.longitude(0.0), lon_j2000).to_degrees();
-        let r_au = model.position(0.0).norm() / crate::body::ASTRONOMICAL_UNIT;
+        let r_au = model.position(0.0).norm() / crate::environment::body::ASTRONOMICAL_UNIT;
         // Measured: dlon = +0.0227° (M&G keep Omega+omega fixed; the J2000 perihelion
         // moves 0.32°/cy, times T = -0.072 gives 0.023°), dR = +4.3e-6 AU.
         assert!(dlon.abs() < 0.03, "dlon = {dlon}°");
@@ -512,7 +512,7 @@ mod tests {
         let (mut min, mut max) = ((f64::MAX, 0.0), (0.0_f64, 0.0));
         for h in 0..(366 * 24) {
             let t = f64::from(h) * 3600.0;
-            let r = model.position(t).norm() / crate::body::ASTRONOMICAL_UNIT;
+            let r = model.position(t).norm() / crate::environment::body::ASTRONOMICAL_UNIT;
             if r < min.0 {
                 min = (r, t);
             }

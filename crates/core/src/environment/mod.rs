@@ -1,0 +1,7 @@
+//! The environment every satellite shares, at the bottom of the crate: the central body and
+//! its constants, the Sun's direction and distance, and Earth's shadow. Nothing here knows an
+//! orbit's elements or a force.
+
+pub mod body;
+pub mod shadow;
+pub mod sun;
