@@ -16,6 +16,7 @@ degrees, and scenario files use degrees (``*_deg`` fields).
 
 from ._native import (
     BodyError,
+    ControlError,
     DesignError,
     ElementsError,
     IntegrationError,
@@ -141,5 +142,6 @@ __all__ = [
     "DesignError",
     "BodyError",
     "IntegrationError",
+    "ControlError",
     "__version__",
 ]

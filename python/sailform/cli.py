@@ -19,7 +19,14 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from ._native import BodyError, DesignError, ElementsError, IntegrationError, ScenarioError
+from ._native import (
+    BodyError,
+    ControlError,
+    DesignError,
+    ElementsError,
+    IntegrationError,
+    ScenarioError,
+)
 from .maintain import maintain
 from .report import format_design, format_rows, paper_rows, write_csv, write_json
 from .results import SimulationResult
@@ -548,6 +555,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except IntegrationError as e:
         print(f"sailform: error: integration failed: {e}", file=sys.stderr)
+        return 1
+    except ControlError as e:
+        print(f"sailform: error: the sail controller failed: {e}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print("\nsailform: interrupted", file=sys.stderr)

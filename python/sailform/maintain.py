@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from ._native import IntegrationError
+from ._native import ControlError, IntegrationError
 from .results import Run
 from .scenario import Scenario, ScenarioLike, as_scenario
 from .simulation import design, simulate
@@ -647,6 +647,9 @@ def maintain(
         :class:`ScenarioError` (a ``ValueError``) for a bad scenario, naming the field.
     IntegrationError
         A ``RuntimeError`` when the integration fails.
+    ControlError
+        A ``RuntimeError`` when a controller cannot decide (its estimate or plan failed); like
+        an integration failure, it stops only that run.
     """
     limit = _positive("limit_m", limit_m, "m")
     s = as_scenario(scenario)
@@ -694,7 +697,7 @@ def maintain(
             # QP cannot stop a run: a revolution it cannot solve flies with the sail off.)
             result = simulate(together, progress=report_progress) if runnable else None
             runs = {} if result is None else dict(result.runs)
-        except IntegrationError:
+        except (IntegrationError, ControlError):
             # One run's integration failed: run them apart, so that it costs only itself.
             runs = {}
             for name in runnable:
@@ -702,7 +705,7 @@ def maintain(
                 one["simulation"]["strategies"] = [name]
                 try:
                     runs.update(simulate(one).runs)
-                except IntegrationError as e:
+                except (IntegrationError, ControlError) as e:
                     labels = _labels(name, data)
                     for label in labels:
                         stopped = f"the run stopped ({e})"

@@ -5,7 +5,7 @@
 use sailform_core::OrbitElements;
 use sailform_core::body::{Body, OBLIQUITY_PAPER, SOLAR_PRESSURE};
 use sailform_core::design::{
-    DesignInput, design, inc_from_13b, longitudes_from_13a, raan_from_13a,
+    DesignInput, WarningCode, design, inc_from_13b, longitudes_from_13a, raan_from_13a,
 };
 use sailform_core::sun::direction_from_longitude;
 use std::f64::consts::PI;
@@ -103,7 +103,7 @@ fn infeasible_designs_say_why() {
     let r = design(&inp).unwrap();
     assert!(!r.feasible);
     assert!(
-        r.warnings[0].code == "sun_in_orbit_plane",
+        r.warnings[0].code == WarningCode::SunInOrbitPlane,
         "{:?}",
         r.warnings
     );
@@ -123,5 +123,5 @@ fn infeasible_designs_say_why() {
     let c0 = OrbitElements::circular(0.0, 0.5 * DEG, 7.4e6, 0.0).unwrap();
     let d0 = OrbitElements::circular(0.0, 0.6 * DEG, 7.4e6, 0.0).unwrap();
     let r = design(&input(c0, d0, th)).unwrap();
-    assert!(!r.feasible && r.warnings[0].code == "near_equatorial");
+    assert!(!r.feasible && r.warnings[0].code == WarningCode::NearEquatorial);
 }

@@ -4,6 +4,7 @@
 use sailform_core::averaged::differential_j2_drift;
 use sailform_core::body::{Body, OBLIQUITY_PAPER, SOLAR_PRESSURE};
 use sailform_core::control::{ArcSchedule, NoSail};
+use sailform_core::design::WarningCode;
 use sailform_core::dynamics::{Dynamics, propagate_cowell};
 use sailform_core::formation::{Formation, Run, Strategy, Trajectory, col, compare, simulate_all};
 use sailform_core::frames::relative_position;
@@ -110,7 +111,11 @@ fn on_arc_and_area_from_the_closed_form() {
     );
     assert!(rep.feasible && rep.shadow_free);
     // (13a-b) hold only approximately for the rounded -69.8 deg: the report says so.
-    assert!(rep.warnings.iter().any(|w| w.code == "sun_off_normal"));
+    assert!(
+        rep.warnings
+            .iter()
+            .any(|w| w.code == WarningCode::SunOffNormal)
+    );
 }
 
 #[test]

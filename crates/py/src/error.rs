@@ -7,6 +7,7 @@
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
 use pyo3::{PyErr, create_exception};
 use sailform_core::body::BodyError as CoreBodyError;
+use sailform_core::control::ControlError as CoreControlError;
 use sailform_core::design::DesignError as CoreDesignError;
 use sailform_core::dynamics::PropagationError;
 use sailform_core::elements::ElementsError as CoreElementsError;
@@ -42,6 +43,13 @@ create_exception!(
     BodyError,
     PyValueError,
     "The central body's constants are out of range; the message names the constant."
+);
+create_exception!(
+    sailform,
+    ControlError,
+    PyRuntimeError,
+    "A sail controller could not decide: the closed loop's mean-element estimate or its \
+     planner failed."
 );
 create_exception!(
     sailform,
@@ -151,9 +159,14 @@ pub fn to_py_err(err: impl Into<CoreError>) -> PyErr {
         | C::Formation(F::Design(CoreDesignError::Elements(_)))
         | C::Formation(F::Propagation(PropagationError::Elements(_)))
         | C::Propagation(PropagationError::Elements(_)) => ElementsError::new_err(msg),
-        C::Design(_) | C::Formation(F::Design(_)) | C::Formation(F::Infeasible { .. }) => {
-            DesignError::new_err(msg)
+        C::Formation(F::Control(CoreControlError::Design(CoreDesignError::Elements(_)))) => {
+            ElementsError::new_err(msg)
         }
+        C::Design(_)
+        | C::Formation(F::Design(_))
+        | C::Formation(F::Control(
+            CoreControlError::Design(_) | CoreControlError::Infeasible { .. },
+        )) => DesignError::new_err(msg),
         C::Body(_) => BodyError::new_err(msg),
         C::Formation(F::Integration(CoreIntegrationError::InvalidSettings { .. }))
         | C::Propagation(PropagationError::Integration(CoreIntegrationError::InvalidSettings {
@@ -164,7 +177,10 @@ pub fn to_py_err(err: impl Into<CoreError>) -> PyErr {
             PropagationError::Integration(_) | PropagationError::EventNotFound { .. },
         )) => IntegrationError::new_err(msg),
         C::Formation(F::Invalid { .. }) => ScenarioError::new_err(msg),
-        C::Formation(F::Controller(_)) => IntegrationError::new_err(msg),
+        C::Formation(F::Control(CoreControlError::Invalid { .. })) => ScenarioError::new_err(msg),
+        C::Formation(F::Control(CoreControlError::Mean(_) | CoreControlError::Plan(_))) => {
+            ControlError::new_err(msg)
+        }
         C::Formation(F::Interrupted { .. }) => PyKeyboardInterrupt::new_err(msg),
         C::Propagation(_) => IntegrationError::new_err(msg),
         C::Sweep(_) => PyRuntimeError::new_err(msg),

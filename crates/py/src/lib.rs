@@ -44,7 +44,9 @@ mod _native {
     };
 
     #[pymodule_export]
-    use crate::error::{BodyError, DesignError, ElementsError, IntegrationError, ScenarioError};
+    use crate::error::{
+        BodyError, ControlError, DesignError, ElementsError, IntegrationError, ScenarioError,
+    };
 
     type Tuple5 = (f64, f64, f64, f64, f64);
     /// What `sweep` returns: columns, values, index, errors, wall times, cancelled.

@@ -13,9 +13,11 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-use crate::environment::body::Body;
+use crate::dynamics::Environment;
+use crate::environment::body::{ASTRONOMICAL_UNIT, Body};
 use crate::environment::shadow::{eclipse_onset_angle, orbit_shadow_free};
 use crate::environment::sun::direction_from_longitude;
+use crate::forces::SailSpec;
 use crate::forces::attitude::{ArcSchedule, Attitude};
 use crate::orbit::elements::{ElementsError, OrbitElements, wrap_pi, wrap_two_pi};
 use crate::theory::averaged::{
@@ -67,11 +69,56 @@ pub enum Severity {
     Info,
 }
 
+/// The machine-readable code of a [`Warning`]; serialised and displayed in snake_case
+/// (`sun_in_orbit_plane`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WarningCode {
+    /// |sin i| below [`SIN_I_DESIGN_MIN`]: the node is ill-defined (fatal).
+    NearEquatorial,
+    /// |S . X2| below [`SUN_NORMAL_MIN`]: the sail cannot move the node (fatal).
+    SunInOrbitPlane,
+    /// The two orbits drift alike: nothing to cancel.
+    NoDifferentialDrift,
+    /// The actual sail is smaller than the required A cos(beta) (fatal).
+    SailTooSmall,
+    /// The deputy's orbit meets Earth's shadow.
+    Eclipses,
+    /// The Sun is off the deputy's orbit normal: the design is approximate.
+    SunOffNormal,
+    /// The design leaves the equal-time along-track drift (docs/method.md, sec. 6.5).
+    EqualTimeAlongTrack,
+    /// Infeasible for a reason no other code names.
+    Infeasible,
+}
+
+impl WarningCode {
+    /// The snake_case name, as serialised.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            WarningCode::NearEquatorial => "near_equatorial",
+            WarningCode::SunInOrbitPlane => "sun_in_orbit_plane",
+            WarningCode::NoDifferentialDrift => "no_differential_drift",
+            WarningCode::SailTooSmall => "sail_too_small",
+            WarningCode::Eclipses => "eclipses",
+            WarningCode::SunOffNormal => "sun_off_normal",
+            WarningCode::EqualTimeAlongTrack => "equal_time_along_track",
+            WarningCode::Infeasible => "infeasible",
+        }
+    }
+}
+
+impl std::fmt::Display for WarningCode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
 /// A warning of the design report.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Warning {
-    /// A stable machine-readable code, e.g. `sun_in_orbit_plane`.
-    pub code: String,
+    /// A stable machine-readable code.
+    pub code: WarningCode,
     /// How bad it is.
     pub severity: Severity,
     /// What is wrong, with the numbers, and what to change.
@@ -329,7 +376,7 @@ pub fn design(input: &DesignInput) -> Result<DesignReport, DesignError> {
 
     if sin_i2.abs() < SIN_I_DESIGN_MIN || c.inc.sin().abs() < SIN_I_DESIGN_MIN {
         warnings.push(Warning {
-            code: "near_equatorial".into(),
+            code: WarningCode::NearEquatorial,
             severity: Severity::Fatal,
             message: format!(
                 "inclination too close to 0 or 180 deg (chief {:.4} deg, deputy {:.4} deg): \
@@ -341,7 +388,7 @@ pub fn design(input: &DesignInput) -> Result<DesignReport, DesignError> {
     }
     if dd.abs() < SUN_NORMAL_MIN {
         warnings.push(Warning {
-            code: "sun_in_orbit_plane".into(),
+            code: WarningCode::SunInOrbitPlane,
             severity: Severity::Fatal,
             message: format!(
                 "S . X2 = {dd:.3e}: the Sun lies in the deputy's orbit plane, so the sail has no \
@@ -351,7 +398,7 @@ pub fn design(input: &DesignInput) -> Result<DesignReport, DesignError> {
     }
     if k_j == 0.0 {
         warnings.push(Warning {
-            code: "no_differential_drift".into(),
+            code: WarningCode::NoDifferentialDrift,
             severity: Severity::Info,
             message: "the differential J2 node drift is zero: no sail is needed".into(),
         });
@@ -365,7 +412,7 @@ pub fn design(input: &DesignInput) -> Result<DesignReport, DesignError> {
             cos_beta = Some(if am > 0.0 { required / am } else { 1.0 });
         } else {
             warnings.push(Warning {
-                code: "sail_too_small".into(),
+                code: WarningCode::SailTooSmall,
                 severity: Severity::Fatal,
                 message: format!(
                     "the design needs A cos(beta)/m0 = {required:.4} m^2/kg but the sail has \
@@ -380,7 +427,7 @@ pub fn design(input: &DesignInput) -> Result<DesignReport, DesignError> {
     let shadow_free = orbit_shadow_free(&s, &normal, r, body.radius);
     if !shadow_free {
         warnings.push(Warning {
-            code: "eclipses".into(),
+            code: WarningCode::Eclipses,
             severity: Severity::Approximate,
             message: format!(
                 "the Sun is {:.3} deg from the orbit normal, beyond acos(Re/r) = {:.3} deg: the \
@@ -416,7 +463,7 @@ pub fn design(input: &DesignInput) -> Result<DesignReport, DesignError> {
     let off = conditions.in_plane_amplitude.asin();
     if feasible && off > SUN_OFF_NORMAL_WARN {
         warnings.push(Warning {
-            code: "sun_off_normal".into(),
+            code: WarningCode::SunOffNormal,
             severity: Severity::Approximate,
             message: format!(
                 "the Sun is {:.4} deg off the deputy's orbit normal: the sail also changes the \
@@ -436,7 +483,7 @@ pub fn design(input: &DesignInput) -> Result<DesignReport, DesignError> {
     let along_track_equal_time_per_rev =
         -c.p * 2.0 * PI / t_c * d_tn + along_node * drift_no_sail.raan;
     warnings.push(Warning {
-        code: "equal_time_along_track".into(),
+        code: WarningCode::EqualTimeAlongTrack,
         severity: Severity::Info,
         message: format!(
             "the design cancels the node drift, so the equal-u view (the paper's) loses its \
@@ -470,6 +517,32 @@ pub fn design(input: &DesignInput) -> Result<DesignReport, DesignError> {
         along_track_equal_u_with_sail_per_rev: along_node * drift_with_sail.raan,
         warnings,
     })
+}
+
+impl DesignInput {
+    /// The input at time `t` [s] for the given osculating elements in the environment `env`
+    /// with the sail `sail`: the Sun's direction then, and the pressure scaled by
+    /// (1 AU / d)² with the Sun's distance d.
+    pub fn at(
+        env: &Environment,
+        sail: &SailSpec,
+        t: f64,
+        chief: &OrbitElements,
+        deputy: &OrbitElements,
+    ) -> DesignInput {
+        let sun = env.sun.position(t);
+        let d = sun.norm();
+        let au_d = ASTRONOMICAL_UNIT / d;
+        DesignInput {
+            body: env.body,
+            chief: *chief,
+            deputy: *deputy,
+            sun_dir: sun / d,
+            obliquity: env.sun.obliquity(),
+            pressure: env.solar_pressure * au_d * au_d,
+            sail_area_to_mass: sail.area_to_mass,
+        }
+    }
 }
 
 impl DesignReport {

@@ -31,7 +31,7 @@ use std::f64::consts::PI;
 use crate::control::planner::PlannerSettings;
 use crate::environment::body::Body;
 use crate::orbit::elements::{OrbitElements, wrap_pi};
-use crate::orbit::mean::{MeanRates, mean_argument_of_latitude, osculating_to_mean};
+use crate::orbit::mean::{MeanError, MeanRates, mean_argument_of_latitude, osculating_to_mean};
 
 /// Settings of the closed loop.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -107,28 +107,20 @@ pub struct PlanEvent {
     pub arcs: Vec<crate::forces::attitude::Arc>,
 }
 
-/// Errors of the loop's estimation.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum MaintainError {
-    /// The mean-element map refused the elements.
-    #[error("mean elements: {0}")]
-    Mean(String),
-}
-
 /// Mean elements of both satellites at their node passages, and the differential state at
 /// the deputy's node time `t_d` (the chief passed its node at `t_c`).
 ///
 /// # Errors
-/// [`MaintainError::Mean`] if the map refuses the elements.
+/// [`MeanError`] if the map refuses the elements.
 pub fn measure(
     body: &Body,
     chief_osc: &OrbitElements,
     t_c: f64,
     deputy_osc: &OrbitElements,
     t_d: f64,
-) -> Result<(DiffState, OrbitElements, OrbitElements), MaintainError> {
-    let c = osculating_to_mean(body, chief_osc).map_err(|e| MaintainError::Mean(e.to_string()))?;
-    let d = osculating_to_mean(body, deputy_osc).map_err(|e| MaintainError::Mean(e.to_string()))?;
+) -> Result<(DiffState, OrbitElements, OrbitElements), MeanError> {
+    let c = osculating_to_mean(body, chief_osc)?;
+    let d = osculating_to_mean(body, deputy_osc)?;
     let rc = MeanRates::of(body, &c);
     // Along-track phase of each, carried to t_d with its mean rate.
     let lam_c =

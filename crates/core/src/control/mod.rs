@@ -1,10 +1,11 @@
 //! Choosing the sail's profile: the paper's design (eqs. 8-13), the planner, the closed loop,
-//! the requirement LP, and the policy the simulation asks at each node passage. Above the
+//! the requirement LP, and the [`Policy`] the simulation asks at each node passage. Above the
 //! dynamics and the averaged theory; below the simulation.
 
 pub mod design;
 pub mod maintain;
 pub mod planner;
+pub mod policy;
 pub mod requirement;
 
 // The profile types live with the forces that fly them; re-exported here, where the code
@@ -12,3 +13,5 @@ pub mod requirement;
 pub use crate::forces::attitude::{
     Arc, ArcSchedule, Attitude, NoSail, SailCommand, SailControl, ScheduleError, Segment,
 };
+
+pub use policy::{ControlError, Policy, Strategy};

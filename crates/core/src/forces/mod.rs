@@ -17,7 +17,7 @@ pub use attitude::{
 pub use j2::{
     J2, j2_acceleration_eci, j2_acceleration_osc, j2_acceleration_osc_trig, j2_potential,
 };
-pub use sail::{Sail, sail_acceleration};
+pub use sail::{Sail, SailSpec, sail_acceleration};
 
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};

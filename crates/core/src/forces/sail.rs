@@ -54,6 +54,25 @@ impl Perturbation for Sail {
     }
 }
 
+/// A sail as specified: its optics and its actual size.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SailSpec {
+    /// Specular reflectivity eps' in [0, 1] (0: the paper's black sail, eq. 7).
+    pub reflectivity: f64,
+    /// The sail's actual area-to-mass ratio A/m0 [m²/kg]; `None` lets the design size it.
+    pub area_to_mass: Option<f64>,
+}
+
+impl Default for SailSpec {
+    fn default() -> Self {
+        SailSpec {
+            reflectivity: 0.0,
+            area_to_mass: None,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

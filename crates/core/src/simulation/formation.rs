@@ -4,7 +4,7 @@
 //! - **Equal time** (`rel_equal_time`): the deputy at the chief's time, the physical
 //!   separation.
 //! - **Equal u** (`rel_equal_u`): the deputy when its own u equals the chief's, which is what
-//!   the paper plots (METHOD.md, point 4).
+//!   the paper plots (docs/method.md, sec. 6.5).
 //!
 //! Both are resolved in the chief's OSC frame (X1 along-track, X2 cross-track, X3 radial),
 //! as straight-line coordinates, at every sample of a fixed grid in the chief's u (so the
@@ -14,18 +14,20 @@
 //! then integrated revolution by revolution of its own u, its sail switching exactly at the
 //! control law's switches; each of its dense steps serves the equal-u samples whose u it
 //! covers and the equal-time samples whose chief time it covers (the time is located on the
-//! dense output). With [`Strategy::Retargeted`] the design is re-run at each of the deputy's
-//! node passages from the current elements and the current Sun.
+//! dense output). At each of the deputy's node passages the strategy's
+//! [`crate::control::Policy`] gives the next revolution's profile; this module names no design,
+//! planner or observer.
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
 
+pub use crate::control::policy::{DesignEvent, Strategy};
+pub use crate::forces::SailSpec;
+
 use crate::control::design::{DesignError, DesignInput, DesignReport, design};
-use crate::control::maintain::{
-    DiffState, MaintainSettings, PlanEvent, j2_mean_drift, measure, target as maintain_target,
-};
-use crate::control::planner::{OrbitPath, SailLimits, SunPath, plan_on};
+use crate::control::maintain::PlanEvent;
+use crate::control::policy::{ControlError, Flight, NodeState, Setup};
 use crate::dynamics::{
     Dynamics, Environment, PropagationError, ShadowStops, Vector6, gauss_u_position,
 };
@@ -35,58 +37,7 @@ use crate::forces::{Force, J2, Perturbation, Sail};
 use crate::integrators::{DenseStep, IntegrationError, Settings, Solver, Stats, find_root};
 use crate::orbit::elements::{ElementsError, OrbitElements, State, wrap_pi};
 use crate::orbit::frames::relative_position;
-use crate::orbit::mean::{EccentricityTarget, match_along_track_rate};
 use crate::theory::averaged::ElementDrift;
-
-/// What the deputy's sail does.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Strategy {
-    /// No sail.
-    NoSail,
-    /// The paper's design made at t = 0 and kept.
-    Kept,
-    /// The paper's design re-run at every node passage of the deputy from the current
-    /// elements and Sun direction.
-    Retargeted,
-    /// A given schedule of arcs, kept.
-    Schedule(ArcSchedule),
-    /// The closed loop of [`crate::control::maintain`]: mean elements estimated and the next
-    /// revolution planned at every node passage of the deputy.
-    Maintain(MaintainSettings),
-}
-
-impl Strategy {
-    /// A short label: `no_sail`, `kept`, `retargeted`, `schedule`.
-    pub fn label(&self) -> &'static str {
-        match self {
-            Strategy::NoSail => "no_sail",
-            Strategy::Kept => "kept",
-            Strategy::Retargeted => "retargeted",
-            Strategy::Schedule(_) => "schedule",
-            Strategy::Maintain(_) => "maintain",
-        }
-    }
-}
-
-/// The deputy's sail.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SailSpec {
-    /// Specular reflectivity eps' in [0, 1] (0: the paper's black sail, eq. 7).
-    pub reflectivity: f64,
-    /// The sail's actual area-to-mass ratio A/m0 [m²/kg]; `None` lets the design size it.
-    pub area_to_mass: Option<f64>,
-}
-
-impl Default for SailSpec {
-    fn default() -> Self {
-        SailSpec {
-            reflectivity: 0.0,
-            area_to_mass: None,
-        }
-    }
-}
 
 /// A formation to simulate. SI units and radians.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -212,22 +163,6 @@ pub struct ViewMetrics {
     pub deviation_envelope: Vec<[f64; 3]>,
 }
 
-/// One re-run of the design during a run (at t = 0, and at every deputy node passage when
-/// retargeting).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct DesignEvent {
-    /// Time [s].
-    pub t: f64,
-    /// Whether the design was feasible (else the sail stayed off that revolution).
-    pub feasible: bool,
-    /// Required A cos(beta) / m0 [m²/kg].
-    pub required_area_to_mass: f64,
-    /// Start of the on-arc in the deputy's u [rad].
-    pub on_arc_start: f64,
-    /// Sun-normal angle [rad].
-    pub sun_normal_angle: f64,
-}
-
 /// Metrics of one run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 pub struct Metrics {
@@ -301,15 +236,10 @@ pub enum FormationError {
         /// What it must satisfy.
         requirement: &'static str,
     },
-    /// The design at t = 0 is infeasible, so the kept design cannot be flown.
-    #[error("the design at t = 0 is infeasible ({code}); see the design report's warnings")]
-    Infeasible {
-        /// The first fatal warning's code.
-        code: &'static str,
-    },
-    /// The closed loop's estimation or planning failed.
-    #[error("sail controller: {0}")]
-    Controller(String),
+    /// A controller could not decide (its design, estimate or plan failed, or it lacks a
+    /// setting).
+    #[error(transparent)]
+    Control(#[from] ControlError),
     /// The progress callback asked to stop.
     #[error("interrupted at t = {t} s")]
     Interrupted {
@@ -397,18 +327,7 @@ impl Formation {
         chief: &OrbitElements,
         deputy: &OrbitElements,
     ) -> DesignInput {
-        let sun = self.env.sun.position(t);
-        let d = sun.norm();
-        let au_d = crate::environment::body::ASTRONOMICAL_UNIT / d;
-        DesignInput {
-            body: self.env.body,
-            chief: *chief,
-            deputy: *deputy,
-            sun_dir: sun / d,
-            obliquity: self.env.sun.obliquity(),
-            pressure: self.env.solar_pressure * au_d * au_d,
-            sail_area_to_mass: self.sail.area_to_mass,
-        }
+        DesignInput::at(&self.env, &self.sail, t, chief, deputy)
     }
 
     /// The design report at t = 0.
@@ -632,9 +551,152 @@ pub fn simulate_runs(
     Ok(out)
 }
 
-struct Served {
-    /// Rows with both views filled.
+/// The deputy's half of a run: the sample rows both views fill, and what fills them.
+struct DeputyPass<'a> {
+    f: &'a Formation,
+    chief: &'a ChiefSamples,
+    keep_trajectory: bool,
+    has_sail: bool,
+    sail_force: Sail,
+    /// Row-major samples, [`COLUMNS`] wide.
     data: Vec<f64>,
+    /// Next equal-u sample.
+    ju: usize,
+    /// Next equal-time sample.
+    jt: usize,
+}
+
+impl DeputyPass<'_> {
+    fn done(&self) -> bool {
+        let n = self.chief.u.len();
+        self.ju >= n && self.jt >= n
+    }
+
+    /// Fills the equal-u samples whose chief u the step covers.
+    fn serve_equal_u(&mut self, step: &DenseStep<6>) {
+        let (chief, mu, nc) = (self.chief, self.f.env.body.mu, COLUMNS.len());
+        while self.ju < chief.u.len() && chief.u[self.ju] <= step.x1 {
+            let ju = self.ju;
+            let yd = step.eval(chief.u[ju]);
+            let dep = elements_of(&yd, chief.u[ju]);
+            let c_el = elements_of(&chief.y[ju], chief.u[ju]);
+            let rel = relative_position(&chief.state[ju], &dep.to_state(mu));
+            let row = &mut self.data[ju * nc..(ju + 1) * nc];
+            row[col::REL_EU..col::REL_EU + 3].copy_from_slice(rel.as_slice());
+            row[col::T_DEP_EU] = yd[5];
+            row[col::D_EL] = wrap_pi(dep.raan - c_el.raan);
+            row[col::D_EL + 1] = dep.inc - c_el.inc;
+            row[col::D_EL + 2] = dep.p - c_el.p;
+            row[col::D_EL + 3] = dep.q - c_el.q;
+            row[col::D_EL + 4] = dep.k - c_el.k;
+            self.ju += 1;
+        }
+    }
+
+    /// Fills the equal-time samples whose chief time the step covers, with the sail sampled
+    /// when the trajectory is kept.
+    fn serve_equal_time<C: SailControl + ?Sized>(
+        &mut self,
+        step: &DenseStep<6>,
+        dynamics: &Dynamics<'_, C>,
+        seg: &Segment,
+    ) {
+        let (chief, mu, nc) = (self.chief, self.f.env.body.mu, COLUMNS.len());
+        while self.jt < chief.u.len() && chief.y[self.jt][5] <= step.y1[5] {
+            let jt = self.jt;
+            let tc = chief.y[jt][5];
+            let row = &mut self.data[jt * nc..(jt + 1) * nc];
+            row[col::T] = tc;
+            row[col::U_CHIEF] = chief.u[jt];
+            if tc >= step.y0[5] {
+                let us = time_to_u(step, tc);
+                let yd = step.eval(us);
+                let dep = elements_of(&yd, us);
+                let ds = dep.to_state(mu);
+                let rel = relative_position(&chief.state[jt], &ds);
+                row[col::REL_ET..col::REL_ET + 3].copy_from_slice(rel.as_slice());
+                let (acc_osc, along, illum, angle) = if self.keep_trajectory {
+                    let sample = SailSample {
+                        f: self.f,
+                        sail: &self.sail_force,
+                        has_sail: self.has_sail,
+                    };
+                    sample.at(dynamics, seg, tc, &dep, &ds)
+                } else {
+                    (Vector3::repeat(f64::NAN), f64::NAN, f64::NAN, f64::NAN)
+                };
+                row[col::SAIL..col::SAIL + 3].copy_from_slice(acc_osc.as_slice());
+                row[col::SAIL_NORM] = acc_osc.norm();
+                row[col::SAIL_ALONG_SUN] = along;
+                row[col::ILLUM] = illum;
+                row[col::SUN_NORMAL] = angle;
+            }
+            self.jt += 1;
+        }
+    }
+}
+
+/// The deputy's integration: the solver, the shadow stops, and the dynamics' parts that do not
+/// change from one revolution to the next.
+struct DeputyFlight<'a> {
+    env: Environment,
+    forces: Vec<Force>,
+    solver: Solver<6>,
+    shadow: ShadowStops,
+    t_end: f64,
+    pass: DeputyPass<'a>,
+}
+
+impl DeputyFlight<'_> {
+    /// Integrates up to `rev_end` [rad of u] with the sail flying `control`, serving both views
+    /// on the way; returns whether every sample is served (or the run is over).
+    fn revolution(&mut self, control: &ArcSchedule, rev_end: f64) -> Result<bool, FormationError> {
+        let mu = self.env.body.mu;
+        let shadow_pos = |u: f64, y: &Vector6| gauss_u_position(mu, u, y);
+        let dynamics = Dynamics {
+            env: &self.env,
+            forces: &self.forces,
+            control,
+        };
+        while self.solver.x() < rev_end {
+            let seg = Segment {
+                u_start: self.solver.x(),
+                u_end: control.next_switch(self.solver.x()).min(rev_end),
+            };
+            let mut rhs = |u: f64, y: &Vector6| dynamics.gauss_u(&seg, u, y);
+            while self.solver.x() < seg.u_end {
+                let stop = self.shadow.stop().unwrap_or(seg.u_end);
+                let step = self.solver.step(&mut rhs, stop)?;
+                if self.shadow.check(&mut self.solver, &step, shadow_pos) {
+                    continue;
+                }
+                self.pass.serve_equal_u(&step);
+                self.pass.serve_equal_time(&step, &dynamics, &seg);
+                if self.shadow.stop() == Some(self.solver.x()) {
+                    self.shadow.reached(&mut self.solver, shadow_pos);
+                }
+                if self.pass.done() || step.y1[5] > self.t_end {
+                    return Ok(true);
+                }
+            }
+            let y = *self.solver.y();
+            self.solver.restart(seg.u_end, y);
+        }
+        Ok(false)
+    }
+
+    /// What the policy sees at the deputy's node passage that starts the revolution at
+    /// `rev_start` [rad]: the chief at its nearest node sample.
+    fn node_state(&self, rev_start: f64) -> NodeState {
+        let chief = self.pass.chief;
+        let jn = nearest_node_sample(chief, rev_start);
+        NodeState {
+            t: self.solver.y()[5],
+            deputy: elements_of(self.solver.y(), self.solver.x()),
+            chief: elements_of(&chief.y[jn], chief.u[jn]),
+            t_chief: chief.y[jn][5],
+        }
+    }
 }
 
 fn simulate_with_chief(
@@ -644,315 +706,87 @@ fn simulate_with_chief(
     chief: &ChiefSamples,
     progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<Run, FormationError> {
-    let mu = f.env.body.mu;
     let n = chief.u.len();
-    let nc = COLUMNS.len();
-    let has_sail = !matches!(strategy, Strategy::NoSail);
+    let has_sail = strategy.has_sail();
+    let setup = Setup {
+        env: f.env,
+        sail: f.sail,
+        chief: f.chief,
+        deputy: f.deputy,
+    };
+    let Flight {
+        mut policy,
+        deputy: el,
+        design,
+        design_event,
+        raan_drift_predicted_per_rev,
+    } = strategy.flight(&setup)?;
     // S computed once for a fixed Sun.
     let env = Environment {
         sun: f.env.sun.prepared(),
         ..f.env
     };
-    let forces = f.forces(has_sail);
-    let sail_force = Sail {
-        reflectivity: f.sail.reflectivity,
-    };
-
-    // The design at t = 0.
-    let design0 = if has_sail {
-        Some(design(&f.design_input(0.0, &f.chief, &f.deputy))?)
-    } else {
-        None
-    };
-    let mut design_events = Vec::new();
-    let mut schedule = match strategy {
-        Strategy::NoSail | Strategy::Maintain(_) => ArcSchedule::default(),
-        Strategy::Schedule(s) => s.clone(),
-        Strategy::Kept | Strategy::Retargeted => {
-            let d = design0
-                .as_ref()
-                .expect("a design exists when there is a sail");
-            if !d.feasible && matches!(strategy, Strategy::Kept) {
-                let code = d
-                    .warnings
-                    .iter()
-                    .find(|w| w.severity == crate::control::design::Severity::Fatal)
-                    .map_or("infeasible", |w| fatal_code(&w.code));
-                return Err(FormationError::Infeasible { code });
-            }
-            d.schedule().unwrap_or_default()
-        }
-    };
-    if let Some(d) = &design0 {
-        design_events.push(DesignEvent {
-            t: 0.0,
-            feasible: d.feasible,
-            required_area_to_mass: d.required_area_to_mass,
-            on_arc_start: d.on_arc[0],
-            sun_normal_angle: d.conditions.sun_normal_angle,
-        });
-    }
-
-    let mut data = vec![f64::NAN; n * nc];
-    let mut plan_events = Vec::new();
-    let mut el = f.deputy;
-    let mut loop_design: Option<DiffState> = None;
-    let mut prev_along: Option<f64> = None;
-    let mut observer = crate::control::maintain::Observer::default();
-    let sail_limits = SailLimits {
-        area_to_mass: f.sail.area_to_mass.unwrap_or(0.0),
-        reflectivity: f.sail.reflectivity,
-    };
-    if let Strategy::Maintain(ms) = strategy {
-        if f.sail.area_to_mass.is_none() {
-            return Err(FormationError::Invalid {
-                field: "sail.area_to_mass",
-                value: f64::NAN,
-                requirement: "the maintain strategy needs the sail's actual A/m0 [m^2/kg]",
-            });
-        }
-        if ms.match_along_track {
-            let fix = match_along_track_rate(
-                &f.env.body,
-                &f.chief,
-                &f.deputy,
-                EccentricityTarget::MatchChief,
-            )
-            .map_err(|e| FormationError::Controller(e.to_string()))?;
-            el = fix.deputy;
-        }
-    }
     let mut settings = f.integrator;
     settings.dense = true;
     let y0 = Vector6::new(el.raan, el.inc, el.p, el.q, el.k, 0.0);
-    let mut solver = Solver::new(settings, el.u, y0)?;
-    let shadow_pos = |u: f64, y: &Vector6| gauss_u_position(mu, u, y);
-    let mut shadow = ShadowStops::new(&env, has_sail, &shadow_pos(el.u, &y0).0, 0.0);
-    let (mut ju, mut jt) = (0usize, 0usize);
+    let solver = Solver::new(settings, el.u, y0)?;
+    let r0 = gauss_u_position(env.body.mu, el.u, &y0).0;
+    let mut pass = DeputyPass {
+        f,
+        chief,
+        keep_trajectory,
+        has_sail,
+        sail_force: Sail {
+            reflectivity: f.sail.reflectivity,
+        },
+        data: vec![f64::NAN; n * COLUMNS.len()],
+        ju: 0,
+        jt: 0,
+    };
     // Skip equal-u samples before the deputy's start.
-    while ju < n && chief.u[ju] < el.u - 1e-12 {
-        ju += 1;
+    while pass.ju < n && chief.u[pass.ju] < el.u - 1e-12 {
+        pass.ju += 1;
     }
     let t_last = chief.y.last().map_or(0.0, |y| y[5]);
+    let mut flight = DeputyFlight {
+        env,
+        forces: f.forces(has_sail),
+        solver,
+        shadow: ShadowStops::new(&env, has_sail, &r0, 0.0),
+        t_end: t_last + f.duration + 1e6,
+        pass,
+    };
     let mut rev_start = (el.u / TAU).floor() * TAU;
-    let chief_state = |j: usize| chief.state[j];
-
-    'revs: loop {
-        let rev_end = rev_start + TAU;
-        if matches!(strategy, Strategy::Retargeted) && solver.x() > el.u {
-            // Re-run the design at the deputy's node passage with the chief's elements at its
-            // nearest node sample.
-            let t = solver.y()[5];
-            let jn = nearest_node_sample(chief, rev_start);
-            let c_el = elements_of(&chief.y[jn], chief.u[jn]);
-            let d_el = elements_of(solver.y(), solver.x());
-            let rep = design(&f.design_input(t, &c_el, &d_el))?;
-            schedule = rep.schedule().unwrap_or_default();
-            design_events.push(DesignEvent {
-                t,
-                feasible: rep.feasible,
-                required_area_to_mass: rep.required_area_to_mass,
-                on_arc_start: rep.on_arc[0],
-                sun_normal_angle: rep.conditions.sun_normal_angle,
-            });
+    loop {
+        let node = flight.node_state(rev_start);
+        let schedule = policy.at_node(&node)?;
+        if flight.revolution(schedule, rev_start + TAU)? {
+            break;
         }
-        if let Strategy::Maintain(ms) = strategy {
-            let t = solver.y()[5];
-            let jn = nearest_node_sample(chief, rev_start);
-            let c_el = elements_of(&chief.y[jn], chief.u[jn]);
-            let d_el = elements_of(solver.y(), solver.x());
-            let (now, c_mean, d_mean) = measure(&f.env.body, &c_el, chief.y[jn][5], &d_el, t)
-                .map_err(|e| FormationError::Controller(e.to_string()))?;
-            let design_state = *loop_design.get_or_insert(now);
-            let period = f.env.body.period(c_mean.a());
-            let j2 = j2_mean_drift(&f.env.body, &c_mean, &d_mean, period);
-            let s_raw = crate::control::maintain::along_track_at_node(
-                mu,
-                &c_el,
-                t - chief.y[jn][5],
-                wrap_pi(d_el.raan - c_el.raan),
-            );
-            let rate = prev_along.map(|p| s_raw - p);
-            prev_along = Some(s_raw);
-            observer.measure(ms.observer_gain, &now.elements);
-            let mut goal = maintain_target(ms, &j2, &now, &design_state, rate);
-            for (g, d) in goal.iter_mut().zip(observer.estimate) {
-                *g -= d;
-            }
-            let inp = f.design_input(t, &c_el, &d_el);
-            let rates = crate::orbit::mean::MeanRates::of(&f.env.body, &d_mean);
-            let p = plan_on(
-                mu,
-                f.env.body.radius,
-                &OrbitPath {
-                    mean: d_mean,
-                    raan_rate: rates.raan / rates.arg_lat,
-                    body: Some(&f.env.body),
-                },
-                &SunPath {
-                    start: inp.sun_dir,
-                    end: env.sun.direction(t + period),
-                },
-                inp.pressure,
-                f.env.shadow,
-                &sail_limits,
-                &goal,
-                &ms.planner,
-            )
-            .map_err(|e| FormationError::Controller(e.to_string()))?;
-            observer.predict(&now.elements, &j2, &p.achieved);
-            let normal = Vector3::new(
-                d_el.raan.sin() * d_el.inc.sin(),
-                -d_el.raan.cos() * d_el.inc.sin(),
-                d_el.inc.cos(),
-            );
-            let mut error = now;
-            for (x, d) in error.elements.iter_mut().zip(design_state.elements) {
-                *x -= d;
-            }
-            error.along_track -= design_state.along_track;
-            plan_events.push(PlanEvent {
-                t,
-                error,
-                target: goal,
-                achieved: p.achieved,
-                residual_m: p.residual_m,
-                duty: p.duty,
-                mean_effective_area_to_mass: p.mean_effective_area_to_mass,
-                shadow_fraction: p.shadow_fraction,
-                slew: p.slew,
-                sun_normal_angle: normal.dot(&inp.sun_dir).clamp(-1.0, 1.0).acos(),
-                limits: p.limits,
-                arcs: Vec::new(),
-            });
-            // Arc edges from the planner's mean u to the osculating u the integration switches
-            // on (this revolution starts at the osculating node, u = 0).
-            schedule =
-                crate::control::maintain::osculating_schedule(&f.env.body, &d_mean, &p.schedule);
-            if let Some(e) = plan_events.last_mut() {
-                e.arcs = schedule.arcs().to_vec();
-            }
-        }
-        let control: &ArcSchedule = &schedule;
-        let dynamics = Dynamics {
-            env: &env,
-            forces: &forces,
-            control,
-        };
-        while solver.x() < rev_end {
-            let seg = Segment {
-                u_start: solver.x(),
-                u_end: control.next_switch(solver.x()).min(rev_end),
-            };
-            let mut rhs = |u: f64, y: &Vector6| dynamics.gauss_u(&seg, u, y);
-            while solver.x() < seg.u_end {
-                let stop = shadow.stop().unwrap_or(seg.u_end);
-                let step = solver.step(&mut rhs, stop)?;
-                if shadow.check(&mut solver, &step, shadow_pos) {
-                    continue;
-                }
-                // Equal u.
-                while ju < n && chief.u[ju] <= step.x1 {
-                    let yd = step.eval(chief.u[ju]);
-                    let dep = elements_of(&yd, chief.u[ju]);
-                    let c_el = elements_of(&chief.y[ju], chief.u[ju]);
-                    let rel = relative_position(&chief_state(ju), &dep.to_state(mu));
-                    let row = &mut data[ju * nc..(ju + 1) * nc];
-                    row[col::REL_EU..col::REL_EU + 3].copy_from_slice(rel.as_slice());
-                    row[col::T_DEP_EU] = yd[5];
-                    row[col::D_EL] = wrap_pi(dep.raan - c_el.raan);
-                    row[col::D_EL + 1] = dep.inc - c_el.inc;
-                    row[col::D_EL + 2] = dep.p - c_el.p;
-                    row[col::D_EL + 3] = dep.q - c_el.q;
-                    row[col::D_EL + 4] = dep.k - c_el.k;
-                    ju += 1;
-                }
-                // Equal time.
-                while jt < n && chief.y[jt][5] <= step.y1[5] {
-                    let tc = chief.y[jt][5];
-                    let row = &mut data[jt * nc..(jt + 1) * nc];
-                    row[col::T] = tc;
-                    row[col::U_CHIEF] = chief.u[jt];
-                    if tc >= step.y0[5] {
-                        let us = time_to_u(&step, tc);
-                        let yd = step.eval(us);
-                        let dep = elements_of(&yd, us);
-                        let ds = dep.to_state(mu);
-                        let cs = chief_state(jt);
-                        let rel = relative_position(&cs, &ds);
-                        row[col::REL_ET..col::REL_ET + 3].copy_from_slice(rel.as_slice());
-                        let (acc_osc, along, illum, angle) = if keep_trajectory {
-                            sail_sample(f, &dynamics, &sail_force, has_sail, &seg, tc, &dep, &ds)
-                        } else {
-                            (Vector3::repeat(f64::NAN), f64::NAN, f64::NAN, f64::NAN)
-                        };
-                        row[col::SAIL..col::SAIL + 3].copy_from_slice(acc_osc.as_slice());
-                        row[col::SAIL_NORM] = acc_osc.norm();
-                        row[col::SAIL_ALONG_SUN] = along;
-                        row[col::ILLUM] = illum;
-                        row[col::SUN_NORMAL] = angle;
-                    }
-                    jt += 1;
-                }
-                if shadow.stop() == Some(solver.x()) {
-                    shadow.reached(&mut solver, shadow_pos);
-                }
-                if (ju >= n && jt >= n) || step.y1[5] > t_last + f.duration + 1e6 {
-                    break 'revs;
-                }
-            }
-            let y = *solver.y();
-            solver.restart(seg.u_end, y);
-        }
-        rev_start = rev_end;
-        let t = solver.y()[5];
+        rev_start += TAU;
+        let t = flight.solver.y()[5];
         if !progress(0.3 + 0.7 * (t / f.duration).min(1.0)) {
             return Err(FormationError::Interrupted { t });
         }
     }
-
-    let served = Served { data };
+    let events = policy.take_events();
     let traj = Trajectory {
         n_rows: n,
-        data: served.data,
+        data: flight.pass.data,
     };
     let mut metrics = compute_metrics(f, chief, &traj);
     metrics.chief_stats = chief.stats;
-    metrics.deputy_stats = solver.stats();
-    metrics.raan_drift_predicted_per_rev = match (&design0, strategy) {
-        (Some(d), Strategy::Kept | Strategy::Retargeted) if d.feasible => d.drift_with_sail.raan,
-        _ => crate::theory::averaged::differential_j2_drift(&f.env.body, &f.chief, &f.deputy).raan,
-    };
-    if let Strategy::Schedule(s) = strategy {
-        let inp = f.design_input(0.0, &f.chief, &f.deputy);
-        let sd = crate::theory::averaged::sail_drift(
-            mu,
-            &f.deputy,
-            &inp.sun_dir,
-            inp.pressure,
-            f.sail.reflectivity,
-            s,
-        );
-        metrics.raan_drift_predicted_per_rev += sd.raan;
-    }
+    metrics.deputy_stats = flight.solver.stats();
+    metrics.raan_drift_predicted_per_rev = raan_drift_predicted_per_rev;
     Ok(Run {
         strategy: strategy.label().to_string(),
-        design: design0,
-        design_events,
-        plan_events,
+        design,
+        design_events: design_event.into_iter().chain(events.design).collect(),
+        plan_events: events.plan,
         metrics,
         trajectory: keep_trajectory.then_some(traj),
         wall_time: 0.0,
     })
-}
-
-fn fatal_code(code: &str) -> &'static str {
-    match code {
-        "near_equatorial" => "near_equatorial",
-        "sun_in_orbit_plane" => "sun_in_orbit_plane",
-        "sail_too_small" => "sail_too_small",
-        _ => "infeasible",
-    }
 }
 
 /// The chief's sample nearest to `u_node` [rad]: the grid has one at every node, but after
@@ -975,35 +809,44 @@ fn nearest_node_sample(chief: &ChiefSamples, u_node: f64) -> usize {
     }
 }
 
-/// The sail acceleration in the deputy's OSC frame, its component along S, the illumination
-/// factor (of the force model) and the Sun-normal angle at the deputy's state.
-fn sail_sample<C: SailControl + ?Sized>(
-    f: &Formation,
-    dynamics: &Dynamics<'_, C>,
-    sail: &Sail,
+/// The sail as the samples see it: the run's formation and the force model flown.
+struct SailSample<'a> {
+    f: &'a Formation,
+    sail: &'a Sail,
     has_sail: bool,
-    seg: &Segment,
-    t: f64,
-    dep: &OrbitElements,
-    ds: &State,
-) -> (Vector3<f64>, f64, f64, f64) {
-    let sun = f.env.sun.position(t);
-    let s = sun / sun.norm();
-    let r = Vector3::new(ds[0], ds[1], ds[2]);
-    let illum = f.env.shadow.illumination(&r, &sun, f.env.body.radius);
-    let n = Vector3::new(
-        dep.raan.sin() * dep.inc.sin(),
-        -dep.raan.cos() * dep.inc.sin(),
-        dep.inc.cos(),
-    );
-    let angle = n.dot(&s).clamp(-1.0, 1.0).acos();
-    if !has_sail {
-        return (Vector3::zeros(), 0.0, illum, angle);
+}
+
+impl SailSample<'_> {
+    /// The sail acceleration in the deputy's OSC frame, its component along S, the
+    /// illumination factor (of the force model) and the Sun-normal angle at the deputy's state.
+    fn at<C: SailControl + ?Sized>(
+        &self,
+        dynamics: &Dynamics<'_, C>,
+        seg: &Segment,
+        t: f64,
+        dep: &OrbitElements,
+        ds: &State,
+    ) -> (Vector3<f64>, f64, f64, f64) {
+        let f = self.f;
+        let sun = f.env.sun.position(t);
+        let s = sun / sun.norm();
+        let r = Vector3::new(ds[0], ds[1], ds[2]);
+        let illum = f.env.shadow.illumination(&r, &sun, f.env.body.radius);
+        let n = Vector3::new(
+            dep.raan.sin() * dep.inc.sin(),
+            -dep.raan.cos() * dep.inc.sin(),
+            dep.inc.cos(),
+        );
+        let angle = n.dot(&s).clamp(-1.0, 1.0).acos();
+        if !self.has_sail {
+            return (Vector3::zeros(), 0.0, illum, angle);
+        }
+        let (_, ctx) =
+            dynamics.perturbation_osc(seg, t, dep.raan, dep.inc, dep.p, dep.q, dep.k, dep.u);
+        let a = self.sail.acceleration(&ctx);
+        let m = crate::orbit::frames::osc_matrix(dep.raan, dep.inc, dep.u);
+        (m * a, a.dot(&ctx.sun_dir), illum, angle)
     }
-    let (_, ctx) = dynamics.perturbation_osc(seg, t, dep.raan, dep.inc, dep.p, dep.q, dep.k, dep.u);
-    let a = sail.acceleration(&ctx);
-    let m = crate::orbit::frames::osc_matrix(dep.raan, dep.inc, dep.u);
-    (m * a, a.dot(&ctx.sun_dir), illum, angle)
 }
 
 fn view_metrics(traj: &Trajectory, c: usize, node_rows: &[usize], spr: usize) -> ViewMetrics {
