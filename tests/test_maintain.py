@@ -141,7 +141,13 @@ def test_verdicts_state_the_numbers() -> None:
 
 
 def test_the_reason_is_the_explanation_most_often_reported() -> None:
-    def event(t: float, limits: list[str]) -> dict[str, Any]:
+    def missed(message: str) -> dict[str, Any]:
+        return {"code": "missed", "channel": "a", "message": message}
+
+    def shadow(message: str) -> dict[str, Any]:
+        return {"code": "shadow", "message": message}
+
+    def event(t: float, limits: list[dict[str, Any]]) -> dict[str, Any]:
         return {
             "t": t,
             "duty": 0.5,
@@ -162,13 +168,16 @@ def test_the_reason_is_the_explanation_most_often_reported() -> None:
 
     h = SailHistory.from_plan_events(
         [
-            event(0.0, ["a misses its target by 1.0 (2.0 m)", "3 bins of the orbit are in shadow"]),
-            event(1.0, ["a misses its target by 4.0 (5.0 m)"]),
-            event(2.0, ["5 bins of the orbit are in shadow"]),
-            event(3.0, ["a misses its target by 6.5e-3 (7.0 m)"]),
+            event(
+                0.0,
+                [missed("a misses its target by 1.0 (2.0 m)"), shadow("3% of the orbit in shadow")],
+            ),
+            event(1.0, [missed("a misses its target by 4.0 (5.0 m)")]),
+            event(2.0, [shadow("5% of the orbit in shadow")]),
+            event(3.0, [missed("a misses its target by 6.5e-3 (7.0 m)")]),
         ]
     )
-    # Counted with the numbers blanked; the latest wording is quoted.
+    # Counted by kind (the limit's code and element); the latest wording is quoted.
     assert _failure_reason("maintain_black", h) == (
         "a misses its target by 6.5e-3 (7.0 m) (the planner's explanation in 3 of 4 revolutions)"
     )

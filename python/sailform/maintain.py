@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import copy
 import math
-import re
 from collections import Counter
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -33,7 +32,6 @@ __all__ = ["MaintainResult", "SailHistory", "StrategyOutcome", "maintain", "form
 
 _F64 = npt.NDArray[np.float64]
 _DAY = 86400.0
-_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 
 
 def format_length(x: float) -> str:
@@ -89,6 +87,9 @@ class SailHistory:
         shape (n, 5) (NaN for the paper's design).
     limits : tuple of tuple of str
         The planner's explanations of its residual, per row (empty when it met its target).
+    limit_codes : tuple of tuple of str
+        Their machine-readable kinds, per row: the limit's ``code`` (for a missed target,
+        ``missed:`` and the element), so that the same explanation counts once.
     """
 
     t: _F64 = field(repr=False)
@@ -101,6 +102,7 @@ class SailHistory:
     shadow_fraction: _F64 = field(repr=False)
     residual_m: _F64 = field(repr=False)
     limits: tuple[tuple[str, ...], ...] = field(repr=False)
+    limit_codes: tuple[tuple[str, ...], ...] = field(repr=False)
 
     def __len__(self) -> int:
         return len(self.t)
@@ -109,7 +111,7 @@ class SailHistory:
     def empty(cls) -> SailHistory:
         """No sail: no rows."""
         e = _empty()
-        return cls._of(e, e, e, e, e, e, e, e, _empty(0, 5), ())
+        return cls._of(e, e, e, e, e, e, e, e, _empty(0, 5), (), ())
 
     @classmethod
     def _of(
@@ -124,6 +126,7 @@ class SailHistory:
         shadow_fraction: Any,
         residual_m: Any,
         limits: tuple[tuple[str, ...], ...],
+        limit_codes: tuple[tuple[str, ...], ...],
     ) -> SailHistory:
         def arr(a: Any) -> _F64:
             return _readonly(np.array(a, dtype=np.float64))
@@ -139,6 +142,7 @@ class SailHistory:
             shadow_fraction=arr(shadow_fraction),
             residual_m=arr(residual_m),
             limits=limits,
+            limit_codes=limit_codes,
         )
 
     @classmethod
@@ -167,7 +171,8 @@ class SailHistory:
             [float(e["sun_normal_angle"]) for e in events],
             [float(e["shadow_fraction"]) for e in events],
             np.array([e["residual_m"] for e in events], dtype=np.float64).reshape(n, 5),
-            tuple(tuple(str(x) for x in e["limits"]) for e in events),
+            tuple(tuple(str(x["message"]) for x in e["limits"]) for e in events),
+            tuple(tuple(_limit_code(x) for x in e["limits"]) for e in events),
         )
 
     @classmethod
@@ -402,9 +407,10 @@ class MaintainResult:
         return header, rows
 
 
-def _reason_key(text: str) -> str:
-    """A limits text with its numbers blanked, so that the same explanation counts once."""
-    return _NUMBER.sub("#", text)
+def _limit_code(limit: Mapping[str, Any]) -> str:
+    """A planner limit's kind: its ``code``, with the element for a missed target."""
+    code = str(limit["code"])
+    return f"{code}:{limit['channel']}" if "channel" in limit else code
 
 
 def _most_reported(history: SailHistory, until: float | None = None) -> tuple[str, int, int]:
@@ -416,12 +422,12 @@ def _most_reported(history: SailHistory, until: float | None = None) -> tuple[st
     n = len(history)
     if until is not None:
         n = max(1, int(np.searchsorted(history.t, until, side="right")))
-    for texts in history.limits[:n]:
+    for codes, texts in zip(history.limit_codes[:n], history.limits[:n], strict=True):
         # Each kind once per revolution, in the order reported (ties go to the first seen).
-        for key in dict.fromkeys(_reason_key(t) for t in texts):
+        for key in dict.fromkeys(codes):
             counts[key] += 1
-        for t in texts:
-            latest[_reason_key(t)] = t
+        for key, t in zip(codes, texts, strict=True):
+            latest[key] = t
     if not counts:
         return "", 0, n
     key, k = counts.most_common(1)[0]

@@ -219,8 +219,9 @@ class Run:
         The closed loop's re-plans, one per revolution of the deputy (empty for the other
         strategies): t [s], error, target, achieved, residual_m [m] (per element Omega, i, a,
         q, k), duty [-], mean_effective_area_to_mass [m^2/kg], shadow_fraction [-],
-        sun_normal_angle [rad], limits (texts) and arcs (the flown profile: u_start, u_end
-        [rad] in the deputy's u, area_to_mass [m^2/kg], attitude). See :func:`sailform.maintain`
+        sun_normal_angle [rad], limits (each a ``code``, its numbers and its ``message``)
+        and arcs (the flown profile: u_start, u_end [rad] in the deputy's u, area_to_mass
+        [m^2/kg], attitude). See :func:`sailform.maintain`
         for these as arrays.
     """
 

@@ -3,7 +3,8 @@
 //! along-track loop the integral action that keeps the equal-time separation near its
 //! designed relative orbit. (The 15-day and 365-day targets are measured in the closing note.)
 
-use sailform_core::formation::{Strategy, simulate_all};
+use sailform_core::control::ControlError;
+use sailform_core::formation::{FormationError, Strategy, simulate_all};
 use sailform_core::maintain::MaintainSettings;
 use sailform_core::scenario::{ObliquityChoice, Scenario, SunFile};
 use sailform_core::shadow::ShadowModel;
@@ -121,7 +122,16 @@ fn maintain_needs_the_sail_size() {
         &mut |_| true,
     )
     .unwrap_err();
-    assert!(err.to_string().contains("sail.area_to_mass"), "{err}");
+    assert!(
+        matches!(
+            err,
+            FormationError::Control(ControlError::Invalid {
+                field: "sail.area_to_mass",
+                ..
+            })
+        ),
+        "{err}"
+    );
 }
 
 #[test]

@@ -102,8 +102,13 @@ fn out_of_range_elements_are_refused() {
     let body = Body::EARTH;
     let el = OrbitElements::new(0.0, 1.0, 7e6, E_MAX, 0.0, 0.0).unwrap();
     let err = mean_to_osculating(&body, &el).unwrap_err();
-    assert!(matches!(err, MeanError::Eccentric { .. }), "{err}");
-    assert!(err.to_string().contains("must be < 0.1"), "{err}");
+    assert_eq!(
+        err,
+        MeanError::Eccentric {
+            e: E_MAX,
+            max: E_MAX
+        }
+    );
     assert!(matches!(
         osculating_to_mean(&body, &el),
         Err(MeanError::Eccentric { .. })
@@ -116,7 +121,6 @@ fn out_of_range_elements_are_refused() {
         matches!(err, MeanError::CriticalInclination { .. }),
         "{err}"
     );
-    assert!(err.to_string().contains("critical inclination"), "{err}");
     // Far enough from it for that e, the map works.
     let el = OrbitElements::new(0.0, crit + 3.0 * DEG, 7e6, 0.01, 0.0, 0.0).unwrap();
     assert!(mean_to_osculating(&body, &el).is_ok());

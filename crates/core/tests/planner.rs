@@ -5,7 +5,7 @@ use sailform_core::OrbitElements;
 use sailform_core::averaged::differential_j2_drift;
 use sailform_core::body::{Body, OBLIQUITY_PAPER, SOLAR_PRESSURE};
 use sailform_core::design::{DesignInput, design, inc_from_13b, longitudes_from_13a};
-use sailform_core::planner::{PlannerSettings, SailLimits, SunPath, plan};
+use sailform_core::planner::{PlanLimit, PlannerSettings, SailLimits, SunPath, plan};
 use sailform_core::shadow::ShadowModel;
 use sailform_core::sun::direction_from_longitude;
 use std::f64::consts::PI;
@@ -133,7 +133,9 @@ fn black_sail_off_the_normal_reports_the_coupling() {
     )
     .unwrap();
     assert!(
-        p.limits.iter().any(|l| l.contains("black sail")),
+        p.limits
+            .iter()
+            .any(|l| matches!(l, PlanLimit::BlackSailOffNormal { .. })),
         "{:?}",
         p.limits
     );

@@ -7,12 +7,12 @@ use sailform_core::OrbitElements;
 use sailform_core::averaged::{SunGeometry, sail_drift_circular_black};
 use sailform_core::body::{Body, OBLIQUITY_J2000, SOLAR_PRESSURE};
 use sailform_core::io::maps::{
-    MAP_COLUMNS, MapSpec, map, requirement_for_scenario, scenario_input, sun_angle_curve,
+    MAP_COLUMNS, MapError, MapSpec, map, requirement_for_scenario, scenario_input, sun_angle_curve,
 };
 use sailform_core::planner::SunPath;
 use sailform_core::requirement::{
-    Infeasibility, RequirementInput, RequirementSettings, dawn_dusk_formation, requirement,
-    sun_at_normal_angle, sun_on_day,
+    Infeasibility, RequirementError, RequirementInput, RequirementSettings, dawn_dusk_formation,
+    requirement, sun_at_normal_angle, sun_on_day,
 };
 use sailform_core::scenario::Scenario;
 use sailform_core::shadow::ShadowModel;
@@ -327,6 +327,14 @@ fn the_sso_map_is_ordered_monotonic_and_black_never_holds() {
     assert_eq!(bits(&one), bits(&t));
 }
 
+/// The field and value of a map's refusal of its input.
+fn invalid(err: MapError) -> (&'static str, f64) {
+    match err {
+        MapError::Requirement(RequirementError::Invalid { field, value, .. }) => (field, value),
+        other => panic!("not an invalid input: {other}"),
+    }
+}
+
 #[test]
 fn bad_map_inputs_name_the_field_and_value() {
     let spec = MapSpec {
@@ -346,19 +354,20 @@ fn bad_map_inputs_name_the_field_and_value() {
         ..spec.clone()
     })
     .unwrap_err();
-    assert!(err.to_string().contains("`radii` = 20000000"), "{err}");
+    assert_eq!(invalid(err), ("radii", 2.0e7));
     let err = map(&MapSpec {
         reflectivities: vec![-0.5],
         ..spec.clone()
     })
     .unwrap_err();
-    assert!(err.to_string().contains("`reflectivities` = -0.5"), "{err}");
+    assert_eq!(invalid(err), ("reflectivities", -0.5));
     let err = map(&MapSpec {
         days: vec![f64::NAN],
         ..spec.clone()
     })
     .unwrap_err();
-    assert!(err.to_string().contains("`days` = NaN"), "{err}");
+    let (field, value) = invalid(err);
+    assert!(field == "days" && value.is_nan());
     let err = requirement(
         &RequirementInput {
             pressure: -1.0,
@@ -367,7 +376,7 @@ fn bad_map_inputs_name_the_field_and_value() {
         &RequirementSettings::default(),
     )
     .unwrap_err();
-    assert!(err.to_string().contains("`pressure` = -1"), "{err}");
+    assert_eq!(invalid(MapError::from(err)), ("pressure", -1.0));
     let eq = OrbitElements {
         inc: 0.0,
         ..paper_input(0.0).deputy
@@ -380,7 +389,16 @@ fn bad_map_inputs_name_the_field_and_value() {
         &RequirementSettings::default(),
     )
     .unwrap_err();
-    assert!(err.to_string().contains("deputy"), "{err}");
+    assert!(
+        matches!(
+            err,
+            RequirementError::Elements {
+                which: "deputy",
+                ..
+            }
+        ),
+        "{err}"
+    );
 }
 
 #[test]

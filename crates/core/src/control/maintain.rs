@@ -28,7 +28,7 @@
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-use crate::control::planner::PlannerSettings;
+use crate::control::planner::{PlanLimit, PlannerSettings};
 use crate::environment::body::Body;
 use crate::orbit::elements::{OrbitElements, wrap_pi};
 use crate::orbit::mean::{MeanError, MeanRates, mean_argument_of_latitude, osculating_to_mean};
@@ -100,8 +100,10 @@ pub struct PlanEvent {
     pub slew: f64,
     /// Angle between S and the deputy's orbit normal [rad].
     pub sun_normal_angle: f64,
-    /// The planner's explanation of its residual, if any.
-    pub limits: Vec<String>,
+    /// The planner's explanation of its residual, if any (serialised with each limit's
+    /// `message`).
+    #[serde(serialize_with = "crate::control::planner::serialize_limits")]
+    pub limits: Vec<PlanLimit>,
     /// The profile flown over the revolution (arcs in the deputy's osculating u, each with
     /// its attitude): the sail's duty and attitude history.
     pub arcs: Vec<crate::forces::attitude::Arc>,

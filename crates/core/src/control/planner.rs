@@ -45,7 +45,7 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::{PI, TAU};
 
 use crate::environment::shadow::ShadowModel;
-use crate::forces::attitude::{Arc, ArcSchedule, Attitude};
+use crate::forces::attitude::{Arc, ArcSchedule, Attitude, ScheduleError};
 use crate::forces::sail_acceleration;
 use crate::orbit::elements::OrbitElements;
 use crate::orbit::frames::osc_matrix;
@@ -75,8 +75,190 @@ impl SunPath {
     }
 }
 
-/// Start of [`Plan::status`] when the QP solver failed twice and the sail stays off.
-pub const QP_FAILED: &str = "the QP solver failed";
+/// How a plan's QP ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlanStatus {
+    /// Solved.
+    Solved,
+    /// Solved to reduced accuracy.
+    AlmostSolved,
+    /// No usable sail (no area, or the whole orbit in shadow): nothing to solve.
+    NoUsableSail,
+    /// The QP solver failed twice: the sail stays off this revolution.
+    QpFailed,
+}
+
+impl std::fmt::Display for PlanStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            PlanStatus::Solved => "solved",
+            PlanStatus::AlmostSolved => "solved to reduced accuracy",
+            PlanStatus::NoUsableSail => "no usable sail (no area, or the whole orbit in shadow)",
+            PlanStatus::QpFailed => "the QP solver failed: the sail stays off this revolution",
+        })
+    }
+}
+
+/// A controlled differential element, in [`CHANNELS`] order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Channel {
+    /// The node Omega [rad].
+    Raan,
+    /// The inclination i [rad].
+    Inc,
+    /// The semi-major axis a [m].
+    A,
+    /// q = e cos(omega).
+    Q,
+    /// k = e sin(omega).
+    K,
+}
+
+impl Channel {
+    /// The channels in order.
+    pub const ALL: [Channel; 5] = [
+        Channel::Raan,
+        Channel::Inc,
+        Channel::A,
+        Channel::Q,
+        Channel::K,
+    ];
+}
+
+impl std::fmt::Display for Channel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(CHANNELS[*self as usize])
+    }
+}
+
+/// Why a plan's residual is what it is: each limit has a snake_case `code` and its numbers;
+/// its [`Display`](std::fmt::Display) is the explanation in words.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "code", rename_all = "snake_case")]
+pub enum PlanLimit {
+    /// The sail is on almost all the revolution: it is too small for the target.
+    SailTooSmall {
+        /// Fraction of the revolution on.
+        duty: f64,
+        /// The sail's A/m0 [m²/kg].
+        area_to_mass: f64,
+    },
+    /// A black sail with the Sun off the orbit normal: moving the node also moves p and e.
+    BlackSailOffNormal {
+        /// Angle of S from the normal [rad].
+        sun_normal_angle: f64,
+        /// S . X2.
+        d: f64,
+        /// In-plane component A of S.
+        a: f64,
+        /// In-plane component B of S.
+        b: f64,
+    },
+    /// The Sun in the orbit plane: no normal force.
+    SunInOrbitPlane,
+    /// Part of the revolution is in shadow.
+    Shadow {
+        /// Shadowed fraction of the revolution.
+        fraction: f64,
+        /// Angle of S from the normal [rad].
+        sun_normal_angle: f64,
+    },
+    /// One element misses its target.
+    Missed {
+        /// The element.
+        channel: Channel,
+        /// What it wanted per revolution.
+        target: f64,
+        /// What it achieves.
+        achieved: f64,
+        /// The miss in metres (weights W).
+        residual_m: f64,
+    },
+    /// The QP failed and the sail stays off.
+    QpFailed {
+        /// The solver's last status.
+        solver: String,
+    },
+}
+
+impl std::fmt::Display for PlanLimit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PlanLimit::SailTooSmall { duty, area_to_mass } => write!(
+                f,
+                "the sail is on {:.0}% of the revolution: A/m0 = {:.3} m^2/kg is too small for the target",
+                duty * 100.0,
+                area_to_mass
+            ),
+            PlanLimit::BlackSailOffNormal {
+                sun_normal_angle,
+                d,
+                a,
+                b,
+            } => write!(
+                f,
+                "black sail with the Sun {:.2} deg off the orbit normal: its force is always -S, so \
+                 moving the node (S . X2 = {:.3}) also moves p and pumps e through the in-plane \
+                 components A = {:.3}, B = {:.3} of S (averaged Gauss equations)",
+                sun_normal_angle.to_degrees(),
+                d,
+                a,
+                b
+            ),
+            PlanLimit::SunInOrbitPlane => f.write_str(
+                "the Sun is in the orbit plane: no normal force, the node and i cannot be moved",
+            ),
+            PlanLimit::Shadow {
+                fraction,
+                sun_normal_angle,
+            } => write!(
+                f,
+                "{:.0}% of the revolution is in shadow (the Sun {:.1} deg from the orbit normal), \
+                 where the sail gives no force",
+                100.0 * fraction,
+                sun_normal_angle.to_degrees()
+            ),
+            PlanLimit::Missed {
+                channel,
+                target,
+                achieved,
+                residual_m,
+            } => write!(
+                f,
+                "{} misses its target by {:.3e} ({:.3} m): wanted {:.3e}, achieved {:.3e}",
+                channel,
+                achieved - target,
+                residual_m,
+                target,
+                achieved
+            ),
+            PlanLimit::QpFailed { solver } => write!(
+                f,
+                "the QP solver failed ({solver}): the sail stays off this revolution"
+            ),
+        }
+    }
+}
+
+/// Serialises limits as objects with their `code`, their numbers and their `message`, so that
+/// readers of the JSON need not format the explanation again.
+pub fn serialize_limits<S: serde::Serializer>(
+    limits: &[PlanLimit],
+    s: S,
+) -> Result<S::Ok, S::Error> {
+    #[derive(Serialize)]
+    struct WithMessage<'a> {
+        #[serde(flatten)]
+        limit: &'a PlanLimit,
+        message: String,
+    }
+    s.collect_seq(limits.iter().map(|limit| WithMessage {
+        limit,
+        message: limit.to_string(),
+    }))
+}
 
 /// Names of the controlled differential elements, in order.
 pub const CHANNELS: [&str; 5] = ["raan", "inc", "a", "q", "k"];
@@ -144,10 +326,18 @@ pub struct Plan {
     pub shadow_fraction: f64,
     /// Angle through which the normal turns over the revolution, arc to arc [rad].
     pub slew: f64,
-    /// Why the residual is what it is, in words, when it is not negligible.
-    pub limits: Vec<String>,
-    /// Solver status.
-    pub status: String,
+    /// Why the residual is what it is, when it is not negligible.
+    #[serde(serialize_with = "serialize_limits")]
+    pub limits: Vec<PlanLimit>,
+    /// How the QP ended.
+    pub status: PlanStatus,
+}
+
+/// How one QP solve ended: the status, and the solver's own status text.
+#[derive(Debug, Clone, PartialEq)]
+struct QpEnd {
+    status: PlanStatus,
+    solver: String,
 }
 
 /// Errors of [`plan`].
@@ -163,9 +353,13 @@ pub enum PlanError {
         /// What it must satisfy.
         requirement: &'static str,
     },
-    /// The QP solver failed.
-    #[error("the sail planner's QP failed: {0}")]
-    Solver(String),
+    /// Clarabel refused the QP's settings or data. Its error types are neither `Clone` nor
+    /// `PartialEq`, so their text is kept.
+    #[error("the sail planner's QP could not be set up: {0}")]
+    Setup(String),
+    /// The planned arcs do not form a profile.
+    #[error("the sail planner's profile: {0}")]
+    Profile(#[from] ScheduleError),
 }
 
 pub(crate) fn candidates(settings: &PlannerSettings, reflectivity: f64) -> Vec<Attitude> {
@@ -474,7 +668,7 @@ pub fn plan_on(
                 }
             }
             pass += 1;
-            if pass == 3 || status.starts_with(QP_FAILED) {
+            if pass == 3 || status.status == PlanStatus::QpFailed {
                 break (x, status, arcs, duty, eff, exact);
             }
             for e in 0..5 {
@@ -503,8 +697,7 @@ pub fn plan_on(
         let half = 0.8 * allowed.map_or(widest, |(_, h)| h.min(widest));
         allowed = Some((centre, if half < 1e-4 { 0.0 } else { half }));
     };
-    let schedule =
-        ArcSchedule::new(arcs).map_err(|e| PlanError::Solver(format!("profile: {e}")))?;
+    let schedule = ArcSchedule::new(arcs)?;
     let mut residual_m = [0.0; 5];
     for e in 0..5 {
         residual_m[e] = wts[e] * (achieved[e] - target[e]);
@@ -520,8 +713,10 @@ pub fn plan_on(
         duty,
         1.0 - lit_total / TAU,
     );
-    if status.starts_with(QP_FAILED) {
-        limits.push(status.clone());
+    if status.status == PlanStatus::QpFailed {
+        limits.push(PlanLimit::QpFailed {
+            solver: status.solver,
+        });
     }
     Ok(Plan {
         schedule,
@@ -533,7 +728,7 @@ pub fn plan_on(
         slew,
         shadow_fraction: 1.0 - lit_total / TAU,
         limits,
-        status,
+        status: status.status,
     })
 }
 
@@ -715,10 +910,10 @@ fn solve_polished(
     target: &[f64; 5],
     settings: &PlannerSettings,
     area_to_mass: f64,
-) -> Result<(Vec<f64>, String), PlanError> {
+) -> Result<(Vec<f64>, QpEnd), PlanError> {
     let ones = vec![1.0; nb];
     let (mut x, status) = solve_fractions(cols, nb, &ones, wts, target, settings, area_to_mass)?;
-    if status.starts_with(QP_FAILED) {
+    if status.status == PlanStatus::QpFailed {
         return Ok((x, status));
     }
     let fixed: Vec<Option<f64>> = x
@@ -755,7 +950,7 @@ fn solve_polished(
         *c = c.max(0.0);
     }
     let (xf, st) = solve_fractions(&free, nb, &capacity, wts, &rest, settings, area_to_mass)?;
-    if st.starts_with(QP_FAILED) {
+    if st.status == PlanStatus::QpFailed {
         // Keep the first solution, snapped.
         return Ok((x, status));
     }
@@ -785,10 +980,13 @@ fn solve_fractions(
     target: &[f64; 5],
     settings: &PlannerSettings,
     area_to_mass: f64,
-) -> Result<(Vec<f64>, String), PlanError> {
+) -> Result<(Vec<f64>, QpEnd), PlanError> {
     let n = cols.len();
     let mut x = vec![0.0; n];
-    let mut status = "no usable sail (no area, or the whole orbit in shadow)".to_string();
+    let mut status = QpEnd {
+        status: PlanStatus::NoUsableSail,
+        solver: String::new(),
+    };
     if n > 0 && area_to_mass > 0.0 {
         // Weighted least squares in its sparse form: variables (x, z) with z = W (G x - t),
         // objective 1/2 |z|² + rho sum(x); P = diag(0, I5) has rank 5, whatever the number of
@@ -880,16 +1078,21 @@ fn solve_fractions(
             }
             let qp_settings = builder
                 .build()
-                .map_err(|e| PlanError::Solver(format!("{e:?}")))?;
+                .map_err(|e| PlanError::Setup(format!("{e:?}")))?;
             let mut solver =
                 DefaultSolver::new(&p_csc, q_vec.as_slice(), &a_csc, &bvec, &cones, qp_settings)
-                    .map_err(|e| PlanError::Solver(format!("{e:?}")))?;
+                    .map_err(|e| PlanError::Setup(format!("{e:?}")))?;
             solver.solve();
-            status = format!("{:?}", solver.solution.status);
+            status.solver = format!("{:?}", solver.solution.status);
             if matches!(
                 solver.solution.status,
                 SolverStatus::Solved | SolverStatus::AlmostSolved
             ) {
+                status.status = if solver.solution.status == SolverStatus::Solved {
+                    PlanStatus::Solved
+                } else {
+                    PlanStatus::AlmostSolved
+                };
                 // The polish in [`solve_polished`] finds the fractions at their bounds.
                 x = solver.solution.x[..n]
                     .iter()
@@ -898,7 +1101,7 @@ fn solve_fractions(
                 return Ok((x, status));
             }
         }
-        status = format!("{QP_FAILED} ({status}): the sail stays off this revolution");
+        status.status = PlanStatus::QpFailed;
     }
     Ok((x, status))
 }
@@ -994,7 +1197,7 @@ fn explain(
     wts: &[f64; 5],
     duty: f64,
     shadow_fraction: f64,
-) -> Vec<String> {
+) -> Vec<PlanLimit> {
     let mut out = Vec::new();
     let total_target: f64 = (0..5)
         .map(|e| (wts[e] * target[e]).powi(2))
@@ -1006,27 +1209,21 @@ fn explain(
     }
     let g = SunGeometry::new(sun_dir, el.raan, el.inc);
     if duty > 0.95 {
-        out.push(format!(
-            "the sail is on {:.0}% of the revolution: A/m0 = {:.3} m^2/kg is too small for the target",
-            duty * 100.0,
-            sail.area_to_mass
-        ));
+        out.push(PlanLimit::SailTooSmall {
+            duty,
+            area_to_mass: sail.area_to_mass,
+        });
     }
     if sail.reflectivity == 0.0 && g.a.hypot(g.b) > 1e-3 {
-        out.push(format!(
-            "black sail with the Sun {:.2} deg off the orbit normal: its force is always -S, so \
-             moving the node (S . X2 = {:.3}) also moves p and pumps e through the in-plane \
-             components A = {:.3}, B = {:.3} of S (averaged Gauss equations)",
-            g.a.hypot(g.b).clamp(-1.0, 1.0).asin().to_degrees(),
-            g.d,
-            g.a,
-            g.b
-        ));
+        out.push(PlanLimit::BlackSailOffNormal {
+            sun_normal_angle: g.a.hypot(g.b).clamp(-1.0, 1.0).asin(),
+            d: g.d,
+            a: g.a,
+            b: g.b,
+        });
     }
     if g.d.abs() < 1e-3 {
-        out.push(
-            "the Sun is in the orbit plane: no normal force, the node and i cannot be moved".into(),
-        );
+        out.push(PlanLimit::SunInOrbitPlane);
     }
     if shadow_fraction > 0.0 {
         let normal = Vector3::new(
@@ -1034,23 +1231,19 @@ fn explain(
             -el.raan.cos() * el.inc.sin(),
             el.inc.cos(),
         );
-        out.push(format!(
-            "{:.0}% of the revolution is in shadow (the Sun {:.1} deg from the orbit normal), \
-             where the sail gives no force",
-            100.0 * shadow_fraction,
-            normal.dot(sun_dir).clamp(-1.0, 1.0).acos().to_degrees()
-        ));
+        out.push(PlanLimit::Shadow {
+            fraction: shadow_fraction,
+            sun_normal_angle: normal.dot(sun_dir).clamp(-1.0, 1.0).acos(),
+        });
     }
-    for e in 0..5 {
+    for (e, channel) in Channel::ALL.into_iter().enumerate() {
         if residual_m[e].abs() > 0.2 * total_res {
-            out.push(format!(
-                "{} misses its target by {:.3e} ({:.3} m): wanted {:.3e}, achieved {:.3e}",
-                CHANNELS[e],
-                achieved[e] - target[e],
-                residual_m[e],
-                target[e],
-                achieved[e]
-            ));
+            out.push(PlanLimit::Missed {
+                channel,
+                target: target[e],
+                achieved: achieved[e],
+                residual_m: residual_m[e],
+            });
         }
     }
     out
