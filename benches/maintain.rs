@@ -1,4 +1,4 @@
-//! The closed loop's pieces (issue 6): one revolution's plan (the QP over 24 bins x 25
+//! The closed loop's pieces (docs/method.md, sec. 8.2): one revolution's plan (the QP over 24 bins x 25
 //! normals of a reflective sail, with its polish and its exact-arc corrections), one
 //! requirement LP (the smallest A/m0, black and reflective), and one day of the paper's
 //! formation under the closed loop (about 14 plans and the propagation).

@@ -1,6 +1,6 @@
 //! Every constructor or validator that takes user numbers refuses NaN, infinities, e >= 1,
 //! p <= 0 and equatorial orbits, with a message that names the field and the value
-//! (STYLE.md sec. 3: "each message says what to change").
+//! (each message says what to change).
 //!
 //! One table: each row is a label, the result of the call rendered with `to_string()`, and
 //! the substrings the message must contain. The expected substrings are the field names of the

@@ -1,4 +1,4 @@
-//! The controller's sign rule and orbit conditions under the symmetries METHOD.md points 2-3
+//! The controller's sign rule and orbit conditions under the symmetries docs/method.md, secs. 6.3-6.4,
 //! describe: (13a-b) are unchanged under th -> th + pi and (13b) under i2 -> i2 + pi, each
 //! flipping S . X2; and the negative-inclination representation shifts u by pi.
 
@@ -51,7 +51,7 @@ fn the_sun_half_a_year_later_moves_the_arc_by_pi() {
 #[test]
 fn the_canonical_representation_shifts_the_arc_by_pi() {
     // The paper's deputy is the ordinary orbit Omega = 147.8 deg, i = 69.8 deg, with u + pi
-    // (METHOD.md, point 3): the design must give the same physical arc, i.e. u in [pi, 2 pi]
+    // (docs/method.md, sec. 6.4): the design must give the same physical arc, i.e. u in [pi, 2 pi]
     // in that representation.
     let (c, d) = paper_pair();
     let th = longitudes_from_13a(d.raan, OBLIQUITY_PAPER)[0];

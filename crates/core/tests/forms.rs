@@ -1,5 +1,5 @@
 //! The equations of motion in their three forms — the paper's Gauss equations (1) in u, the
-//! same in t, and Cartesian Cowell — against each other (METHOD.md, point 7), against the
+//! same in t, and Cartesian Cowell — against each other (docs/method.md, sec. 7), against the
 //! conservation laws of point mass + J2, and the cost and accuracy of the tolerance.
 //!
 //! Expected values come from theory (conservation of E and h_z for an axisymmetric
@@ -26,7 +26,7 @@ const METER: f64 = 1.0;
 const MILLIMETER: f64 = 1e-3 * METER;
 
 /// The paper's effective sail area-to-mass ratio A cos(beta) / m0 [m²/kg]: "about 10 m0 m²/kg"
-/// (METHOD.md, the numerical case); 9.3 is the value the design gives for the paper's pair.
+/// (docs/method.md, sec. 5, the paper's case); 9.3 is the value the design gives for the paper's pair.
 const PAPER_AREA_TO_MASS: f64 = 9.3;
 
 /// DOP853 (the default method) with rtol = atol = `tol`.
@@ -119,8 +119,8 @@ fn paper_forces(env: &Environment) -> [Force; 2] {
 /// The three forms agree over the paper's 5 periods with the black sail on for u in [0, pi].
 ///
 /// Expected: the same trajectory, from three independent formulations (eq. 1 in u with eq. 3
-/// for J2; eq. 1 in t; Cartesian point mass + ECI J2 gradient + eq. 7 in ECI). METHOD.md,
-/// point 7 asks for "well under a millimetre" at tight tolerance; we require < 1 mm at
+/// for J2; eq. 1 in t; Cartesian point mass + ECI J2 gradient + eq. 7 in ECI). docs/method.md,
+/// sec. 7 asks for "well under a millimetre" at tight tolerance; we require < 1 mm at
 /// rtol = atol = 1e-13. Cowell's global error dominates the gap (the Cartesian state carries
 /// the full 7.4e6 m radius, so rtol 1e-13 is ~1e-6 m per step; over ~500 steps the gap is a
 /// few µm), which leaves two orders of magnitude of margin.
@@ -266,9 +266,9 @@ fn three_forms_agree_in_a_general_sunlit_configuration() {
 /// in Earth's shadow (cylindrical model), and the sail is on for part of it. The cylindrical
 /// model switches the sail force off and on discontinuously; the conical one does so within a
 /// few seconds through the penumbra, with an unbounded derivative at its edges. The
-/// propagators split the integration only at the control law's switches in u (METHOD.md,
-/// point 6), so adaptive steps straddle these jumps and the three forms no longer agree to the
-/// METHOD.md point-7 requirement (< 1 mm at 1e-13, as the sunlit tests above). Measured: at
+/// propagators split the integration only at the control law's switches in u (docs/method.md,
+/// sec. 6.7), so adaptive steps straddle these jumps and the three forms no longer agree to the
+/// requirement of docs/method.md, sec. 7 (< 1 mm at 1e-13, as the sunlit tests above). Measured: at
 /// 1e-13 the gaps are ~1 mm (cylindrical) and ~4 cm (conical); at 1e-9, ~50-160 m against
 /// 5 cm sunlit. With the events, 0.29 mm (cylindrical) and 0.15 mm (conical) at 1e-13.
 #[test]
@@ -448,7 +448,7 @@ fn point_mass_plus_j2_conserves_energy_and_polar_angular_momentum() {
 /// Expected (theory): DOP853's step grows as tol^(-1/8), so the evaluations grow by about
 /// (1e-9 / 1e-12)^(1/8) = 2.4 from 1e-9 to 1e-12 (we accept 1.5 to 4: restarts at the 10 sail
 /// switches add a fixed cost); the error falls with the tolerance; and at 1e-12 it is below
-/// 1 mm (METHOD.md, point 7). Compared at equal u, the error has a position part |dr| and a
+/// 1 mm (docs/method.md, sec. 7). Compared at equal u, the error has a position part |dr| and a
 /// timing part dt, worth v |dt| along the track; we compare sqrt(|dr|² + (v dt)²).
 #[test]
 fn tolerance_cost_and_accuracy_of_the_paper_run() {

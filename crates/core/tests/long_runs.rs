@@ -1,4 +1,4 @@
-//! The kept design's failure over days with the Sun moving (METHOD.md, point 5), and what
+//! The kept design's failure over days with the Sun moving (docs/method.md, sec. 6.6), and what
 //! retargeting does. Expected behaviour comes from the averaged theory's statements (the
 //! in-plane sail force is rectified once the Sun leaves the normal, eclipses begin beyond
 //! acos(Re/r)), not from numbers of the program's output.

@@ -1,7 +1,7 @@
-//! The closed loop's mechanisms (issue 6): re-planned every revolution, it holds the node
+//! The closed loop's mechanisms (docs/method.md, sec. 8.2): re-planned every revolution, it holds the node
 //! drift that J2 would open, with the Sun moving, and its disturbance observer gives the
 //! along-track loop the integral action that keeps the equal-time separation near its
-//! designed relative orbit. (The 15-day and 365-day targets are measured in the closing note.)
+//! designed relative orbit. (The long runs are in `maintain_scenarios.rs`.)
 
 use sailform_core::control::ControlError;
 use sailform_core::formation::{FormationError, Strategy, simulate_all};

@@ -4,7 +4,7 @@
 //! inverse compose to the identity; mean elements of a numerically integrated J2 orbit move
 //! linearly at the first-order secular rates (Schaub & Junkins, appendix F and sec. 9.4;
 //! Vallado, eqs. 9-41); a deputy given the mean a that zeroes the differential mean
-//! along-track rate stops drifting along-track at equal time (METHOD.md, points 4-5).
+//! along-track rate stops drifting along-track at equal time (docs/method.md, secs. 6.5-6.6).
 
 use nalgebra::{DMatrix, DVector};
 use sailform_core::OrbitElements;

@@ -302,7 +302,7 @@ fn max_cowell_gap(
 #[test]
 fn relative_positions_agree_with_independent_cowell() {
     // The formation simulation (Gauss in u, both views) against Cartesian Cowell propagations
-    // of both satellites (METHOD.md, point 7): under 1 mm over 5 periods.
+    // of both satellites (docs/method.md, sec. 7): under 1 mm over 5 periods.
     let mut f = paper();
     f.integrator.rtol = 1e-13;
     f.integrator.atol = 1e-13;

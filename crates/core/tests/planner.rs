@@ -1,5 +1,5 @@
 //! The general sail planner: at the paper's design instant, for a black sail, it recovers the
-//! paper's half-orbit design (issue 6: consistency with the paper).
+//! paper's half-orbit design (consistency with the paper, sec. 5 of docs/method.md).
 
 use sailform_core::OrbitElements;
 use sailform_core::averaged::differential_j2_drift;

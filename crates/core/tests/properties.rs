@@ -202,7 +202,7 @@ proptest! {
     }
 
     /// (Omega, i, q, k, u) and (Omega + pi, -i, -q, -k, u + pi) are the same orbit and point
-    /// (METHOD.md, point 3): `flipped` and `canonical` give the same Cartesian state. The
+    /// (docs/method.md, sec. 6.4): `flipped` and `canonical` give the same Cartesian state. The
     /// state is a product of sines and cosines of shifted angles, so it agrees to round-off:
     /// 1e-13 of |r| and |v|.
     #[test]

@@ -1,4 +1,4 @@
-//! The required sail (issue 6, "Design-space maps"): the LP's A/m0 against the paper's closed
+//! The required sail (docs/method.md, sec. 8.4): the LP's A/m0 against the paper's closed
 //! form, its scaling with the inclination difference, the black sail's failure off the orbit
 //! normal and its leakage against the averaged closed forms, and the dawn-dusk
 //! Sun-synchronous family against spherical geometry.

@@ -1,7 +1,6 @@
 //! The Python exceptions of `sailform._native` and the one mapping from core errors to them.
 //!
-//! Each core error family becomes one exception subclassing the nearest built-in (STYLE.md,
-//! sec. 3): bad input is a `ValueError`, a failed integration a `RuntimeError`. The message is
+//! Each core error family becomes one exception subclassing the nearest built-in: bad input is a `ValueError`, a failed integration a `RuntimeError`. The message is
 //! the core's, which names the field and the value.
 
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};

@@ -1,6 +1,6 @@
 //! Python bindings of `sailform-core`: the private module `sailform._native`.
 //!
-//! The layer is thin (STYLE.md, sec. 4): each function converts its inputs, calls the core
+//! The layer is thin: each function converts its inputs, calls the core
 //! (with the GIL released around every integration) and converts the result. Scenarios travel
 //! as JSON text validated by the core's serde types; results come back as JSON text plus
 //! float64 arrays moved out of the core's buffers. The pure-Python package `sailform` wraps

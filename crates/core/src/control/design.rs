@@ -1,12 +1,12 @@
 //! The paper's controller: the design report for a chief, a deputy and the Sun at the design
-//! instant (sec. 4 of the paper, with METHOD.md's corrections).
+//! instant (sec. 4 of the paper, with the corrections of docs/method.md, sec. 6).
 //!
 //! The design cancels the differential J2 node drift (eq. 5) with a black sail switched on for
 //! half of each orbit. It is exact when the Sun lies along the deputy's orbit normal, which is
 //! what the orbit conditions (13a-b) express; otherwise in-plane drifts appear, and the report
 //! predicts their sizes from the averaged theory.
 //!
-//! Signs are evaluated, never assumed (METHOD.md, points 2-3): (13a-b) are unchanged under
+//! Signs are evaluated, never assumed (docs/method.md, secs. 6.3-6.4): (13a-b) are unchanged under
 //! th -> th + pi and (13b) under i2 -> i2 + pi, and each flips the sign of S . X2.
 
 use nalgebra::Vector3;

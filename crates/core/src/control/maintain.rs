@@ -6,7 +6,7 @@
 //! - **Estimate.** Both satellites' osculating elements at their node passages are mapped to
 //!   mean elements with the same first-order map ([`crate::orbit::mean::osculating_to_mean`]), so
 //!   that the differential mean elements (Omega, i, a, q, k) and the equal-time along-track
-//!   separation s = r (Delta lambda) are consistent (METHOD.md: mixing mean and osculating
+//!   separation s = r (Delta lambda) are consistent (docs/method.md, sec. 8.2: mixing mean and osculating
 //!   elements leaves metres per revolution). The along-track phase is
 //!   lambda = (omega + M) + cos(i) Omega of the mean elements, carried to a common time with
 //!   the mean rates.
@@ -212,7 +212,7 @@ pub fn j2_mean_drift(
 /// full-area mirror bin moves a by tens of metres, the bins the plan combines cancel to
 /// centimetres, and 1e-3 of each leaves a bias of some 0.01-0.04 m of a per revolution,
 /// slowly varying with the Sun geometry (measured one revolution open loop against the
-/// integrated Gauss equations, closing note of issue 6). Through the along-track loop's
+/// integrated Gauss equations; docs/method.md, sec. 8.2). Through the along-track loop's
 /// double integration a constant bias b of a turns into a standing along-track error of
 /// 3 pi b tau_a tau_along (about 110 m for b = 0.05 m/rev): the observer removes it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

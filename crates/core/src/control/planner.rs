@@ -402,7 +402,7 @@ pub(crate) fn weights(el: &OrbitElements) -> [f64; 5] {
 /// J2 short-period wobble of the osculating plane (about J2 (R/p)² sin i cos i ~ 3e-4 rad,
 /// at 2u). Over a half-orbit arc that wobble changes a by some 0.02 m per revolution on the
 /// paper's orbit, which a frozen mean plane does not see and the along-track loop then has to
-/// chase (measured in the closing note of issue 6).
+/// chase (docs/method.md, sec. 8.2).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OrbitPath<'a> {
     /// Mean elements at the start of the revolution (u = 0 at the mean node).

@@ -5,11 +5,11 @@
 //! - [`Dynamics::gauss_t`]: the same equations with t as the independent variable, state
 //!   (Omega, i, p, q, k, u);
 //! - [`Dynamics::cowell`]: Cartesian Cowell, point mass plus the ECI forces, state (r, v),
-//!   the independent cross-check (METHOD.md, point 7).
+//!   the independent cross-check (docs/method.md, sec. 7).
 //!
 //! The propagators [`propagate_gauss_u`], [`propagate_gauss_t`] and [`propagate_cowell`]
 //! split the integration at the sail's switching points, never stepping across one
-//! (METHOD.md, point 6): in u directly; in t at the roots of u(t) - u_switch found on the
+//! (docs/method.md, sec. 6.7): in u directly; in t at the roots of u(t) - u_switch found on the
 //! dense output.
 
 use nalgebra::{Matrix3, SVector, Vector3};
@@ -367,7 +367,7 @@ pub use crate::orbit::elements::is_flipped;
 /// shadow cylinder, or the outer and inner penumbra cones; see
 /// [`ShadowModel::switching_functions`]) so that no step straddles them: the illumination
 /// factor, which multiplies the sail force, is discontinuous or has unbounded slope there
-/// (METHOD.md, point 6).
+/// (docs/method.md, sec. 6.7).
 ///
 /// Usage: after each accepted step call [`ShadowStops::check`]; if it returns true the step
 /// was undone and [`ShadowStops::stop`] is the root, to be reached with further steps (which

@@ -92,7 +92,7 @@ impl ShadowModel {
 impl ShadowModel {
     /// Two switching functions whose sign changes mark where the illumination factor stops
     /// being smooth, so that integrators can stop there instead of stepping across
-    /// (METHOD.md, point 6): for the cylindrical model the shadow cylinder's surface
+    /// (docs/method.md, sec. 6.7): for the cylindrical model the shadow cylinder's surface
     /// (|r_perp| - R_e on the night side, |r| - R_e on the day side, continuous at the
     /// terminator); for the conical model the outer and inner penumbra cones, c - (a + b) and
     /// c - |b - a| with the angles of [`illumination_from_angles`]. Dimensionless; `[1, 1]`

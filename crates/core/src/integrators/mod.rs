@@ -9,7 +9,7 @@
 //! The resumable [`Solver`] advances one accepted step at a time and never passes a given stop
 //! value of the independent variable `x`: discontinuities (sail switching at u = k pi) are
 //! handled by integrating up to them and calling [`Solver::restart`] there, so that no step
-//! straddles them (METHOD.md, point 6). Roots of a switching function inside a step are found
+//! straddles them (docs/method.md, sec. 6.7). Roots of a switching function inside a step are found
 //! on the dense output with [`find_root`]; [`Solver::retreat`] undoes the last step so the
 //! caller can integrate exactly up to the root.
 //!

@@ -9,7 +9,7 @@
 //! ## Negative inclinations
 //! The paper uses negative inclinations. (Omega, i, q, k, u) and
 //! (Omega + pi, -i, -q, -k, u + pi) describe the same orbit and the same point on it
-//! (METHOD.md, point 3); [`OrbitElements::flipped`] maps one to the other and
+//! (docs/method.md, sec. 6.4); [`OrbitElements::flipped`] maps one to the other and
 //! [`OrbitElements::canonical`] picks the representative with i in (0, pi). Every conversion
 //! accepts either. Note that u differs by pi between the two, so an on-arc given in one
 //! representation's u moves by pi in the other's.
@@ -203,7 +203,7 @@ impl OrbitElements {
     }
 
     /// The same orbit and point in the other representation:
-    /// (Omega + pi, -i, -q, -k, u + pi) (METHOD.md, point 3). Omega is wrapped to [0, 2 pi);
+    /// (Omega + pi, -i, -q, -k, u + pi) (docs/method.md, sec. 6.4). Omega is wrapped to [0, 2 pi);
     /// u is shifted, not wrapped.
     pub fn flipped(&self) -> Self {
         OrbitElements {
@@ -433,7 +433,7 @@ mod tests {
     #[test]
     fn negative_inclination_is_the_flipped_orbit() {
         // The paper's deputy: Omega = -32.2 deg, i = -69.8 deg is Omega = 147.8 deg,
-        // i = 69.8 deg with u shifted by pi (METHOD.md, point 3).
+        // i = 69.8 deg with u shifted by pi (docs/method.md, sec. 6.4).
         let paper = OrbitElements::new(
             (-32.2f64).to_radians(),
             (-69.8f64).to_radians(),

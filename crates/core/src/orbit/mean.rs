@@ -5,7 +5,7 @@
 //!   taken in and returned as the paper's nonsingular [`OrbitElements`].
 //! - [`match_along_track_rate`]: re-initialises a deputy so that its mean along-track rate
 //!   relative to the chief vanishes, the remedy "a differential semi-major axis for the
-//!   along-track drift" of METHOD.md, point 5.
+//!   along-track drift" of docs/method.md, sec. 6.6.
 //!
 //! ## The map
 //! The equations are Schaub & Junkins, *Analytical Mechanics of Space Systems* (4th ed.),
@@ -539,7 +539,7 @@ pub struct AlongTrackFix {
 /// the rate, whose terms scale as a^(-3/2) and a^(-7/2)). The new osculating deputy is the
 /// map of those mean elements. Setting the osculating p difference to the mean-a difference
 /// instead would leave the differential short-period terms of a (metres) as a drift of
-/// about 3 pi m/rev per metre (METHOD.md, point 5).
+/// about 3 pi m/rev per metre (docs/method.md, sec. 8.1).
 ///
 /// Units: SI and radians. The satellites may be in either representation.
 ///

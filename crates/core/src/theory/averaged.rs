@@ -302,7 +302,7 @@ pub fn black_arcs(schedule: &ArcSchedule) -> Vec<(f64, f64, f64)> {
 ///
 /// Two such orbits with different inclinations separate along-track at equal time by
 /// -r (2 pi / T) dT_N per revolution (plus the node term r cos i dOmega): this is the
-/// equal-time drift that the paper's conditions (8)-(13) never target (METHOD.md, point 4).
+/// equal-time drift that the paper's conditions (8)-(13) never target (docs/method.md, sec. 6.5).
 pub fn nodal_period_circular(body: &Body, p: f64, inc: f64) -> f64 {
     let eps = body.delta() / (body.mu * p * p);
     2.0 * PI * (p * p * p / body.mu).sqrt() * (1.0 + 0.5 * eps * (5.0 * inc.sin().powi(2) - 6.0))
