@@ -129,7 +129,7 @@ def test_the_map_figure_labels_the_black_sails_failure(
     fig = plotting.figure_requirement_map(small_map)
     assert isinstance(fig, Figure)
     texts = [t.get_text() for ax in fig.axes for t in ax.texts]
-    assert any("black sail cannot hold: Sun off normal" in t for t in texts)
+    assert any("cannot hold: the Sun is off the orbit normal" in t for t in texts)
 
 
 def test_the_maps_command_writes_pngs_and_csvs(tmp_path: Path) -> None:

@@ -428,23 +428,62 @@ def _most_reported(history: SailHistory, until: float | None = None) -> tuple[st
     return latest[key], k, n
 
 
-def _failure_reason(label: str, history: SailHistory, first: float | None = None) -> str:
+def _failure_reason(
+    label: str,
+    history: SailHistory,
+    first: float | None = None,
+    run: Run | None = None,
+    max_tilt: float | None = None,
+) -> str:
     """Why a run failed: the planner's explanation most often reported in the revolutions
     up to the first exceedance at ``first`` [s] (what went wrong then, not what the
-    formation met later, after it had gone), with its numbers of the last of them."""
-    return _failure_cause(label, history, first) + _geometry_then(history, first)
+    formation met later, after it had gone), with its numbers of the last of them; the
+    revolutions whose sail normal sat at the tilt limit ``max_tilt`` [rad]; and the Sun
+    geometry then."""
+    return (
+        _failure_cause(label, history, first)
+        + _at_tilt_limit(history, first, max_tilt)
+        + _geometry_then(history, first, run)
+    )
 
 
-def _geometry_then(history: SailHistory, first: float | None) -> str:
-    """The Sun-normal angle and the shadow at the revolution of the first exceedance."""
-    if first is None or len(history) == 0:
+def _at_tilt_limit(history: SailHistory, first: float | None, max_tilt: float | None) -> str:
+    """How many revolutions up to ``first`` [s] tilted the sail normal to ``max_tilt`` [rad]."""
+    if max_tilt is None or not math.isfinite(max_tilt) or len(history) == 0:
         return ""
-    j = max(0, int(np.searchsorted(history.t, first, side="right")) - 1)
-    angle = float(history.sun_normal_angle[j])
+    n = len(history)
+    if first is not None:
+        n = max(1, int(np.searchsorted(history.t, first, side="right")))
+    tilt = history.max_tilt[:n]
+    pinned = int(np.sum(np.isfinite(tilt) & (tilt >= max_tilt - math.radians(0.5))))
+    if pinned == 0:
+        return ""
+    return (
+        f"; the sail normal was tilted to its {math.degrees(max_tilt):g} deg limit "
+        f"(maintain.max_tilt_deg) in {pinned} of {n} revolutions"
+        + (" up to the first exceedance" if first is not None else "")
+    )
+
+
+def _geometry_then(history: SailHistory, first: float | None, run: Run | None = None) -> str:
+    """The Sun-normal angle and the shadow at the first exceedance: from the run's samples
+    when it has them (the history of a kept design has one row, at t = 0), else from the
+    plan of that revolution."""
+    if first is None:
+        return ""
+    angle = math.nan
+    shadow = math.nan
+    if run is not None and len(run.t):
+        k = min(len(run.t) - 1, int(np.searchsorted(run.t, first)))
+        angle = float(run.sun_normal_angle[k])
+    if len(history):
+        j = max(0, int(np.searchsorted(history.t, first, side="right")) - 1)
+        if not math.isfinite(angle):
+            angle = float(history.sun_normal_angle[j])
+        shadow = float(history.shadow_fraction[j])
     if not math.isfinite(angle):
         return ""
     out = f"; then the Sun was {math.degrees(angle):.1f} deg from the deputy's orbit normal"
-    shadow = float(history.shadow_fraction[j])
     if math.isfinite(shadow):
         out += f" and {100.0 * shadow:.0f}% of the revolution in shadow"
     return out
@@ -500,7 +539,12 @@ def _verdict(
 
 
 def _outcome(
-    run: Run, spr: int, limit_m: float, area_to_mass: float | None, stopped: str = ""
+    run: Run,
+    spr: int,
+    limit_m: float,
+    area_to_mass: float | None,
+    stopped: str = "",
+    max_tilt: float | None = None,
 ) -> StrategyOutcome:
     env = np.array(run.metrics["equal_time"]["deviation_envelope"], dtype=np.float64)
     env = env.reshape(-1, 3)
@@ -530,7 +574,8 @@ def _outcome(
     else:
         history = SailHistory.from_design_events(run.design_events, area_to_mass)
     held = first is None and math.isfinite(max_dev)
-    reason = "" if held else _failure_reason(run.strategy, history, first)
+    loop_tilt = max_tilt if run.plan_events else None
+    reason = "" if held else _failure_reason(run.strategy, history, first, run, loop_tilt)
     within = held and not stopped
     mean_am = float(np.mean(history.mean_effective_area_to_mass)) if len(history) else 0.0
     peaks = history.peak_effective_area_to_mass
@@ -678,7 +723,17 @@ def maintain(
     spr = int(data["simulation"]["samples_per_rev"])
     am = data["sail"]["area_to_mass"]
     area_to_mass = None if am is None else float(am)
-    resolved = Scenario.from_dict(data).resolve()["formation"]
+    everything = Scenario.from_dict(data).resolve()
+    resolved = everything["formation"]
+    # The closed loop's tilt limit [rad], as the core resolved it.
+    max_tilt = next(
+        (
+            float(r["strategy"]["maintain"]["planner"]["max_tilt"])
+            for r in everything["runs"]
+            if isinstance(r["strategy"], Mapping) and "maintain" in r["strategy"]
+        ),
+        None,
+    )
     duration = float(resolved["duration"])
     chief = resolved["chief"]
     a = chief["p"] / (1.0 - chief["q"] ** 2 - chief["k"] ** 2)
@@ -710,7 +765,7 @@ def maintain(
                             label, limit, str(e), stopped=stopped, verdict=f"FAILED: {stopped}"
                         )
         for label, run in runs.items():
-            outcomes[label] = _outcome(run, spr, limit, area_to_mass)
+            outcomes[label] = _outcome(run, spr, limit, area_to_mass, max_tilt=max_tilt)
         if callable(report_progress):
             report_progress(1.0)
     finally:

@@ -208,6 +208,8 @@ class Run:
         Drift metrics per view (``equal_time``, ``equal_u``: node-passage positions [m], mean
         change per period [m/rev], range [m], largest separation and deviation [m]), node drift
         integrated and predicted [rad/rev], eclipse statistics, integrator counters.
+    samples_per_rev : int
+        Samples per revolution of the chief's u (the scenario's ``simulation.samples_per_rev``).
     design : DesignReport or None
         The design at t = 0 (None without a sail).
     design_events : tuple of Mapping
@@ -242,10 +244,14 @@ class Run:
     design_events: tuple[Mapping[str, Any], ...] = field(repr=False)
     wall_time: float
     plan_events: tuple[Mapping[str, Any], ...] = field(default=(), repr=False)
+    samples_per_rev: int = field(default=0, repr=False)
 
     @classmethod
-    def from_native(cls, run: Mapping[str, Any], data: _F64 | None) -> Run:
-        """From the core's JSON object of a run and its (n, 21) array (None: not kept)."""
+    def from_native(
+        cls, run: Mapping[str, Any], data: _F64 | None, samples_per_rev: int = 0
+    ) -> Run:
+        """From the core's JSON object of a run and its (n, 21) array (None: not kept), with
+        the scenario's samples per revolution of the chief's u."""
         if data is None:
             data = np.empty((0, len(COLUMNS)), dtype=np.float64)
         data.flags.writeable = False
@@ -269,7 +275,17 @@ class Run:
             design_events=tuple(MappingProxyType(dict(e)) for e in run["design_events"]),
             wall_time=float(run["wall_time"]),
             plan_events=tuple(MappingProxyType(dict(e)) for e in run.get("plan_events", [])),
+            samples_per_rev=int(samples_per_rev),
         )
+
+    def _spr(self, samples_per_rev: int | None) -> int:
+        spr = int(samples_per_rev or self.samples_per_rev)
+        if spr <= 0:
+            raise ValueError(
+                f"samples_per_rev = {samples_per_rev!r} is invalid: give the scenario's "
+                "samples per revolution (this run does not carry it)"
+            )
+        return spr
 
     def rel(self, view: View) -> _F64:
         """Relative position (X1, X2, X3) [m] in the given view, shape (n, 3)."""
@@ -301,15 +317,16 @@ class Run:
         _check_view(view)
         return _float(self.metrics[view]["max_deviation"])
 
-    def deviation(self, view: View, samples_per_rev: int) -> _F64:
+    def deviation(self, view: View, samples_per_rev: int | None = None) -> _F64:
         """rel(u) - rel(u - 2 pi n): each sample minus the same u of the first revolution [m].
 
         Parameters
         ----------
         view : {"equal_time", "equal_u"}
             Which comparison.
-        samples_per_rev : int
-            Samples per revolution of the run (:attr:`SimulationResult.samples_per_rev`).
+        samples_per_rev : int, optional
+            Samples per revolution of the chief's u (default: the run's own,
+            :attr:`samples_per_rev`).
 
         Returns
         -------
@@ -317,7 +334,7 @@ class Run:
             Shape (n, 3); zero over the first revolution.
         """
         rel = self.rel(view)
-        idx = np.arange(len(rel)) % samples_per_rev
+        idx = np.arange(len(rel)) % self._spr(samples_per_rev)
         out: _F64 = rel - rel[idx]
         return out
 
@@ -359,7 +376,9 @@ class SimulationResult:
         runs_json = d["runs"]
         kept = len(arrays) == len(runs_json)
         runs = {
-            r["strategy"]: Run.from_native(r, arrays[j] if kept else None)
+            r["strategy"]: Run.from_native(
+                r, arrays[j] if kept else None, int(d["formation"]["samples_per_rev"])
+            )
             for j, r in enumerate(runs_json)
         }
         formation = d["formation"]
