@@ -27,8 +27,9 @@ FIGURES = [
 ]
 
 
-def check_png(path: Path) -> None:
-    """A valid PNG of sensible size with drawn content (not blank)."""
+def check_png(path: Path, size: tuple[int, int] | None = None) -> None:
+    """A valid PNG of sensible size with drawn content (not blank); of ``size`` (width,
+    height) [pixels] if given."""
     import matplotlib.image
 
     raw = path.read_bytes()
@@ -37,7 +38,9 @@ def check_png(path: Path) -> None:
     assert raw[12:16] == b"IHDR"
     width, height = struct.unpack(">II", raw[16:24])
     assert 400 <= width <= 4000 and 300 <= height <= 4000, (path, width, height)
-    assert 10_000 < len(raw) < 2_000_000, (path, len(raw))
+    if size is not None:
+        assert (width, height) == size, (path, width, height)
+    assert 10_000 < len(raw) < 3_000_000, (path, len(raw))
     img = matplotlib.image.imread(path)
     assert img.shape[:2] == (height, width)
     rgb = img[..., :3]
@@ -92,9 +95,34 @@ def test_reproduce_prints_the_paper_comparison(reproduced: tuple[Path, str]) -> 
     assert [r["strategy"] for r in doc["runs"]] == ["no_sail", "kept"]
 
 
+# Each figure's size [inches] at the default 150 dpi: the files are what the figures say.
+FIGURE_INCHES = {
+    "fig5_relative_motion_no_sail.png": (15.0, 9.4),
+    "fig6_relative_motion_sail.png": (15.0, 9.4),
+    "fig7_sail_acceleration.png": (12.0, 9.0),
+    "fig8_trajectory_3d_no_sail.png": (13.0, 6.2),
+    "fig9_trajectory_3d_sail.png": (13.0, 6.2),
+}
+
+
 @pytest.mark.parametrize("name", FIGURES)
 def test_reproduce_writes_each_figure(reproduced: tuple[Path, str], name: str) -> None:
-    check_png(reproduced[0] / name)
+    w, h = FIGURE_INCHES[name]
+    check_png(reproduced[0] / name, (round(150 * w), round(150 * h)))
+
+
+def test_reproduce_formats_dpi_and_no_plots(tmp_path: Path) -> None:
+    import contextlib
+    import io
+
+    with contextlib.redirect_stdout(io.StringIO()):
+        assert main(["reproduce", "--out", str(tmp_path / "a"), "--quiet", "--no-plots"]) == 0
+        assert main(["reproduce", "--out", str(tmp_path / "b"), "--quiet", "--format", "svg"]) == 0
+        assert main(["reproduce", "--out", str(tmp_path / "c"), "--quiet", "--dpi", "60"]) == 0
+    assert sorted(p.name for p in (tmp_path / "a").iterdir()) == ["result.json", "table.txt"]
+    svg = (tmp_path / "b" / "fig6_relative_motion_sail.svg").read_text()
+    assert svg.lstrip().startswith("<?xml") and "<svg" in svg
+    check_png(tmp_path / "c" / "fig7_sail_acceleration.png", (12 * 60, 9 * 60))
 
 
 def test_simulate_writes_json_csv_and_plots(
@@ -192,6 +220,53 @@ def test_design_bad_date_exits_2(capsys: pytest.CaptureFixture[str]) -> None:
     args = ["design", "--radius-km", "7400", "--inc-deg", "-69.9", "--dinc-deg", "0.1"]
     assert main([*args, "--date", "2026-13-01"]) == 2
     assert "sun.epoch" in capsys.readouterr().err
+
+
+def test_simulate_reports_an_infeasible_kept_design_not_run(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # The SSO scenario's 8 m^2/kg sail is smaller than the design at t = 0 needs (10.3).
+    scenario = Path(__file__).parent.parent / "scenarios" / "maintain-sso.toml"
+    out = tmp_path / "deep" / "out"
+    argv = ["simulate", str(scenario), "--out", str(out), "--quiet", "--no-plots"]
+    argv += ["--days", "0.1", "--strategies", "no_sail", "kept"]
+    assert main(argv) == 0
+    text = capsys.readouterr().out
+    assert "kept: NOT RUN: the paper's design at t = 0 is infeasible" in text
+    assert "[fatal] sail_too_small" in text
+    assert sorted(p.name for p in out.iterdir()) == ["no_sail.csv", "result.json"]
+    doc = json.loads((out / "result.json").read_text())
+    assert doc["formation"]["duration"] == pytest.approx(0.1 * 86400.0)
+    # Only the kept design asked for: nothing can run.
+    assert main([*argv[:-2], "kept"]) == 1
+    assert "infeasible" in capsys.readouterr().err
+
+
+def test_version_and_python_dash_m(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as info:
+        main(["--version"])
+    assert info.value.code == 0
+    assert capsys.readouterr().out.strip() == f"sailform {sailform.__version__}"
+    done = subprocess.run(
+        [sys.executable, "-m", "sailform", "--version"], capture_output=True, text=True
+    )
+    assert done.returncode == 0 and done.stdout.strip() == f"sailform {sailform.__version__}"
+
+
+def test_abbreviations_and_unknown_flags_are_refused_with_the_commands_usage(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    args = ["design", "--inc-deg", "-69.9", "--dinc-deg", "0.1", "--sun-longitude-deg", "60"]
+    with pytest.raises(SystemExit) as info:
+        main([*args, "--radius", "7400"])
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert err.startswith("usage: sailform design") and "--radius" in err
+    with pytest.raises(SystemExit) as info:
+        main(["reproduce", "--bogus"])
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert err.startswith("usage: sailform reproduce") and "unrecognized arguments: --bogus" in err
 
 
 @pytest.mark.parametrize("command", [[], ["reproduce"], ["simulate"], ["design"]])

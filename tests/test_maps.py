@@ -128,8 +128,8 @@ def test_the_map_figure_labels_the_black_sails_failure(
 
     fig = plotting.figure_requirement_map(small_map)
     assert isinstance(fig, Figure)
-    texts = [t.get_text() for ax in fig.axes for t in ax.texts]
-    assert any("cannot hold: the Sun is off the orbit normal" in t for t in texts)
+    titles = [ax.get_title() for ax in fig.axes]
+    assert any("cannot hold: the Sun is off the orbit normal" in t for t in titles)
 
 
 def test_the_maps_command_writes_pngs_and_csvs(tmp_path: Path) -> None:

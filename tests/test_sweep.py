@@ -105,6 +105,12 @@ def test_result_shape_columns_and_units(local: sailform.SweepResult) -> None:
     assert column_unit("no_sail.raan_drift_per_rev") == "rad/rev"
     assert column_unit("wall_time") == "s"
     assert local.units["on_arc_start"] == "rad"
+    # Grid axes take the unit their scenario field's name gives, or the field's known one.
+    assert column_unit("dinc_deg") == "deg" and column_unit("radius_m") == "m"
+    assert column_unit("sail.area_to_mass") == "m^2/kg"
+    assert column_unit("integrator.rtol") == "-"
+    text = repr(local)
+    assert text.startswith(f"SweepResult({n} rows") and len(text) < 300
 
 
 def test_failures_are_rows_and_the_others_survive(local: sailform.SweepResult) -> None:
@@ -362,9 +368,11 @@ def test_cli_sweep_writes_csv_and_json(tmp_path: Path, capsys: pytest.CaptureFix
     with out.open() as f:
         rows = list(csv.reader(f))
     header = rows[0]
-    assert header[:3] == ["index", "dinc_deg", "sun.longitude_deg"]
-    assert header[-2:] == ["wall_time", "error"]
-    assert "kept.et_along_per_rev" in header and len(header) == 3 + 14 + 28 + 2
+    # The units are those of the fields the axes set (their names carry them) and of the
+    # columns documented in sailform.sweeps.
+    assert header[:3] == ["index", "dinc_deg [deg]", "sun.longitude_deg [deg]"]
+    assert header[-2:] == ["wall_time [s]", "error"]
+    assert "kept.et_along_per_rev [m/period]" in header and len(header) == 3 + 14 + 28 + 2
     assert len(rows) == 1 + 6
     assert [float(x[2]) for x in rows[1:]] == [58.0, 60.0, 62.0] * 2
     assert all(x[-1] == "" for x in rows[1:])
@@ -383,6 +391,10 @@ def test_cli_sweep_threads_and_strategies(
     assert main([*args, "--strategies", "no_sail"]) == 0
     header = out.read_text().splitlines()[0].split(",")
     assert not any(h.startswith("kept.") for h in header)
+    # A folder --out (the default scheme) is created and holds sweep.csv and sweep.json.
+    folder = tmp_path / "new" / "sweep-out"
+    assert main(["sweep", str(grid), "--out", str(folder), "--quiet", "--strategies", "kept"]) == 0
+    assert (folder / "sweep.csv").exists() and (folder / "sweep.json").exists()
     capsys.readouterr()
 
 

@@ -13,13 +13,16 @@ import argparse
 import csv
 import json
 import math
+import os
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 from ._native import BodyError, DesignError, ElementsError, IntegrationError, ScenarioError
+from ._native import version as _version
+from ._progress import FIGURE_SECONDS, ProgressBar, weighted_runs
 from .maintain import maintain
 from .report import format_design, format_rows, paper_rows, write_csv, write_json
 from .results import SimulationResult
@@ -32,13 +35,57 @@ __all__ = ["main", "build_parser"]
 _BAD_INPUT = (ScenarioError, ElementsError, DesignError, BodyError)
 
 
+class _Progress:
+    """One bar for a command: stages of expected cost [s] in turn, ending at 100 %."""
+
+    def __init__(self, quiet: bool, label: str, costs: Sequence[float]) -> None:
+        self.bar = None if quiet else ProgressBar(label=label)
+        total = sum(costs) or 1.0
+        self.starts = [sum(costs[:j]) / total for j in range(len(costs))]
+        self.shares = [c / total for c in costs]
+
+    def stage(self, j: int) -> Callable[[float], None]:
+        """A callback ``f(fraction)`` for stage ``j``."""
+        start, share = self.starts[j], self.shares[j]
+
+        def report(fraction: float) -> None:
+            if self.bar is not None:
+                self.bar(start + share * min(max(fraction, 0.0), 1.0))
+
+        return report
+
+    def counted(self, j: int) -> Callable[[int, int], None]:
+        """A callback ``f(done, total)`` for stage ``j``."""
+        report = self.stage(j)
+
+        def counted(done: int, total: int) -> None:
+            report(done / max(total, 1))
+
+        return counted
+
+    def finish(self) -> None:
+        if self.bar is not None:
+            self.bar.finish()
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _figure_count(result: SimulationResult, paper_names: bool) -> int:
+    if paper_names:
+        return 5
+    return sum(2 if r.strategy == "no_sail" else 3 for r in result.runs.values())
+
+
 def _print_drifts(result: SimulationResult) -> None:
+    width = max((len(label) for label in result.runs), default=8)
     for r in result.runs.values():
         parts = []
         for view in ("equal_u", "equal_time"):
             d = r.drift_per_period(view)
-            parts.append(f"{view.replace('_', ' ')}: along-track {d[0]:+.2f} m/period")
-        print(f"  {r.strategy:<11} " + "; ".join(parts) + f"  ({1000 * r.wall_time:.1f} ms)")
+            parts.append(f"{view.replace('_', ' ')}: along-track {d[0]:+9.2f} m/period")
+        print(f"  {r.strategy:<{width}}  " + "; ".join(parts) + f"  ({1000 * r.wall_time:8.1f} ms)")
 
 
 def _reproduce(args: argparse.Namespace) -> int:
@@ -46,9 +93,28 @@ def _reproduce(args: argparse.Namespace) -> int:
 
     started = time.perf_counter()
     scenario = Scenario.paper()
-    result = simulate(scenario, progress=not args.quiet)
-    rows = paper_rows(scenario, result)
-    table = format_rows(rows)
+    figures = 0 if args.no_plots else 5
+    progress = _Progress(args.quiet, "reproducing", [0.05, FIGURE_SECONDS * figures])
+    try:
+        result = simulate(scenario, progress=progress.stage(0))
+        rows = paper_rows(scenario, result)
+        table = format_rows(rows)
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "table.txt").write_text(table + "\n", encoding="utf-8")
+        files = [out / "table.txt", write_json(out / "result.json", scenario, result)]
+        if not args.no_plots:
+            files += save_figures(
+                result,
+                out,
+                paper_names=True,
+                dpi=args.dpi,
+                fmt=args.format,
+                progress=progress.counted(1),
+            )
+        progress.finish()
+    finally:
+        progress.close()
     print(
         "sailform reproduce: Zaramenskikh & Ovchinnikov (2009), sec. 5: design and "
         f"{result.runs['no_sail'].t[-1] / result.period:.0f}-period simulations without "
@@ -61,40 +127,92 @@ def _reproduce(args: argparse.Namespace) -> int:
         "separation). Drift = change of the\nrelative position between the chief's node "
         "passages, per orbital period."
     )
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "table.txt").write_text(table + "\n", encoding="utf-8")
-    write_json(out / "result.json", scenario, result)
-    files = save_figures(result, out, paper_names=True)
-    print(f"\nwrote {out / 'table.txt'}, {out / 'result.json'} and")
-    for f in files:
-        print(f"  {f}")
+    _print_written(files)
     print(f"in {time.perf_counter() - started:.1f} s")
     return 0
+
+
+def _print_written(files: Sequence[Path]) -> None:
+    print("wrote:")
+    for f in files:
+        print(f"  {f}")
+
+
+def _with_overrides(scenario: Scenario, args: argparse.Namespace) -> Scenario:
+    """The scenario with ``--strategies`` and ``--days`` applied."""
+    if args.strategies is None and args.days is None:
+        return scenario
+    changes: dict[str, Any] = {}
+    if args.strategies is not None:
+        changes["strategies"] = list(dict.fromkeys(args.strategies))
+    if args.days is not None:
+        if not (math.isfinite(args.days) and args.days > 0):
+            raise ScenarioError(f"--days = {args.days} is invalid: must be finite and > 0 [days]")
+        changes.update(duration_days=args.days, duration_periods=None, duration_s=None)
+    data = scenario.to_dict()
+    data["simulation"].update(changes)
+    return Scenario.from_dict(data)
 
 
 def _simulate(args: argparse.Namespace) -> int:
     from .plotting import save_figures
 
-    scenario = Scenario.load(args.scenario)
-    result = simulate(scenario, progress=not args.quiet)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    files = [write_json(out / "result.json", scenario, result)]
-    files += [write_csv(out / f"{label}.csv", run) for label, run in result.runs.items()]
-    if not args.no_plots:
-        files += save_figures(result, out)
+    scenario = _with_overrides(Scenario.load(args.scenario), args)
+    data = scenario.to_dict()
+    listed = list(data["simulation"]["strategies"])
+    not_run = ""
+    warnings: list[str] = []
+    if "kept" in listed:
+        report = design(scenario)
+        if not report.feasible:
+            # As `maintain` does: the kept design cannot fly, so it is not run; the rest are.
+            not_run = "; ".join(w.message for w in report.fatal) or "see the design report"
+            warnings = [f"  [{w.severity}] {w.code}: {w.message}" for w in report.warnings]
+            listed.remove("kept")
+            if not listed:
+                print(
+                    f"sailform: error: the design at t = 0 is infeasible: {not_run}",
+                    file=sys.stderr,
+                )
+                print("\n".join(warnings), file=sys.stderr)
+                return 1
+            data["simulation"]["strategies"] = listed
+            scenario = Scenario.from_dict(data)
+    resolved = scenario.resolve()
+    sim_cost = weighted_runs(resolved, lambda _: None)[1]
+    n_figures = (
+        0
+        if args.no_plots
+        else sum(2 if str(r["label"]) == "no_sail" else 3 for r in resolved["runs"])
+    )
+    progress = _Progress(args.quiet, "simulating", [sim_cost, FIGURE_SECONDS * n_figures])
+    try:
+        result = simulate(scenario, progress=progress.stage(0))
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        files = [write_json(out / "result.json", scenario, result)]
+        files += [write_csv(out / f"{label}.csv", run) for label, run in result.runs.items()]
+        if not args.no_plots:
+            files += save_figures(
+                result, out, dpi=args.dpi, fmt=args.format, progress=progress.counted(1)
+            )
+        progress.finish()
+    finally:
+        progress.close()
     days = result.formation["duration"] / 86400.0
     print(f"sailform simulate: {result.name or args.scenario}, {days:.3f} days")
+    if not_run:
+        print(f"  kept: NOT RUN: the paper's design at t = 0 is infeasible: {not_run}")
+        for line in warnings:
+            print(f"  {line}")
     print("mean drift per period at the chief's node passages:")
     _print_drifts(result)
     worse = result.comparison.get("first_worse_than_no_sail", {})
+    width = max((len(label) for label in worse), default=8)
     for label, t in worse.items():
         when = "never" if t is None else f"from t = {t / 3600:.2f} h"
-        print(f"  {label} deviates more than no sail (equal time): {when}")
-    print("wrote:")
-    for f in files:
-        print(f"  {f}")
+        print(f"  {label:<{width}}  deviates more than no sail (equal time): {when}")
+    _print_written(files)
     return 0
 
 
@@ -167,6 +285,14 @@ def _sweep(args: argparse.Namespace) -> int:
     n = 1
     for values in spec.axes.values():
         n *= values.size
+    out = Path(args.out)
+    if out.suffix.lower() == ".csv":
+        csv_path, json_path = out, (Path(args.json) if args.json else None)
+    else:
+        csv_path, json_path = (
+            out / "sweep.csv",
+            Path(args.json) if args.json else out / "sweep.json",
+        )
     started = time.perf_counter()
     result = sweep(
         grid=spec.axes,
@@ -176,9 +302,12 @@ def _sweep(args: argparse.Namespace) -> int:
         progress=not args.quiet,
     )
     elapsed = time.perf_counter() - started
-    files = [result.write_csv(args.out)]
-    if args.json:
-        files.append(result.write_json(args.json))
+    for path in (csv_path, json_path):
+        if path is not None:
+            path.parent.mkdir(parents=True, exist_ok=True)
+    files = [result.write_csv(csv_path)]
+    if json_path is not None:
+        files.append(result.write_json(json_path))
     failed = int(result.failed.sum())
     axes = " x ".join(f"{name} ({values.size})" for name, values in spec.axes.items())
     print(
@@ -191,7 +320,7 @@ def _sweep(args: argparse.Namespace) -> int:
     if failed:
         first = next(e for e in result.errors if e is not None)
         print(f"  first error: {first}")
-    print("wrote: " + ", ".join(str(f) for f in files))
+    _print_written(files)
     if result.cancelled:
         print("sailform: interrupted", file=sys.stderr)
         return 130
@@ -202,35 +331,58 @@ def _maintain(args: argparse.Namespace) -> int:
     from .plotting import save_maintain_figures
 
     started = time.perf_counter()
+    scenario = Scenario.load(args.scenario)
+    if args.strategies is not None:
+        scenario = _with_overrides(scenario, args)
+    days = args.days
+    data = scenario.to_dict()
+    if days is not None:
+        data["simulation"].update(duration_days=days, duration_periods=None, duration_s=None)
     try:
-        result = maintain(
-            args.scenario, days=args.days, limit_m=args.limit_m, progress=not args.quiet
-        )
+        resolved = Scenario.from_dict(data).resolve()
     except ScenarioError:
-        raise
-    except ValueError as e:  # --days / --limit-m out of range
-        print(f"sailform: error: {e}", file=sys.stderr)
-        return 2
-    elapsed = time.perf_counter() - started
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    summary = result.summary()
-    summary["wall_time_s"] = elapsed
-    summary["scenario"] = str(args.scenario)
-    json_path = out / "maintain.json"
-    json_path.write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
-    csv_path = out / "envelopes.csv"
-    header, rows = result.envelope_rows()
-    with csv_path.open("w", newline="", encoding="utf-8") as stream:
-        stream.write(
-            f"# sailform maintain {args.scenario}: equal-time deviation from revolution 1, per "
-            "revolution of the chief; t at the revolution's start [s, days]; along, cross, "
-            "radial [m]; eclipse: fraction of the revolution's samples in shadow [-]\n"
-        )
-        w = csv.writer(stream)
-        w.writerow(header)
-        w.writerows(rows)
-    files = [json_path, csv_path] + save_maintain_figures(result, out)
+        resolved = scenario.resolve()  # maintain() names a bad --days itself
+    sim_cost = weighted_runs(resolved, lambda _: None)[1]
+    n_figures = 0 if args.no_plots else len(resolved["runs"]) + 1
+    progress = _Progress(args.quiet, "maintain", [sim_cost, FIGURE_SECONDS * n_figures])
+    try:
+        try:
+            result = maintain(
+                scenario, days=args.days, limit_m=args.limit_m, progress=progress.stage(0)
+            )
+        except ScenarioError:
+            raise
+        except ValueError as e:  # --days / --limit-m out of range
+            print(f"sailform: error: {e}", file=sys.stderr)
+            return 2
+        elapsed = time.perf_counter() - started
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        summary = result.summary()
+        summary["wall_time_s"] = elapsed
+        summary["scenario"] = str(args.scenario)
+        json_path = out / "maintain.json"
+        json_path.write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+        csv_path = out / "envelopes.csv"
+        header, rows = result.envelope_rows()
+        with csv_path.open("w", newline="", encoding="utf-8") as stream:
+            stream.write(
+                f"# sailform maintain {args.scenario}: equal-time deviation from revolution 1, "
+                "per revolution of the chief; t at the revolution's start [s, days]; along, "
+                "cross, radial [m]; eclipse: fraction of the revolution's samples in shadow "
+                "[-]\n"
+            )
+            w = csv.writer(stream)
+            w.writerow(header)
+            w.writerows(rows)
+        files = [json_path, csv_path]
+        if not args.no_plots:
+            files += save_maintain_figures(
+                result, out, dpi=args.dpi, fmt=args.format, progress=progress.counted(1)
+            )
+        progress.finish()
+    finally:
+        progress.close()
     if args.json:
         print(json.dumps(summary, indent=2))
         return 0
@@ -242,10 +394,8 @@ def _maintain(args: argparse.Namespace) -> int:
     print()
     print(result.table())
     print()
-    print("wrote:")
-    for f in files:
-        print(f"  {f}")
-    print(f"in {elapsed:.1f} s")
+    _print_written(files)
+    print(f"in {time.perf_counter() - started:.1f} s")
     return 0
 
 
@@ -276,32 +426,56 @@ def _am_text(am: float) -> str:
     return f"{am:.2f}" if math.isfinite(am) else "cannot hold"
 
 
+# Rough costs of the default map (4 days x 21 radii x 25 inclination differences x 2 sails,
+# a few ms per linear programme) and of the Sun-angle curve [s], for the progress bar.
+_MAP_SECONDS = 15.0
+_CURVE_SECONDS = 3.0
+
+
 def _maps(args: argparse.Namespace) -> int:
     import numpy as np
 
     from . import maps, plotting
 
     out = Path(args.out)
+    # Stages [s, rough]: the map's linear programmes, the Sun-angle curve, the paper's case
+    # and the two figures.
+    figures = 0.0 if args.no_plots else 2 * FIGURE_SECONDS
+    progress = _Progress(args.quiet, "mapping", [_MAP_SECONDS, _CURVE_SECONDS, 0.05, figures])
     try:
-        started = time.perf_counter()
-        m = maps.required_area_map(year=args.year, shadow=args.shadow, threads=args.threads)
-        c = maps.required_area_vs_sun_angle(reflectivities=(0.0, 0.9, 1.0), threads=args.threads)
-        paper = [maps.required_area_to_mass(reflectivity=x) for x in (0.0, 0.9, 1.0)]
-        elapsed = time.perf_counter() - started
-    except ValueError as e:
-        print(f"sailform: error: {e}", file=sys.stderr)
-        return 2
-    out.mkdir(parents=True, exist_ok=True)
-    files = [
-        m.write_csv(out / "requirement_map.csv"),
-        c.write_csv(out / "requirement_vs_sun_angle.csv"),
-    ]
-    for fig, name in [
-        (plotting.figure_requirement_map(m), "requirement_map.png"),
-        (plotting.figure_requirement_vs_sun_angle(c), "requirement_vs_sun_angle.png"),
-    ]:
-        fig.savefig(out / name, dpi=80)
-        files.append(out / name)
+        try:
+            started = time.perf_counter()
+            progress.stage(0)(0.0)
+            m = maps.required_area_map(year=args.year, shadow=args.shadow, threads=args.threads)
+            progress.stage(1)(0.0)
+            c = maps.required_area_vs_sun_angle(
+                reflectivities=(0.0, 0.9, 1.0), threads=args.threads
+            )
+            progress.stage(2)(0.0)
+            paper = [maps.required_area_to_mass(reflectivity=x) for x in (0.0, 0.9, 1.0)]
+            progress.stage(3)(0.0)
+            elapsed = time.perf_counter() - started
+        except ValueError as e:
+            print(f"sailform: error: {e}", file=sys.stderr)
+            return 2
+        out.mkdir(parents=True, exist_ok=True)
+        files = [
+            m.write_csv(out / "requirement_map.csv"),
+            c.write_csv(out / "requirement_vs_sun_angle.csv"),
+        ]
+        if not args.no_plots:
+            for j, stem in enumerate(("requirement_map", "requirement_vs_sun_angle")):
+                fig = (
+                    plotting.figure_requirement_map(m)
+                    if j == 0
+                    else plotting.figure_requirement_vs_sun_angle(c)
+                )
+                path = out / f"{stem}.{args.format}"
+                files.append(plotting.save_figure(fig, path, dpi=args.dpi))
+                progress.stage(3)((j + 1) / 2)
+        progress.finish()
+    finally:
+        progress.close()
     n = m["area_to_mass"].size
     print(
         f"sailform maps: {m.days.size} days x {m.radii.size} radii x {m.dincs.size} inclination "
@@ -360,22 +534,86 @@ def _maps(args: argparse.Namespace) -> int:
     return 0
 
 
+_RUN_STRATEGIES = ("no_sail", "kept", "retargeted", "maintain")
+
+
+def _add_out(p: argparse.ArgumentParser, command: str) -> None:
+    p.add_argument(
+        "--out",
+        default=f"{command}-out",
+        metavar="DIR",
+        help="output folder, created if missing (default: %(default)s)",
+    )
+
+
+def _add_figures(p: argparse.ArgumentParser) -> None:
+    from .plotting import DEFAULT_DPI, FORMATS
+
+    g = p.add_argument_group("figures")
+    g.add_argument("--no-plots", action="store_true", help="write no figures")
+    g.add_argument(
+        "--format",
+        choices=FORMATS,
+        default="png",
+        help="figure file format (default: %(default)s)",
+    )
+    g.add_argument(
+        "--dpi",
+        type=_positive_int,
+        default=DEFAULT_DPI,
+        help="resolution of PNG figures [dots per inch] (default: %(default)s)",
+    )
+
+
+def _add_run_options(p: argparse.ArgumentParser, days_help: str) -> None:
+    p.add_argument(
+        "--strategies",
+        nargs="+",
+        choices=_RUN_STRATEGIES,
+        default=None,
+        metavar="NAME",
+        help="strategies to run, from " + ", ".join(_RUN_STRATEGIES) + " (default: the "
+        "scenario's simulation.strategies)",
+    )
+    p.add_argument("--days", type=float, default=None, help=days_help)
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"{value} is invalid: must be > 0")
+    return value
+
+
+def _quiet(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``sailform`` command."""
     parser = argparse.ArgumentParser(
         prog="sailform",
+        allow_abbrev=False,
         description=(
             "Design and verify solar-sail control that cancels the J2 drift of a two-satellite "
             "formation (Zaramenskikh & Ovchinnikov, Keldysh preprint 2009, No. 5)."
         ),
         epilog=(
+            "Every command writes into its own folder, <command>-out by default (--out). "
             "Exit codes: 0 ok, 1 the design cannot work or the integration failed, "
             "2 bad input, 130 interrupted."
         ),
     )
+    parser.add_argument("--version", action="version", version=f"sailform {_version()}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    p = sub.add_parser(
+    def command(name: str, **kw: Any) -> argparse.ArgumentParser:
+        return sub.add_parser(name, allow_abbrev=False, **kw)
+
+    p = command(
         "reproduce",
         help="the paper's case: design, 5-period simulations, comparison table, Figures 5-9",
         description=(
@@ -383,30 +621,34 @@ def build_parser() -> argparse.ArgumentParser:
             "5-period simulations without and with the sail. Prints every number the paper "
             "gives next to sailform's, in both views (equal argument of latitude, as the paper "
             "plots, and equal time, the physical separation), and writes table.txt, "
-            "result.json and PNG counterparts of Figures 5-9."
+            "result.json and counterparts of Figures 5-9."
         ),
     )
-    p.add_argument("--out", default="reproduce-out", help="output folder (default: %(default)s)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    _add_out(p, "reproduce")
+    _add_figures(p)
+    _quiet(p)
     p.set_defaults(func=_reproduce)
 
-    p = sub.add_parser(
+    p = command(
         "simulate",
-        help="simulate a scenario file; write JSON, CSV and plots",
+        help="simulate a scenario file; write JSON, CSV and figures",
         description=(
             "Simulate every strategy of a scenario file (TOML, or JSON if the name ends in "
             ".json). Writes result.json (metrics and design), one CSV per strategy (header: "
             "column names with units) and the relative-motion, 3-D and sail-acceleration "
-            "plots. Long runs show a progress bar on stderr; Ctrl-C stops cleanly."
+            "figures. A kept design that is infeasible at t = 0 is reported NOT RUN, with "
+            "the design's warnings, and the other strategies run. Long runs show a progress "
+            "bar on stderr; Ctrl-C stops cleanly."
         ),
     )
     p.add_argument("scenario", help="scenario file (see scenarios/paper-2009.toml)")
-    p.add_argument("--out", default="out", help="output folder (default: %(default)s)")
-    p.add_argument("--no-plots", action="store_true", help="write JSON and CSV only")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    _add_out(p, "simulate")
+    _add_run_options(p, "duration [days] (default: the scenario's)")
+    _add_figures(p)
+    _quiet(p)
     p.set_defaults(func=_simulate)
 
-    p = sub.add_parser(
+    p = command(
         "design",
         help="the design report for a chief orbit, an inclination difference and the Sun",
         description=(
@@ -417,6 +659,10 @@ def build_parser() -> argparse.ArgumentParser:
             "which makes the design exact when the inclination also satisfies (13b) (the "
             "report lists the (13b) inclinations). Exits with 1 and the reason when the "
             "design cannot work."
+        ),
+        epilog=(
+            "Example (the paper's case): sailform design --radius-km 7400 --inc-deg -69.9 "
+            "--dinc-deg 0.1 --sun-longitude-deg 59.984"
         ),
     )
     p.add_argument(
@@ -454,32 +700,40 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(func=_design)
 
-    p = sub.add_parser(
+    p = command(
         "sweep",
         help="run a grid file's scenarios in parallel; write one CSV row per scenario",
         description=(
             "Run every scenario of a grid file (a base scenario and axes over its fields, "
-            "see the README's 'Sweeps') natively and in parallel, and write one row of design "
-            "and drift metrics per scenario to CSV (header: column names, then 'error'), and "
-            "optionally JSON. A failing scenario is a row with its error. Ctrl-C stops "
-            "promptly and writes the rows finished so far."
+            "see docs/scenarios.md) natively and in parallel, and write one row of design "
+            "and drift metrics per scenario to sweep.csv (header: column names with units, "
+            "then 'error') and sweep.json in the output folder. A failing scenario is a row "
+            "with its error. Ctrl-C stops promptly and writes the rows finished so far."
         ),
     )
     p.add_argument("grid", help="grid file (TOML): base, [set], [axes], strategies")
-    p.add_argument("--out", required=True, help="CSV file to write")
-    p.add_argument("--json", default=None, help="also write this JSON file")
+    p.add_argument(
+        "--out",
+        default="sweep-out",
+        metavar="DIR",
+        help="output folder, created if missing (default: %(default)s); a name ending in "
+        ".csv is the CSV file itself",
+    )
+    p.add_argument("--json", default=None, help="write the JSON to this file instead")
     p.add_argument("--threads", type=int, default=0, help="threads (default: 0, one per core)")
     p.add_argument(
         "--strategies",
         nargs="+",
         choices=STRATEGIES,
         default=None,
-        help="strategies to run (default: the grid file's, else no_sail kept)",
+        metavar="NAME",
+        help="strategies to run, from " + ", ".join(STRATEGIES) + " (default: the grid "
+        "file's, else no_sail kept)",
     )
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    _quiet(p)
     p.set_defaults(func=_sweep)
 
-    p = sub.add_parser(
+    p = command(
         "maintain",
         help="compare the strategies over a long run on the equal-time separation",
         description=(
@@ -488,16 +742,14 @@ def build_parser() -> argparse.ArgumentParser:
             "a reflective sail) and judge each on the equal-time separation's deviation from "
             "the first revolution, per revolution (along-track, cross-track, radial). Prints "
             "a table and one verdict per strategy (held within the limit, or FAILED with when, "
-            "how much and why), and writes maintain.json, envelopes.csv, one PNG per strategy "
-            "and comparison.png. Exits with 0 when the run completed, even if a "
-            "strategy failed."
+            "how much and why), and writes maintain.json, envelopes.csv, one figure per "
+            "strategy that ran and comparison.png. Exits with 0 when the run completed, even "
+            "if a strategy failed."
         ),
     )
     p.add_argument("scenario", help="scenario file (see scenarios/maintain-paper.toml)")
-    p.add_argument(
-        "--days", type=float, default=None, help="duration [days] (default: the scenario's)"
-    )
-    p.add_argument("--out", default="maintain-out", help="output folder (default: %(default)s)")
+    _add_out(p, "maintain")
+    _add_run_options(p, "duration [days] (default: the scenario's)")
     p.add_argument(
         "--limit-m",
         type=float,
@@ -505,23 +757,25 @@ def build_parser() -> argparse.ArgumentParser:
         help="limit on each deviation component [m] (default: %(default)s)",
     )
     p.add_argument("--json", action="store_true", help="print the JSON summary, not the table")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    _add_figures(p)
+    _quiet(p)
     p.set_defaults(func=_maintain)
 
-    p = sub.add_parser(
+    p = command(
         "maps",
-        help="maps of the sail A/m0 a formation needs; write PNGs and CSVs",
+        help="maps of the sail A/m0 a formation needs; write figures and CSVs",
         description=(
             "Map the smallest sail area-to-mass ratio that cancels the differential J2 drift "
             "of dawn-dusk Sun-synchronous formations over orbit radius (7000-8000 km), "
             "inclination difference (0.005-0.2 deg) and season (the 2026 equinoxes and "
-            "solstices), for a black and a reflective (eps' = 0.9) sail, and the paper orbit's "
-            "requirement against the angle between the Sun and its orbit normal (0-60 deg). "
-            "Writes requirement_map.png/.csv and requirement_vs_sun_angle.png/.csv and prints "
-            "the headline numbers. One linear programme per point, no propagation."
+            "solstices), for a black and a reflective (specular reflectivity eps' = 0.9) "
+            "sail, and the paper orbit's requirement against the angle between the Sun and "
+            "its orbit normal (0-60 deg). Writes requirement_map and requirement_vs_sun_angle "
+            "(figure and CSV each) and prints the headline numbers. One linear programme per "
+            "point, no propagation."
         ),
     )
-    p.add_argument("--out", default="maps-out", help="output folder (default: %(default)s)")
+    _add_out(p, "maps")
     p.add_argument("--year", type=int, default=2026, help="year of the seasons (default: 2026)")
     p.add_argument(
         "--shadow",
@@ -530,16 +784,36 @@ def build_parser() -> argparse.ArgumentParser:
         help="shadow model for the map (default: %(default)s)",
     )
     p.add_argument("--threads", type=int, default=0, help="threads (default: 0, one per core)")
+    _add_figures(p)
+    _quiet(p)
     p.set_defaults(func=_maps)
+    parser.set_defaults(_subparsers=sub.choices)
     return parser
+
+
+def _parse(argv: Sequence[str] | None) -> argparse.Namespace:
+    """Parse; an unknown argument is reported with the subcommand's usage, not the top
+    level's."""
+    parser = build_parser()
+    args, extra = parser.parse_known_args(argv)
+    if extra:
+        sub = args._subparsers.get(args.command, parser)
+        sub.error(f"unrecognized arguments: {' '.join(extra)}")
+    return args
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
-    args = build_parser().parse_args(argv)
+    args = _parse(argv)
     try:
         code: int = args.func(args)
+        sys.stdout.flush()
         return code
+    except BrokenPipeError:
+        # The reader went away (e.g. `sailform ... | head`): stop quietly.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 1
     except _BAD_INPUT as e:
         print(f"sailform: error: {e}", file=sys.stderr)
         return 2

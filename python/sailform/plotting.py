@@ -342,7 +342,7 @@ def _draw_small(zoom: Axes, x: np.ndarray, dev: np.ndarray, small: list[int], in
         zoom.set_title(f"{names} zoomed [{unit}]", fontsize=9)
         zoom.tick_params(labelsize=8)
     else:
-        zoom.set_ylabel(f"{names}, zoomed\n[{unit}]")
+        zoom.set_ylabel(f"{names} zoomed\n[{unit}]")
 
 
 @_styled
@@ -596,6 +596,9 @@ def _sail_schedule(run: Run) -> str:
 
 
 def _title(fig: Figure, title: str | None, default: str, *lines: str) -> None:
+    """The title (``default`` when None; none when ``""``), then the subtitle lines."""
+    if title == "":
+        return
     text = default if title is None else title
     body = "\n".join(x for x in (text, *lines) if x)
     if body:
@@ -621,7 +624,8 @@ def figure_sail_acceleration(
     """
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(12, 9.0), layout="constrained")
+    fig = Figure(figsize=(12, 9.0))
+    fig.subplots_adjust(left=0.1, right=0.8, top=0.86, bottom=0.065, hspace=0.1)
     top, middle, bottom = fig.subplots(3, 1, sharex=True)
     plot_sail_acceleration(run, top, samples_per_rev=samples_per_rev)
     kw: dict[str, Any] = {"samples_per_rev": samples_per_rev, "secondary_time": False}
@@ -752,7 +756,15 @@ def _duration_text(run: Run, period: float | None = None) -> str:
     return f"{t / _DAY:.1f} days" if t > 2 * _DAY else f"{t / _HOUR:.1f} h"
 
 
-def _figure_legend(fig: Figure, ax: Axes, extra: Sequence[Any] = ()) -> None:
+def _figure_legend(
+    fig: Figure,
+    ax: Axes,
+    extra: Sequence[Any] = (),
+    *,
+    loc: str = "outside lower center",
+    anchor: tuple[float, float] | None = None,
+    ncol: int = 6,
+) -> None:
     handles, labels = ax.get_legend_handles_labels()
     for a in extra:
         h, lab = a.get_legend_handles_labels()
@@ -761,7 +773,10 @@ def _figure_legend(fig: Figure, ax: Axes, extra: Sequence[Any] = ()) -> None:
                 handles.append(hh)
                 labels.append(ll)
     if handles:
-        fig.legend(handles, labels, loc="outside lower center", ncol=min(len(handles), 6))
+        kw: dict[str, Any] = {"loc": loc, "ncol": min(len(handles), ncol)}
+        if anchor is not None:
+            kw["bbox_to_anchor"] = anchor
+        fig.legend(handles, labels, **kw)
 
 
 @_styled
@@ -792,8 +807,19 @@ def figure_relative_motion(
     """
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(15, 9.0), layout="constrained")
-    grid = fig.add_gridspec(2, 3, width_ratios=[1.0, 1.0, 1.15])
+    # A fixed layout: constrained layout would cost about as much as drawing.
+    fig = Figure(figsize=(15, 9.4))
+    grid = fig.add_gridspec(
+        2,
+        3,
+        width_ratios=[1.0, 1.0, 1.15],
+        left=0.055,
+        right=0.985,
+        top=0.89,
+        bottom=0.185,
+        wspace=0.27,
+        hspace=0.33,
+    )
     spr = _spr(run, samples_per_rev)
     first: list[Axes] = []
     drift: list[Axes] = []
@@ -808,21 +834,24 @@ def figure_relative_motion(
         long_run = _revolutions(len(run.t), spr) > MAX_DRAWN_REVOLUTIONS
         small = [] if long_run else _small_components(run.deviation(view, spr))
         if small:
-            cell = grid[row, 2].subgridspec(2, 1, height_ratios=[2.2, 1.0], hspace=0.0)
+            cell = grid[row, 2].subgridspec(2, 1, height_ratios=[2.2, 1.0], hspace=0.12)
             d = fig.add_subplot(cell[0])
             z = fig.add_subplot(cell[1], sharex=d)
             plot_deviation(run, view, d, samples_per_rev=spr, legend=False, zoom=z)
             d.tick_params(labelbottom=False)
             z.set_xlabel(d.get_xlabel())
             d.set_xlabel("")
+            d.set_ylabel(d.get_ylabel().replace("from revolution 1", "from\nrevolution 1"))
+            fig.align_ylabels([d, z])
         else:
             d = fig.add_subplot(grid[row, 2])
             plot_deviation(run, view, d, samples_per_rev=spr, legend=False, zoom=False)
         drift.append(d)
     colored = first[0].collections[0]
-    cb = fig.colorbar(colored, ax=first, location="bottom", shrink=0.5, aspect=40)
+    cax = fig.add_axes((0.07, 0.075, 0.36, 0.016))
+    cb = fig.colorbar(colored, cax=cax, orientation="horizontal")
     cb.set_label("line colour: revolution of the chief")
-    _figure_legend(fig, first[0], drift)
+    _figure_legend(fig, first[0], drift, loc="lower left", anchor=(0.49, 0.01), ncol=3)
     _title(fig, title, f"{run.strategy}: relative motion, {_duration_text(run)}", _run_summary(run))
     return fig
 
@@ -1244,11 +1273,14 @@ def figure_maintain_comparison(result: MaintainResult, *, title: str | None = No
     fig = Figure(figsize=(10.0, 6.0), layout="constrained")
     ax = fig.add_subplot()
     not_run: list[str] = []
+    any_lost = False
     for j, (label, o) in enumerate(result.outcomes.items()):
         color = f"C{j}"
-        if not (o.ran and len(o.t_rev)):
+        if not o.ran:
             not_run.append(label)
             continue
+        if not len(o.t_rev):
+            continue  # shorter than two revolutions: no envelope to draw
         ax.plot(
             o.t_rev_days,
             _positive_or_nan(np.max(o.envelope, axis=1)),
@@ -1261,7 +1293,16 @@ def figure_maintain_comparison(result: MaintainResult, *, title: str | None = No
             k = int(np.searchsorted(o.t_rev, lost))
             k = min(k, len(o.t_rev) - 1)
             ax.plot(o.t_rev_days[k], np.max(o.envelope[k]), "X", color=color, markersize=9)
-    ax.plot([], [], "X", color="0.3", linestyle="none", label="formation lost (> 100 km apart)")
+            any_lost = True
+    if any_lost:
+        ax.plot(
+            [],
+            [],
+            "X",
+            color="0.3",
+            linestyle="none",
+            label=f"formation lost (> {FORMATION_LOST_M / 1e3:g} km apart)",
+        )
     ax.axhline(
         result.limit_m,
         color="black",
@@ -1383,6 +1424,7 @@ def plot_requirement_map(
     norm = LogNorm(vmin=float(_AM_LEVELS[0]), vmax=float(_AM_LEVELS[-1]))
     kw: dict[str, Any] = {"levels": _AM_LEVELS, "norm": norm, "cmap": "viridis", "extend": "both"}
     label_box = {"boxstyle": "round,pad=0.1", "facecolor": "white", "alpha": 0.7, "linewidth": 0}
+    cannot = ""
     if feasible.any():
         ax.contourf(x, y, np.where(feasible, am, np.nan), **kw)
         lines = ax.contour(
@@ -1407,26 +1449,15 @@ def plot_requirement_map(
             ade = np.nanmax(
                 m["node_only_e_per_rev"][day_index, :, :, sail_index] * m.radii[:, None]
             )
-            text = (
-                "cannot hold: the Sun is off the orbit normal\n"
-                f"dashed: A/m0 for the node alone, leaving |dp| up to\n"
-                f"{dp:.2g} m/rev and a de up to {ade:.2g} m/rev"
+            cannot = (
+                "cannot hold: the Sun is off the orbit normal; dashed: A/m0 for the node\n"
+                f"alone, which leaves |dp| up to {dp:.2g} m/rev and a de up to {ade:.2g} m/rev"
             )
         else:
-            text = "no sail holds the formation here"
-        ax.text(
-            0.02,
-            0.03,
-            text,
-            transform=ax.transAxes,
-            ha="left",
-            va="bottom",
-            fontsize=9,
-            bbox={"facecolor": "white", "alpha": 0.85, "edgecolor": "0.5"},
-        )
+            cannot = "no sail holds the formation where faded"
     ax.plot(*_PAPER_POINT, "P", color="tab:red", markersize=9, markeredgecolor="white")
     ax.annotate(
-        "paper's p and di",
+        "paper's radius and di",
         _PAPER_POINT,
         xytext=(6, 4),
         textcoords="offset points",
@@ -1442,7 +1473,7 @@ def plot_requirement_map(
     ax.set_title(
         f"{season}, {_sail_name(float(m.reflectivities[sail_index]))}"
         f"\nSun {ang.min():.1f}-{ang.max():.1f} deg off the normal, "
-        f"shadow up to {100 * shadow.max():.0f}% of the orbit",
+        f"shadow up to {100 * shadow.max():.0f}% of the orbit" + (f"\n{cannot}" if cannot else ""),
         fontsize=10,
     )
     return ax
@@ -1490,7 +1521,7 @@ def figure_requirement_vs_sun_angle(c: RequirementCurve, *, title: str | None = 
     thin grey lines are the A/m0 of real sails."""
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(10.0, 5.6), layout="constrained")
+    fig = Figure(figsize=(10.0, 7.5), layout="constrained")
     ax = fig.add_subplot()
     ang = np.degrees(c.angles)
     styles = ["-", (0, (5, 2)), "-.", ":"]
@@ -1511,7 +1542,8 @@ def figure_requirement_vs_sun_angle(c: RequirementCurve, *, title: str | None = 
         color = f"C{j}"
         for k, az in enumerate(c.sun_azimuths):
             am = c["area_to_mass"][k, :, j]
-            label = f"{_sail_name(float(refl))}, Sun azimuth {np.degrees(az):.0f} deg"
+            kind = "black" if refl == 0.0 else "reflective"
+            label = f"{kind}, eps' = {refl:g}, azimuth {np.degrees(az):.0f} deg"
             if refl == 0.0:
                 if k == 0:
                     ax.plot(
@@ -1519,7 +1551,7 @@ def figure_requirement_vs_sun_angle(c: RequirementCurve, *, title: str | None = 
                         c["node_only_area_to_mass"][k, :, j],
                         "--",
                         color="0.35",
-                        label="black sail, node only (leaves p and e drifting)",
+                        label="black, node only (leaves p and e drifting)",
                     )
                 ok = np.isfinite(am)
                 ax.plot(
@@ -1545,7 +1577,12 @@ def figure_requirement_vs_sun_angle(c: RequirementCurve, *, title: str | None = 
     ax.set_xlabel("angle between the Sun and the deputy's orbit normal [deg]")
     ax.set_ylabel("required A/m0 [m²/kg]")
     ax.grid(True, which="major", alpha=0.25)
-    fig.legend(loc="outside right upper")
+    fig.legend(
+        loc="outside lower center",
+        ncol=2,
+        title="sail (eps': specular reflectivity; black: eps' = 0, absorbs all light) and "
+        "the azimuth of the Sun's in-plane part from the node",
+    )
     fig.suptitle(
         "Required sail against the Sun-normal angle, the paper's orbit" if title is None else title
     )

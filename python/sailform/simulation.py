@@ -7,7 +7,7 @@ from collections.abc import Callable
 
 from . import _native
 from ._native import ScenarioError
-from ._progress import ProgressBar
+from ._progress import ProgressBar, weighted_runs
 from .results import DesignReport, SimulationResult
 from .scenario import ScenarioLike, as_scenario
 
@@ -56,9 +56,11 @@ def simulate(
     keep_trajectory : bool
         Return the time series (else the runs' arrays have zero rows; metrics are complete).
     progress : callable, bool or None
-        ``progress(fraction)`` is called about once per revolution with the fraction done in
-        [0, 1]; an exception it raises stops the run and propagates. ``True`` draws a progress
-        bar on stderr (for runs longer than a second).
+        ``progress(fraction)`` is called about once per revolution with the fraction of the
+        expected cost done, in [0, 1] (the closed loop's re-planning makes its runs far dearer
+        per day than the others); an exception it raises stops the run and propagates.
+        ``True`` draws a progress bar on stderr (for runs longer than a second; tqdm's when it
+        is installed and stderr is a terminal or a notebook).
 
     Returns
     -------
@@ -89,8 +91,13 @@ def simulate(
         callback = None
     else:
         callback = progress
+    if callback is not None:
+        # The core reports simulated time per run; weigh the runs by their expected cost.
+        callback = weighted_runs(s.resolve(), callback)[0]
     try:
         text, arrays = _native.simulate(s.to_json(), keep_trajectory, callback)
+        if bar is not None:
+            bar.finish()
     finally:
         if bar is not None:
             bar.close()

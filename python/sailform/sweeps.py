@@ -115,6 +115,40 @@ def column_unit(name: str) -> str:
     strategy, _, column = name.partition(".")
     if strategy in STRATEGIES and column in _STRATEGY_UNITS:
         return _STRATEGY_UNITS[column]
+    return _axis_unit(name)
+
+
+# Units of grid axes, from the scenario file's field names (the unit is in the name).
+_AXIS_SUFFIXES = (
+    ("_deg_per_day", "deg/day"),
+    ("_deg_per_rev", "deg/rev"),
+    ("_deg", "deg"),
+    ("_days", "days"),
+    ("_periods", "periods"),
+    ("_revs", "revolutions"),
+    ("_jd", "days"),
+    ("_m", "m"),
+    ("_s", "s"),
+)
+_AXIS_FIELDS = {
+    "area_to_mass": "m^2/kg",
+    "solar_pressure": "N/m^2",
+    "mu": "m^3/s^2",
+    "radius": "m",
+    "usage_weight": "m^2",
+}
+
+
+def _axis_unit(name: str) -> str:
+    """The unit of a grid axis: the derived ``dinc_deg`` [deg] and ``radius_m`` [m], or a
+    dotted scenario field, whose unit is in its name (``deputy.inc_deg``: deg) or known
+    (``sail.area_to_mass``: m^2/kg); ``"-"`` otherwise."""
+    field = name.rpartition(".")[2]
+    if field in _AXIS_FIELDS:
+        return _AXIS_FIELDS[field]
+    for suffix, unit in _AXIS_SUFFIXES:
+        if field.endswith(suffix):
+            return unit
     return "-"
 
 
@@ -173,13 +207,45 @@ class SweepResult:
             ) from e
         return pd.DataFrame({**self.columns, "error": self.errors})
 
+    def __repr__(self) -> str:
+        failed = int(self.failed.sum())
+        state = ", cancelled" if self.cancelled else ""
+        names = list(self.columns)
+        shown = ", ".join(names[:6]) + (f", ... ({len(names)} in all)" if len(names) > 6 else "")
+        return f"SweepResult({len(self)} rows, {failed} failed{state}; columns: {shown})"
+
+    def _repr_html_(self) -> str:
+        import html
+
+        failed = int(self.failed.sum())
+        head = "".join(
+            f"<th>{html.escape(n)}<br><small>{html.escape(column_unit(n))}</small></th>"
+            for n in self.columns
+        )
+        body = []
+        for j in range(min(len(self), 10)):
+            cells = "".join(f"<td>{col[j]:.6g}</td>" for col in self.columns.values())
+            body.append(f"<tr>{cells}</tr>")
+        more = f"<p>... {len(self) - 10} more rows</p>" if len(self) > 10 else ""
+        return (
+            f"<p>SweepResult: {len(self)} rows, {failed} failed</p>"
+            f"<table><tr>{head}</tr>{''.join(body)}</table>{more}"
+        )
+
+    def header(self) -> list[str]:
+        """The CSV header: ``name [unit]`` per column (``index`` bare), then ``error``."""
+        return [
+            name if name == "index" else f"{name} [{column_unit(name)}]" for name in self.columns
+        ] + ["error"]
+
     def write_csv(self, path: str | os.PathLike[str]) -> Path:
-        """Write the rows as CSV: a header of column names (then ``error``), one line a row."""
+        """Write the rows as CSV: a header of column names with units, ``name [unit]`` (then
+        ``error``), one line a row."""
         p = Path(path)
         lists = [col.tolist() for col in self.columns.values()]
         with p.open("w", newline="", encoding="utf-8") as f:
             w = csv.writer(f)
-            w.writerow([*self.columns, "error"])
+            w.writerow(self.header())
             for row, err in zip(zip(*lists, strict=True), self.errors, strict=True):
                 w.writerow([*row, "" if err is None else err])
         return p
