@@ -174,3 +174,52 @@ def test_progress_bar_draws_on_a_stream() -> None:
     lines = out.getvalue().splitlines()
     assert lines[0].startswith("simulating   0.0%")
     assert "100.0%" in lines[-1]
+
+
+def test_results_explain_themselves(paper_result: sailform.SimulationResult) -> None:
+    run = paper_result.runs["kept"]
+    for obj in (paper_result, run, run.design, sailform.paper_scenario()):
+        text = repr(obj)
+        assert len(text) < 400 and "\n" not in text, text
+    assert repr(run).startswith("Run('kept': 361 samples")
+    assert "9.303 m^2/kg" in repr(run.design) and "[0, 180] deg" in repr(run.design)
+    assert "<table>" in run._repr_html_()
+    # The typed metrics carry the same numbers as the core's JSON object they are read from.
+    m = run.metrics
+    assert m.equal_time.max_deviation == m["equal_time"]["max_deviation"]
+    assert m.equal_u.node_positions.shape == (m.revolutions + 1, 3)
+    assert list(m.equal_time.mean_change_per_period) == m["equal_time"]["mean_change_per_period"]
+    assert m.deputy_stats is not None and m.deputy_stats.n_evals > 0
+    assert set(dict(m)) >= {"equal_time", "equal_u", "revolutions"}
+
+
+def test_scenario_replace_changes_fields_and_checks_them() -> None:
+    s = sailform.paper_scenario()
+    t = s.replace(duration_days=2.0, area_to_mass=12.0, **{"deputy.inc_deg": -69.85})
+    assert t.data["simulation"]["duration_days"] == 2.0
+    assert t.data["simulation"]["duration_periods"] is None  # one duration at a time
+    assert t.data["sail"]["area_to_mass"] == 12.0 and t.data["deputy"]["inc_deg"] == -69.85
+    assert s.data["sail"]["area_to_mass"] is None  # the original is unchanged
+    with pytest.raises(sailform.ScenarioError, match="`inc_deg` is ambiguous.*chief, deputy"):
+        s.replace(inc_deg=-69.0)
+    with pytest.raises(sailform.ScenarioError, match="chief.inc_deg"):
+        s.replace(**{"chief.inc_deg": 0.0})
+
+
+def test_run_to_pandas_names_columns_with_units(paper_result: sailform.SimulationResult) -> None:
+    run = paper_result.runs["kept"]
+    try:
+        import pandas  # noqa: F401
+    except ImportError:
+        with pytest.raises(ImportError, match="pip install pandas"):
+            run.to_pandas()
+        return
+    df = run.to_pandas()
+    assert list(df.columns)[:3] == ["t [s]", "u_chief [rad]", "rel_equal_time_x1 [m]"]
+    assert df.shape == run.data.shape
+
+
+def test_every_public_return_type_is_importable_from_sailform() -> None:
+    for name in ("Requirement", "RunMetrics", "ViewMetrics", "SailHistory", "GridFile"):
+        assert hasattr(sailform, name), name
+    assert isinstance(sailform.required_area_to_mass(), sailform.Requirement)

@@ -24,7 +24,14 @@ from ._native import BodyError, DesignError, ElementsError, IntegrationError, Sc
 from ._native import version as _version
 from ._progress import FIGURE_SECONDS, ProgressBar, weighted_runs
 from .maintain import maintain
-from .report import format_design, format_rows, paper_rows, write_csv, write_json
+from .report import (
+    format_design,
+    format_rows,
+    paper_rows,
+    warning_lines,
+    write_csv,
+    write_json,
+)
 from .results import SimulationResult
 from .scenario import Scenario
 from .simulation import design, simulate
@@ -167,7 +174,7 @@ def _simulate(args: argparse.Namespace) -> int:
         if not report.feasible:
             # As `maintain` does: the kept design cannot fly, so it is not run; the rest are.
             not_run = "; ".join(w.message for w in report.fatal) or "see the design report"
-            warnings = [f"  [{w.severity}] {w.code}: {w.message}" for w in report.warnings]
+            warnings = warning_lines(report)
             listed.remove("kept")
             if not listed:
                 print(

@@ -24,6 +24,7 @@ __all__ = [
     "paper_rows",
     "format_rows",
     "format_design",
+    "warning_lines",
     "write_json",
     "write_csv",
 ]
@@ -294,8 +295,22 @@ def format_design(report: DesignReport) -> str:
     ]
     if report.warnings:
         lines.append("warnings:")
-        lines += [f"  [{w.severity}] {w.code}: {w.message}" for w in report.warnings]
+        lines += warning_lines(report)
     return "\n".join(lines)
+
+
+def warning_lines(report: DesignReport) -> list[str]:
+    """The report's warnings, one line each (``[severity] code: message``). For a design
+    that cannot work, the notes that describe what it would do if flown say so."""
+    out = []
+    for w in report.warnings:
+        message = w.message
+        if not report.feasible and w.severity != "fatal":
+            message = message.replace(
+                "the design cancels", "if it could fly, the design would cancel"
+            )
+        out.append(f"  [{w.severity}] {w.code}: {message}")
+    return out
 
 
 def _jsonable(x: Any) -> Any:

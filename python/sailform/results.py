@@ -3,7 +3,7 @@
 Everything is in SI units and radians. Relative positions are the deputy's position relative
 to the chief, resolved in the chief's orbital frame (OSC): component 0 is X1 (transverse,
 "along-track"), 1 is X2 (orbit normal, "cross-track"), 2 is X3 (radial), in metres. Two views
-are kept side by side (METHOD.md, point 4):
+are kept side by side (see docs/method.md):
 
 - **equal time** (``rel_equal_time``): the deputy at the chief's time, the physical separation;
 - **equal u** (``rel_equal_u``): the deputy when its own argument of latitude equals the
@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any, Literal
@@ -28,6 +28,9 @@ from .averaged import ElementDrift, _float
 __all__ = [
     "DesignReport",
     "DesignWarning",
+    "IntegratorStats",
+    "ViewMetrics",
+    "RunMetrics",
     "Run",
     "SimulationResult",
     "View",
@@ -142,6 +145,21 @@ class DesignReport:
             raw=MappingProxyType(dict(d)),
         )
 
+    def __repr__(self) -> str:
+        u1, u2 = (math.degrees(x) % 360.0 for x in self.on_arc)
+        u2 = u2 if u2 > u1 else u2 + 360.0
+        head = "feasible" if self.feasible else "INFEASIBLE"
+        text = (
+            f"DesignReport({head}: A cos(beta)/m0 = {self.required_area_to_mass:.4g} m^2/kg, "
+            f"sail on for u in [{u1:.0f}, {u2:.0f}] deg, Sun "
+            f"{math.degrees(self.sun_off_normal):.3g} deg off the orbit normal"
+        )
+        if self.warnings:
+            text += f", {len(self.warnings)} warning{'s' if len(self.warnings) > 1 else ''}"
+            if self.fatal:
+                text += f": {self.fatal[0].code}"
+        return text + ")"
+
     @property
     def sun_off_normal(self) -> float:
         """Angle between the Sun and the orbit normal's line [rad]: 0 when S is along +-X2."""
@@ -151,6 +169,174 @@ class DesignReport:
     def fatal(self) -> tuple[DesignWarning, ...]:
         """The fatal warnings: why the design cannot work (empty when feasible)."""
         return tuple(w for w in self.warnings if w.severity == "fatal")
+
+
+def _arr(x: Any, width: int) -> _F64:
+    a = np.array(x if x is not None else [], dtype=np.float64).reshape(-1, width)
+    a.flags.writeable = False
+    return a
+
+
+class _Raw:
+    """Read access by key to the core's JSON object (``raw``), for code written against the
+    dictionary form (``metrics["equal_time"]["max_deviation"]``; ``dict(metrics)``)."""
+
+    raw: Mapping[str, Any]
+
+    def __getitem__(self, key: str) -> Any:
+        return self.raw[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.raw)
+
+    def __len__(self) -> int:
+        return len(self.raw)
+
+    def keys(self) -> Any:
+        return self.raw.keys()
+
+
+@dataclass(frozen=True, eq=False)
+class IntegratorStats(_Raw):
+    """Counters of one satellite's integration.
+
+    Attributes
+    ----------
+    n_evals : int
+        Right-hand-side evaluations.
+    n_accepted, n_rejected : int
+        Accepted and rejected steps.
+    """
+
+    n_evals: int
+    n_accepted: int
+    n_rejected: int
+    raw: Mapping[str, Any] = field(repr=False)
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> IntegratorStats:
+        """From the core's JSON object."""
+        return cls(
+            n_evals=int(d.get("n_evals", 0)),
+            n_accepted=int(d.get("n_accepted", 0)),
+            n_rejected=int(d.get("n_rejected", 0)),
+            raw=MappingProxyType(dict(d)),
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class ViewMetrics(_Raw):
+    """Drift metrics of one view (equal time or equal u) of a run; positions are
+    (X1 along-track, X2 cross-track, X3 radial) in the chief's orbital frame [m].
+
+    Attributes
+    ----------
+    node_positions : numpy.ndarray
+        Relative position at each of the chief's node passages [m], shape (revs + 1, 3).
+    change_per_period : numpy.ndarray
+        Its change over each period [m], shape (revs, 3).
+    mean_change_per_period : numpy.ndarray
+        (last - first node position) / revs [m/period], shape (3,).
+    range : numpy.ndarray
+        Max minus min of each component over the run [m], shape (3,).
+    max_separation : float
+        Largest separation |rel| [m].
+    max_deviation : float
+        Largest |rel(u) - rel(u - 2 pi n)|, the deviation from the first revolution [m].
+    deviation_envelope : numpy.ndarray
+        Per revolution from the second, the largest |component| of that deviation [m],
+        shape (revs, 3).
+    """
+
+    node_positions: _F64 = field(repr=False)
+    change_per_period: _F64 = field(repr=False)
+    mean_change_per_period: _F64
+    range: _F64
+    max_separation: float
+    max_deviation: float
+    deviation_envelope: _F64 = field(repr=False)
+    raw: Mapping[str, Any] = field(repr=False)
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> ViewMetrics:
+        """From the core's JSON object."""
+        return cls(
+            node_positions=_arr(d.get("node_positions"), 3),
+            change_per_period=_arr(d.get("change_per_period"), 3),
+            mean_change_per_period=_arr(d.get("mean_change_per_period"), 3)[0]
+            if d.get("mean_change_per_period")
+            else _arr([np.nan] * 3, 3)[0],
+            range=_arr(d.get("range") or [np.nan] * 3, 3)[0],
+            max_separation=_float(d.get("max_separation")),
+            max_deviation=_float(d.get("max_deviation")),
+            deviation_envelope=_arr(d.get("deviation_envelope"), 3),
+            raw=MappingProxyType(dict(d)),
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class RunMetrics(_Raw):
+    """The metrics of one run, typed (SI units and radians). Indexing by key
+    (``metrics["equal_time"]["max_deviation"]``) reads the core's JSON object, as before.
+
+    Attributes
+    ----------
+    equal_time, equal_u : ViewMetrics
+        Drift metrics of each view.
+    revolutions : int
+        Complete revolutions of the chief sampled.
+    element_diffs_at_nodes : numpy.ndarray
+        Deputy minus chief osculating (Omega [rad], i [rad], p [m], q, k) at each of the
+        chief's node passages, equal u, shape (revs + 1, 5).
+    element_diff_change_per_rev : numpy.ndarray
+        Their mean change per revolution, shape (5,).
+    raan_drift_per_rev : float
+        Integrated differential node drift [rad/rev].
+    raan_drift_predicted_per_rev : float
+        The averaged theory's prediction of it for the design in force at t = 0 [rad/rev].
+    first_eclipse : float or None
+        First sampled time the deputy is in Earth's shadow (conical model) [s].
+    eclipse_fraction : float
+        Fraction of the samples in shadow (conical model) [-].
+    chief_stats, deputy_stats : IntegratorStats
+        Integrator counters.
+    """
+
+    equal_time: ViewMetrics
+    equal_u: ViewMetrics
+    revolutions: int
+    element_diffs_at_nodes: _F64 = field(repr=False)
+    element_diff_change_per_rev: _F64 = field(repr=False)
+    raan_drift_per_rev: float = math.nan
+    raan_drift_predicted_per_rev: float = math.nan
+    first_eclipse: float | None = None
+    eclipse_fraction: float = math.nan
+    chief_stats: IntegratorStats | None = field(default=None, repr=False)
+    deputy_stats: IntegratorStats | None = field(default=None, repr=False)
+    raw: Mapping[str, Any] = field(default_factory=dict, repr=False)
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> RunMetrics:
+        """From the core's JSON object."""
+        first = d.get("first_eclipse")
+        return cls(
+            equal_time=ViewMetrics.from_dict(d.get("equal_time", {})),
+            equal_u=ViewMetrics.from_dict(d.get("equal_u", {})),
+            revolutions=int(d.get("revolutions", 0)),
+            element_diffs_at_nodes=_arr(d.get("element_diffs_at_nodes"), 5),
+            element_diff_change_per_rev=_arr(d.get("element_diff_change_per_rev") or [], 1)[:, 0],
+            raan_drift_per_rev=_float(d.get("raan_drift_per_rev")),
+            raan_drift_predicted_per_rev=_float(d.get("raan_drift_predicted_per_rev")),
+            first_eclipse=None if first is None else float(first),
+            eclipse_fraction=_float(d.get("eclipse_fraction")),
+            chief_stats=IntegratorStats.from_dict(d.get("chief_stats", {})),
+            deputy_stats=IntegratorStats.from_dict(d.get("deputy_stats", {})),
+            raw=MappingProxyType(dict(d)),
+        )
+
+    def view(self, view: View) -> ViewMetrics:
+        """The metrics of one view."""
+        return self.equal_time if _check_view(view) == "equal_time" else self.equal_u
 
 
 def _check_view(view: str) -> str:
@@ -204,10 +390,12 @@ class Run:
         Deputy minus chief osculating (Omega [rad], i [rad], p [m], q, k) at equal u, (n, 5).
     data : numpy.ndarray
         All 21 columns (:data:`COLUMNS`, units :data:`COLUMN_UNITS`), shape (n, 21), float64.
-    metrics : Mapping
-        Drift metrics per view (``equal_time``, ``equal_u``: node-passage positions [m], mean
-        change per period [m/rev], range [m], largest separation and deviation [m]), node drift
-        integrated and predicted [rad/rev], eclipse statistics, integrator counters.
+    metrics : RunMetrics
+        Drift metrics per view (``metrics.equal_time``, ``metrics.equal_u``: node-passage
+        positions [m], mean change per period [m/period], range [m], largest separation and
+        deviation [m]), node drift integrated and predicted [rad/rev], eclipse statistics,
+        integrator counters; ``metrics["equal_time"]["max_deviation"]`` reads the same from
+        the core's JSON object.
     samples_per_rev : int
         Samples per revolution of the chief's u (the scenario's ``simulation.samples_per_rev``).
     design : DesignReport or None
@@ -239,7 +427,7 @@ class Run:
     sun_normal_angle: _F64 = field(repr=False)
     d_elements: _F64 = field(repr=False)
     data: _F64 = field(repr=False)
-    metrics: Mapping[str, Any] = field(repr=False)
+    metrics: RunMetrics = field(repr=False)
     design: DesignReport | None = field(repr=False)
     design_events: tuple[Mapping[str, Any], ...] = field(repr=False)
     wall_time: float
@@ -270,7 +458,7 @@ class Run:
             sun_normal_angle=_col(data, "sun_normal_angle"),
             d_elements=_col(data, "d_raan", 5),
             data=data,
-            metrics=MappingProxyType(dict(run["metrics"])),
+            metrics=RunMetrics.from_dict(run["metrics"]),
             design=None if design is None else DesignReport.from_dict(design),
             design_events=tuple(MappingProxyType(dict(e)) for e in run["design_events"]),
             wall_time=float(run["wall_time"]),
@@ -293,16 +481,14 @@ class Run:
 
     def node_positions(self, view: View) -> _F64:
         """Relative position [m] at each of the chief's node passages, shape (revs + 1, 3)."""
-        _check_view(view)
-        return np.array(self.metrics[view]["node_positions"], dtype=np.float64).reshape(-1, 3)
+        return np.array(self.metrics.view(view).node_positions)
 
     def drift_per_period(self, view: View) -> _F64:
         """Mean change of the relative position per period, (last - first node) / revs [m/rev].
 
         Shape (3,): along-track X1, cross-track X2, radial X3.
         """
-        _check_view(view)
-        return np.array(self.metrics[view]["mean_change_per_period"], dtype=np.float64)
+        return np.array(self.metrics.view(view).mean_change_per_period)
 
     def drift_total(self, view: View) -> _F64:
         """Change of the relative position from the first to the last node passage [m], (3,)."""
@@ -314,8 +500,58 @@ class Run:
 
     def max_deviation(self, view: View) -> float:
         """Largest |rel(u) - rel(u - 2 pi n)|: deviation from the first revolution [m]."""
-        _check_view(view)
-        return _float(self.metrics[view]["max_deviation"])
+        return self.metrics.view(view).max_deviation
+
+    def __repr__(self) -> str:
+        et = self.drift_per_period("equal_time")[0]
+        eu = self.drift_per_period("equal_u")[0]
+        days = float(self.t[-1]) / 86400.0 if len(self.t) else math.nan
+        return (
+            f"Run({self.strategy!r}: {len(self.t)} samples over {days:.3g} days, "
+            f"{self.metrics.revolutions} revolutions; along-track drift {eu:+.3g} m/period "
+            f"at equal u, {et:+.3g} at equal time)"
+        )
+
+    def _repr_html_(self) -> str:
+        import html
+
+        rows = "".join(
+            f"<tr><td>{html.escape(k)}</td><td>{html.escape(v)}</td></tr>"
+            for k, v in self._summary().items()
+        )
+        return f"<b>Run {html.escape(self.strategy)}</b><table>{rows}</table>"
+
+    def _summary(self) -> dict[str, str]:
+        out = {"samples": f"{len(self.t)}", "revolutions": f"{self.metrics.revolutions}"}
+        for view in ("equal_u", "equal_time"):
+            d = self.drift_per_period(view)
+            out[f"drift per period, {view.replace('_', ' ')} [m]"] = (
+                f"along {d[0]:+.3g}, cross {d[1]:+.3g}, radial {d[2]:+.3g}"
+            )
+            out[f"max deviation, {view.replace('_', ' ')} [m]"] = f"{self.max_deviation(view):.4g}"
+        if self.design is not None:
+            out["design A cos(beta)/m0 [m^2/kg]"] = f"{self.design.required_area_to_mass:.4g}"
+        out["wall time [ms]"] = f"{1e3 * self.wall_time:.3g}"
+        return out
+
+    def to_pandas(self) -> Any:
+        """The time series as a ``pandas.DataFrame``, one row per sample, one column per
+        trajectory column named with its unit (``t [s]``, ``rel_equal_time_x1 [m]``, ...; the
+        names of :data:`COLUMNS` and units of :data:`COLUMN_UNITS`).
+
+        pandas is optional (not a dependency of sailform): it is imported here, and an
+        ``ImportError`` says how to install it.
+        """
+        import importlib
+
+        try:
+            pd = importlib.import_module("pandas")
+        except ImportError as e:
+            raise ImportError(
+                "Run.to_pandas() needs pandas, which sailform does not install: pip install pandas"
+            ) from e
+        names = [f"{n} [{u}]" for n, u in zip(COLUMNS, COLUMN_UNITS, strict=True)]
+        return pd.DataFrame(np.array(self.data), columns=names)
 
     def deviation(self, view: View, samples_per_rev: int | None = None) -> _F64:
         """rel(u) - rel(u - 2 pi n): each sample minus the same u of the first revolution [m].
@@ -368,6 +604,20 @@ class SimulationResult:
     formation: Mapping[str, Any] = field(repr=False)
     samples_per_rev: int
     period: float
+
+    def __repr__(self) -> str:
+        days = float(self.formation.get("duration", math.nan)) / 86400.0
+        return (
+            f"SimulationResult({self.name!r}: {', '.join(self.runs)} over {days:.3g} days, "
+            f"{self.samples_per_rev} samples per revolution)"
+        )
+
+    def _repr_html_(self) -> str:
+        import html
+
+        parts = [f"<b>SimulationResult {html.escape(self.name)}</b>"]
+        parts += [r._repr_html_() for r in self.runs.values()]
+        return "".join(parts)
 
     @classmethod
     def from_native(cls, text: str, arrays: list[_F64]) -> SimulationResult:

@@ -40,8 +40,13 @@ class Scenario:
 
     Build one with :meth:`from_dict`, :meth:`from_toml`, :meth:`from_json`, :meth:`load` or
     :meth:`paper`; every constructor raises :class:`ScenarioError` (a ``ValueError``) naming
-    the offending field. To change a scenario, edit the dictionary of :meth:`to_dict` and build
-    a new one; omitted fields take their defaults.
+    the offending field. To change a scenario, :meth:`replace` some fields (a new, checked
+    scenario), or edit the dictionary of :meth:`to_dict` and build a new one; omitted fields
+    take their defaults.
+
+    >>> s = Scenario.paper().replace(duration_days=2.0, **{"deputy.inc_deg": -69.85})
+    >>> s.data["simulation"]["duration_days"], s.data["deputy"]["inc_deg"]
+    (2.0, -69.85)
 
     Attributes
     ----------
@@ -101,6 +106,77 @@ class Scenario:
     def name(self) -> str:
         """The scenario's name."""
         return str(self.data.get("name", ""))
+
+    def replace(self, changes: Mapping[str, Any] | None = None, **fields: Any) -> Scenario:
+        """A new scenario with some fields changed (in file units: degrees, metres, ...).
+
+        Parameters
+        ----------
+        changes : Mapping, optional
+            Fields by dotted name (``{"deputy.inc_deg": -69.85, "sun.epoch": "2026-06-21"}``).
+        **fields
+            Fields by dotted name or by their name alone where it is unique across the
+            sections (``duration_days=30``, ``strategies=["no_sail", "kept"]``,
+            ``area_to_mass=8.0``); a top-level field (``name``, ``description``) by its name.
+            Setting one of ``duration_periods``, ``duration_days`` and ``duration_s`` clears
+            the other two.
+
+        Raises
+        ------
+        ScenarioError
+            A name that is unknown or in several sections (naming them), or a value the core
+            refuses (naming the field).
+        """
+        data = self.to_dict()
+        every = {**(changes or {}), **fields}
+        owners: dict[str, list[str]] = {}
+        for section, table in data.items():
+            if isinstance(table, dict):
+                for key in table:
+                    owners.setdefault(key, []).append(section)
+        for name, value in every.items():
+            section, _, key = name.rpartition(".")
+            if not section:
+                if name in data and not isinstance(data[name], dict):
+                    data[name] = value
+                    continue
+                found = owners.get(name, [])
+                if len(found) != 1:
+                    where = (
+                        f"it is in {', '.join(found)}: use a dotted name, e.g. '{found[0]}.{name}'"
+                        if found
+                        else "no section has it: use a dotted name, e.g. 'sun.epoch'"
+                    )
+                    raise ScenarioError(f"scenario field `{name}` is ambiguous or unknown: {where}")
+                section, key = found[0], name
+            table = data.setdefault(section, {})
+            if not isinstance(table, dict):
+                raise ScenarioError(f"scenario field `{section}` is not a section")
+            if key.startswith("duration_") and section == "simulation":
+                for other in ("duration_periods", "duration_days", "duration_s"):
+                    table[other] = None
+            table[key] = value
+        return Scenario.from_dict(data)
+
+    def __repr__(self) -> str:
+        d = self.data
+        c, dep, sim = d.get("chief", {}), d.get("deputy", {}), d.get("simulation", {})
+        sail = d.get("sail", {})
+        am = sail.get("area_to_mass")
+        if sim.get("duration_periods") is not None:
+            duration = f"{sim['duration_periods']:g} periods"
+        elif sim.get("duration_days") is not None:
+            duration = f"{sim['duration_days']:g} days"
+        else:
+            duration = f"{sim.get('duration_s')} s"
+        p_km = c.get("p_m", math.nan) / 1e3
+        return (
+            f"Scenario({self.name!r}: chief p = {p_km:g} km, i = {c.get('inc_deg')} deg, "
+            f"node {c.get('raan_deg')} deg; deputy i = {dep.get('inc_deg')} deg; "
+            f"Sun {d.get('sun', {}).get('model')}; sail "
+            + ("sized by the design" if am is None else f"A/m0 = {am:g} m^2/kg")
+            + f"; {duration}; strategies {', '.join(sim.get('strategies', []))})"
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """A deep copy of the normalised scenario, to edit and pass to :meth:`from_dict`."""
