@@ -30,7 +30,7 @@ about 0.2 s; rates and ratios are derived from those medians):
 4. **Cost growth.** The paper's formation over 1, 10 and 100 days, and sweeps of 100, 1,000 and
    10,000 scenarios (10,000 extrapolated from 1,000 if that would take over a minute).
 
-Then a table of every ratio against the targets of issue 5.
+Then a table of every ratio against the project's performance targets.
 """
 
 from __future__ import annotations
@@ -671,7 +671,7 @@ def main() -> int:
         results["sweep"] = bench_sweep(scipy, tol_sf, tol_sp, args.quick)
     results["growth"] = bench_growth(tol_sf, args.quick)
 
-    header("Targets (issue 5)")
+    header("Targets")
     rows: list[tuple[str, float | None, str, float]] = []
     if mm:
         rows.append(
