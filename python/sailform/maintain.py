@@ -289,6 +289,9 @@ class StrategyOutcome:
     wall_time: float
     run: Run | None = field(repr=False)
 
+    def __repr__(self) -> str:
+        return f"StrategyOutcome({self.strategy!r}: {self.verdict[:160]})"
+
     def summary(self) -> dict[str, Any]:
         """The scalars as a JSON-ready dictionary (lengths [m], times [s] and [days])."""
         return {
@@ -351,6 +354,19 @@ class MaintainResult:
     def duration_days(self) -> float:
         """The requested duration [days]."""
         return self.duration / _DAY
+
+    def __repr__(self) -> str:
+        held = [k for k, o in self.outcomes.items() if o.within_limit]
+        return (
+            f"MaintainResult({self.name!r}, {self.duration_days:.3g} days, limit "
+            f"{self.limit_m:g} m: {len(self.outcomes)} strategies, held by "
+            f"{', '.join(held) or 'none'})"
+        )
+
+    def _repr_html_(self) -> str:
+        import html
+
+        return f"<pre>{html.escape(self.table())}</pre>"
 
     def summary(self) -> dict[str, Any]:
         """A JSON-ready summary: the scenario, the limit and each outcome's scalars."""

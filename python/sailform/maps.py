@@ -164,6 +164,18 @@ class Requirement:
     node_only_e_per_rev: float
     raw: dict[str, Any]
 
+    def __repr__(self) -> str:
+        head = f"A/m0 = {self.area_to_mass:.4g} m^2/kg" if self.feasible else "cannot hold"
+        node = (
+            f", node only {self.node_only_area_to_mass:.4g} m^2/kg"
+            if math.isfinite(self.node_only_area_to_mass)
+            else ""
+        )
+        return (
+            f"Requirement({head}{node}; Sun {math.degrees(self.sun_normal_angle):.3g} deg off "
+            f"the orbit normal, {100 * self.shadow_fraction:.0f}% of the orbit in shadow)"
+        )
+
 
 def _reason_text(doc: Mapping[str, Any]) -> str:
     inf = doc.get("infeasible")
@@ -315,6 +327,14 @@ class RequirementMap:
     units: dict[str, str]
     wall_time: float
 
+    def __repr__(self) -> str:
+        shape = " x ".join(str(x.size) for x in (self.days, self.radii, self.dincs))
+        return (
+            f"RequirementMap({shape} x {self.reflectivities.size} sails (days x radii x "
+            f"inclination differences x sails) of {self.year}; columns: "
+            f"{', '.join(list(self.columns)[:5])}, ...)"
+        )
+
     def __getitem__(self, name: str) -> _F64:
         """The column ``name``, shaped (n_days, n_radii, n_dincs, n_sails)."""
         return self.columns[name]
@@ -439,6 +459,12 @@ class RequirementCurve:
     columns: dict[str, _F64]
     units: dict[str, str]
 
+    def __repr__(self) -> str:
+        return (
+            f"RequirementCurve({self.sun_azimuths.size} azimuths x {self.angles.size} angles x "
+            f"{self.reflectivities.size} sails; columns: {', '.join(list(self.columns)[:5])}, ...)"
+        )
+
     def __getitem__(self, name: str) -> _F64:
         """The column ``name``, shaped (n_az, n_angles, n_sails)."""
         return self.columns[name]
@@ -529,6 +555,10 @@ class RequirementGrid:
     reflectivities: _F64
     columns: dict[str, _F64]
     units: dict[str, str]
+
+    def __repr__(self) -> str:
+        axes = " x ".join(f"{k} ({v.size})" for k, v in self.axes.items())
+        return f"RequirementGrid({axes} x {self.reflectivities.size} sails)"
 
     def __getitem__(self, name: str) -> _F64:
         """The column ``name``, shaped (*axis sizes, n_sails)."""
