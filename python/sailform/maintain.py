@@ -482,21 +482,20 @@ def _at_tilt_limit(history: SailHistory, first: float | None, max_tilt: float | 
 
 
 def _geometry_then(history: SailHistory, first: float | None, run: Run | None = None) -> str:
-    """The Sun-normal angle and the shadow at the first exceedance: from the run's samples
-    when it has them (the history of a kept design has one row, at t = 0), else from the
-    plan of that revolution."""
+    """The Sun-normal angle and the shadow at the first exceedance: from the plan of that
+    revolution when the history has one per revolution, else (a kept design's history has
+    one row, at t = 0; no sail has none) from the run's sample then."""
     if first is None:
         return ""
     angle = math.nan
     shadow = math.nan
-    if run is not None and len(run.t):
+    if len(history) > 1:
+        j = max(0, int(np.searchsorted(history.t, first, side="right")) - 1)
+        angle = float(history.sun_normal_angle[j])
+        shadow = float(history.shadow_fraction[j])
+    elif run is not None and len(run.t):
         k = min(len(run.t) - 1, int(np.searchsorted(run.t, first)))
         angle = float(run.sun_normal_angle[k])
-    if len(history):
-        j = max(0, int(np.searchsorted(history.t, first, side="right")) - 1)
-        if not math.isfinite(angle):
-            angle = float(history.sun_normal_angle[j])
-        shadow = float(history.shadow_fraction[j])
     if not math.isfinite(angle):
         return ""
     out = f"; then the Sun was {math.degrees(angle):.1f} deg from the deputy's orbit normal"

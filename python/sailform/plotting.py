@@ -180,7 +180,7 @@ def _segments(points: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndar
 
 
 def _stride_note(k: int) -> str:
-    return "" if k == 1 else f" (every {k}th revolution)"
+    return "" if k == 1 else f", every {k}th revolution"
 
 
 def _per_revolution(values: np.ndarray, spr: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -419,7 +419,7 @@ def plot_deviation(
                 color=f"C{c}",
                 alpha=0.45,
                 linewidth=0,
-                label=f"{_NAMES[c]} (range per revolution)",
+                label=f"{_NAMES[c]} (range per rev.)",
             )
             for edge in (lo, hi):
                 ax.step(x[starts], edge[:, c] * ls, where="post", color=f"C{c}", linewidth=0.7)
@@ -535,15 +535,8 @@ def plot_sail_acceleration(
                 alpha=0.3,
                 linewidth=0,
             )
-            ax.step(
-                x,
-                mean[:, c] * scale,
-                where="post",
-                color=color,
-                linewidth=1.0,
-                label=f"{name}: mean per revolution (band: range)",
-            )
-        ax.set_xlabel("time [days]")
+            ax.step(x, mean[:, c] * scale, where="post", color=color, linewidth=1.0, label=name)
+        ax.set_xlabel("time [days] (line: mean over each revolution; band: its range)")
     else:
         u = np.degrees(run.u_chief - (run.u_chief[0] if n else 0.0))
         _sail_on(ax, u, run.sail_accel_norm > 0)
@@ -851,7 +844,7 @@ def figure_relative_motion(
     cax = fig.add_axes((0.07, 0.075, 0.36, 0.016))
     cb = fig.colorbar(colored, cax=cax, orientation="horizontal")
     cb.set_label("line colour: revolution of the chief")
-    _figure_legend(fig, first[0], drift, loc="lower left", anchor=(0.49, 0.01), ncol=3)
+    _figure_legend(fig, first[0], drift, loc="lower left", anchor=(0.47, 0.01), ncol=3)
     _title(fig, title, f"{run.strategy}: relative motion, {_duration_text(run)}", _run_summary(run))
     return fig
 
@@ -896,7 +889,8 @@ def figure_trajectory_3d(
         fig,
         title,
         f"{run.strategy}: relative trajectory, {_duration_text(run)}",
-        "each axis scaled to what it shows (not to a common scale)",
+        "each axis scaled to what it shows (not to a common scale)"
+        + ("; " + _run_summary(run) if formation_lost_at(run) is not None else ""),
     )
     return fig
 
