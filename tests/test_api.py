@@ -223,3 +223,39 @@ def test_every_public_return_type_is_importable_from_sailform() -> None:
     for name in ("Requirement", "RunMetrics", "ViewMetrics", "SailHistory", "GridFile"):
         assert hasattr(sailform, name), name
     assert isinstance(sailform.required_area_to_mass(), sailform.Requirement)
+
+
+def test_progress_follows_the_expected_cost_not_the_simulated_time() -> None:
+    from sailform._progress import run_cost, weighted_runs
+
+    # Two runs of one day: no sail, and the closed loop with a reflective sail, whose
+    # per-revolution re-plans make it far dearer (the rates of docs/benchmarks.md).
+    resolved = {
+        "formation": {"duration": 86400.0},
+        "runs": [
+            {"label": "no_sail", "strategy": "no_sail", "sail": {"reflectivity": 0.0}},
+            {"label": "m", "strategy": {"maintain": {}}, "sail": {"reflectivity": 1.0}},
+        ],
+    }
+    seen: list[float] = []
+    callback, total = weighted_runs(resolved, seen.append)
+    cheap, dear = run_cost("no_sail", 0.0, 1.0), run_cost("maintain", 1.0, 1.0)
+    assert dear > 100 * cheap and total > cheap + dear
+    # The core's fractions: the chief in [0, 0.15], run 1 in [0.15, 0.5], run 2 in [0.65, 1].
+    for x in (0.0, 0.15, 0.5, 0.65, 0.8, 1.0):
+        callback(x)
+    assert seen == sorted(seen) and seen[-1] == pytest.approx(1.0)
+    # Done with the chief and the cheap run: still under 1 % of the cost.
+    assert seen[2] == pytest.approx((total - dear) / total) and seen[2] < 0.01
+
+
+def test_the_built_in_bar_ends_at_100_percent() -> None:
+    import io
+
+    out = io.StringIO()  # not a terminal: one line per tenth
+    bar = sailform.ProgressBar(label="working", stream=out, delay=0.0, use_tqdm=False)
+    for x in (0.05, 0.31, 0.97):
+        bar(x)
+    bar.finish()
+    lines = out.getvalue().splitlines()
+    assert lines[0].startswith("working   5.0%") and lines[-1].startswith("working 100.0%")

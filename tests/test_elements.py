@@ -33,7 +33,8 @@ def test_state_round_trip(
 
 
 def test_the_papers_deputy_is_an_ordinary_orbit() -> None:
-    # The paper's negative inclinations (docs/method.md): (-32.2, -69.8) is (147.8, 69.8) with u shifted by 180 deg.
+    # The paper's negative inclinations (docs/method.md): (-32.2, -69.8) is (147.8, 69.8)
+    # with u shifted by 180 deg.
     paper = sailform.orbit_elements_deg(-32.2, -69.8, 7.4e6, u_deg=10.0)
     c = paper.canonical()
     assert math.degrees(c.raan) == pytest.approx(147.8, abs=1e-12)
