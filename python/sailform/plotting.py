@@ -447,28 +447,49 @@ def _u_axis(ax: Axes, run: Run, u_deg: np.ndarray) -> None:
     if ok.sum() < 2:
         return
     uu, tt = u_deg[ok], run.t[ok] / _HOUR
+    rate = (tt[-1] - tt[0]) / (uu[-1] - uu[0]) if uu[-1] > uu[0] else 1.0
 
     def to_t(u: Any) -> Any:
-        return np.interp(u, uu, tt)
+        # Within the run, interpolated; beyond it, at the mean rate (ticks off the ends).
+        x = np.asarray(u, dtype=np.float64)
+        inside = np.interp(x, uu, tt)
+        return np.where(
+            x < uu[0],
+            tt[0] + (x - uu[0]) * rate,
+            np.where(x > uu[-1], tt[-1] + (x - uu[-1]) * rate, inside),
+        )
 
     def to_u(t: Any) -> Any:
-        return np.interp(t, tt, uu)
+        x = np.asarray(t, dtype=np.float64)
+        inside = np.interp(x, tt, uu)
+        return np.where(
+            x < tt[0],
+            uu[0] + (x - tt[0]) / rate,
+            np.where(x > tt[-1], uu[-1] + (x - tt[-1]) / rate, inside),
+        )
 
     top = ax.secondary_xaxis("top", functions=(to_t, to_u))
     top.set_xlabel("time [h]")
 
 
 def _sail_on(ax: Axes, x: np.ndarray, on: np.ndarray) -> None:
-    ax.fill_between(
-        x,
-        0.0,
-        1.0,
-        where=on,
-        step="post",
+    """Shade the lit arcs: each run of samples with the sail on, to the next sample (the
+    samples hold until the next one, as the lines are drawn)."""
+    flags = np.concatenate([[False], np.asarray(on, dtype=bool), [False]])
+    starts = np.flatnonzero(~flags[:-1] & flags[1:])
+    ends = np.flatnonzero(flags[:-1] & ~flags[1:])  # one past the last sample on
+    last = len(x) - 1
+    spans = [
+        (float(x[int(a)]), float(x[min(int(e), last)] - x[int(a)]))
+        for a, e in zip(starts, ends, strict=True)
+    ]
+    ax.broken_barh(
+        spans,
+        (0.0, 1.0),
+        transform=ax.get_xaxis_transform(),
         color="gold",
         alpha=0.18,
         linewidth=0,
-        transform=ax.get_xaxis_transform(),
         label="sail on",
     )
 
@@ -543,7 +564,16 @@ def plot_sail_acceleration(
         # The last sample is a node passage, where the sail may switch: draw up to it.
         end = n - 1 if spr > 0 and n > 1 and (n - 1) % spr == 0 else n
         for c, (name, color) in enumerate(zip(names, colors, strict=True)):
-            ax.plot(u[:end], values[:end, c] * scale, color=color, linewidth=1.2, label=name)
+            # Right-continuous samples, and the sail switches at samples (the design at
+            # u = k pi, the closed loop at its bins' edges): steps after each sample.
+            ax.plot(
+                u[:end],
+                values[:end, c] * scale,
+                color=color,
+                linewidth=1.2,
+                label=name,
+                drawstyle="steps-post",
+            )
         ax.set_xlabel("argument of latitude of the chief u [deg]")
         if n:
             ax.set_xlim(0.0, float(np.nanmax(u)))
