@@ -472,6 +472,14 @@ def _u_axis(ax: Axes, run: Run, u_deg: np.ndarray) -> None:
     top.set_xlabel("time [h]")
 
 
+def _switched(x: np.ndarray, y: np.ndarray, on: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The samples with a vertical edge where the sail switches: the sail switches at samples
+    (the design at u = k pi, the closed loop at its bins' edges) and each sample holds the
+    value just after, so the value before is repeated at the switching sample."""
+    jumps = np.flatnonzero(on[1:] != on[:-1]) + 1
+    return np.insert(x, jumps, x[jumps]), np.insert(y, jumps, y[jumps - 1])
+
+
 def _sail_on(ax: Axes, x: np.ndarray, on: np.ndarray) -> None:
     """Shade the lit arcs: each run of samples with the sail on, to the next sample (the
     samples hold until the next one, as the lines are drawn)."""
@@ -560,20 +568,13 @@ def plot_sail_acceleration(
         ax.set_xlabel("time [days] (line: mean over each revolution; band: its range)")
     else:
         u = np.degrees(run.u_chief - (run.u_chief[0] if n else 0.0))
-        _sail_on(ax, u, run.sail_accel_norm > 0)
+        on = run.sail_accel_norm > 0
+        _sail_on(ax, u, on)
         # The last sample is a node passage, where the sail may switch: draw up to it.
         end = n - 1 if spr > 0 and n > 1 and (n - 1) % spr == 0 else n
         for c, (name, color) in enumerate(zip(names, colors, strict=True)):
-            # Right-continuous samples, and the sail switches at samples (the design at
-            # u = k pi, the closed loop at its bins' edges): steps after each sample.
-            ax.plot(
-                u[:end],
-                values[:end, c] * scale,
-                color=color,
-                linewidth=1.2,
-                label=name,
-                drawstyle="steps-post",
-            )
+            xs, ys = _switched(u[:end], values[:end, c] * scale, on[:end])
+            ax.plot(xs, ys, color=color, linewidth=1.2, label=name)
         ax.set_xlabel("argument of latitude of the chief u [deg]")
         if n:
             ax.set_xlim(0.0, float(np.nanmax(u)))
