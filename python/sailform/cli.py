@@ -489,6 +489,7 @@ def _maps(args: argparse.Namespace) -> int:
         f"differences x {m.reflectivities.size} sails = {n} points, plus the paper orbit's "
         f"curve, in {elapsed:.2f} s ({1e3 * m.wall_time / n:.2f} ms per map point)"
     )
+    print("(eps': the sail's specular reflectivity; 0 is a black sail, which absorbs all light)")
     b, r9, r1 = paper
     print(
         f"paper's case (7400 km, di = 0.1 deg, Sun from 13a): black {b.area_to_mass:.3f} m^2/kg "
