@@ -180,7 +180,7 @@ def _segments(points: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndar
 
 
 def _stride_note(k: int) -> str:
-    return "" if k == 1 else f" (every {k}th revolution)"
+    return "" if k == 1 else f", every {k}th revolution"
 
 
 def _per_revolution(values: np.ndarray, spr: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -419,7 +419,7 @@ def plot_deviation(
                 color=f"C{c}",
                 alpha=0.45,
                 linewidth=0,
-                label=f"{_NAMES[c]} (range per revolution)",
+                label=f"{_NAMES[c]} (range per rev.)",
             )
             for edge in (lo, hi):
                 ax.step(x[starts], edge[:, c] * ls, where="post", color=f"C{c}", linewidth=0.7)
@@ -447,28 +447,57 @@ def _u_axis(ax: Axes, run: Run, u_deg: np.ndarray) -> None:
     if ok.sum() < 2:
         return
     uu, tt = u_deg[ok], run.t[ok] / _HOUR
+    rate = (tt[-1] - tt[0]) / (uu[-1] - uu[0]) if uu[-1] > uu[0] else 1.0
 
     def to_t(u: Any) -> Any:
-        return np.interp(u, uu, tt)
+        # Within the run, interpolated; beyond it, at the mean rate (ticks off the ends).
+        x = np.asarray(u, dtype=np.float64)
+        inside = np.interp(x, uu, tt)
+        return np.where(
+            x < uu[0],
+            tt[0] + (x - uu[0]) * rate,
+            np.where(x > uu[-1], tt[-1] + (x - uu[-1]) * rate, inside),
+        )
 
     def to_u(t: Any) -> Any:
-        return np.interp(t, tt, uu)
+        x = np.asarray(t, dtype=np.float64)
+        inside = np.interp(x, tt, uu)
+        return np.where(
+            x < tt[0],
+            uu[0] + (x - tt[0]) / rate,
+            np.where(x > tt[-1], uu[-1] + (x - tt[-1]) / rate, inside),
+        )
 
     top = ax.secondary_xaxis("top", functions=(to_t, to_u))
     top.set_xlabel("time [h]")
 
 
+def _switched(x: np.ndarray, y: np.ndarray, on: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The samples with a vertical edge where the sail switches: the sail switches at samples
+    (the design at u = k pi, the closed loop at its bins' edges) and each sample holds the
+    value just after, so the value before is repeated at the switching sample."""
+    jumps = np.flatnonzero(on[1:] != on[:-1]) + 1
+    return np.insert(x, jumps, x[jumps]), np.insert(y, jumps, y[jumps - 1])
+
+
 def _sail_on(ax: Axes, x: np.ndarray, on: np.ndarray) -> None:
-    ax.fill_between(
-        x,
-        0.0,
-        1.0,
-        where=on,
-        step="post",
+    """Shade the lit arcs: each run of samples with the sail on, to the next sample (the
+    samples hold until the next one, as the lines are drawn)."""
+    flags = np.concatenate([[False], np.asarray(on, dtype=bool), [False]])
+    starts = np.flatnonzero(~flags[:-1] & flags[1:])
+    ends = np.flatnonzero(flags[:-1] & ~flags[1:])  # one past the last sample on
+    last = len(x) - 1
+    spans = [
+        (float(x[int(a)]), float(x[min(int(e), last)] - x[int(a)]))
+        for a, e in zip(starts, ends, strict=True)
+    ]
+    ax.broken_barh(
+        spans,
+        (0.0, 1.0),
+        transform=ax.get_xaxis_transform(),
         color="gold",
         alpha=0.18,
         linewidth=0,
-        transform=ax.get_xaxis_transform(),
         label="sail on",
     )
 
@@ -535,22 +564,17 @@ def plot_sail_acceleration(
                 alpha=0.3,
                 linewidth=0,
             )
-            ax.step(
-                x,
-                mean[:, c] * scale,
-                where="post",
-                color=color,
-                linewidth=1.0,
-                label=f"{name}: mean per revolution (band: range)",
-            )
-        ax.set_xlabel("time [days]")
+            ax.step(x, mean[:, c] * scale, where="post", color=color, linewidth=1.0, label=name)
+        ax.set_xlabel("time [days] (line: mean over each revolution; band: its range)")
     else:
         u = np.degrees(run.u_chief - (run.u_chief[0] if n else 0.0))
-        _sail_on(ax, u, run.sail_accel_norm > 0)
+        on = run.sail_accel_norm > 0
+        _sail_on(ax, u, on)
         # The last sample is a node passage, where the sail may switch: draw up to it.
         end = n - 1 if spr > 0 and n > 1 and (n - 1) % spr == 0 else n
         for c, (name, color) in enumerate(zip(names, colors, strict=True)):
-            ax.plot(u[:end], values[:end, c] * scale, color=color, linewidth=1.2, label=name)
+            xs, ys = _switched(u[:end], values[:end, c] * scale, on[:end])
+            ax.plot(xs, ys, color=color, linewidth=1.2, label=name)
         ax.set_xlabel("argument of latitude of the chief u [deg]")
         if n:
             ax.set_xlim(0.0, float(np.nanmax(u)))
@@ -851,7 +875,7 @@ def figure_relative_motion(
     cax = fig.add_axes((0.07, 0.075, 0.36, 0.016))
     cb = fig.colorbar(colored, cax=cax, orientation="horizontal")
     cb.set_label("line colour: revolution of the chief")
-    _figure_legend(fig, first[0], drift, loc="lower left", anchor=(0.49, 0.01), ncol=3)
+    _figure_legend(fig, first[0], drift, loc="lower left", anchor=(0.47, 0.01), ncol=3)
     _title(fig, title, f"{run.strategy}: relative motion, {_duration_text(run)}", _run_summary(run))
     return fig
 
@@ -896,7 +920,8 @@ def figure_trajectory_3d(
         fig,
         title,
         f"{run.strategy}: relative trajectory, {_duration_text(run)}",
-        "each axis scaled to what it shows (not to a common scale)",
+        "each axis scaled to what it shows (not to a common scale)"
+        + ("; " + _run_summary(run) if formation_lost_at(run) is not None else ""),
     )
     return fig
 
