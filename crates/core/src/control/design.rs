@@ -308,6 +308,184 @@ pub fn longitude_of_direction(s: &Vector3<f64>, eps: f64) -> f64 {
 /// [`DesignError`] for invalid elements, mixed representations or non-finite inputs. An
 /// infeasible design is not an error: the report says so in `feasible` and `warnings`.
 pub fn design(input: &DesignInput) -> Result<DesignReport, DesignError> {
+    let s_norm = validate(input)?;
+    let s = input.sun_dir / s_norm;
+    let body = &input.body;
+    let (c, d) = (&input.chief, &input.deputy);
+    let eps = input.obliquity;
+    let th = longitude_of_direction(&s, eps);
+    let conditions = orbit_conditions(d.raan, d.inc, th, eps, &s);
+    let mut warnings = Vec::new();
+
+    // Differential J2 drift (eq. 5) and the sign rule (after 13c).
+    let drift_no_sail = differential_j2_drift(body, c, d);
+    let k_j = 2.0 * PI * body.delta() * (d.inc.cos() / (d.p * d.p) - c.inc.cos() / (c.p * c.p));
+    let dd = conditions.s_dot_x2;
+    let sin_i2 = d.inc.sin();
+    let sign_test = sin_i2 / dd * k_j;
+    let on_arc = if sign_test < 0.0 {
+        [0.0, PI]
+    } else {
+        [PI, 2.0 * PI]
+    };
+    // A cos(beta) = -(m0/P) sin i2 / (p2² (cos u1 - cos u2) D) * 2 pi delta (...)  (after 13c)
+    let cos_diff = on_arc[0].cos() - on_arc[1].cos();
+    let required = -(sin_i2 / (d.p * d.p * cos_diff * dd)) * k_j / input.pressure;
+
+    geometry_warnings(c, d, dd, k_j, &mut warnings);
+    let (sail_suffices, cos_beta) = sail_fit(input.sail_area_to_mass, required, &mut warnings);
+    let r = d.p;
+    let onset = eclipse_onset_angle(r, body.radius);
+    let normal = Vector3::new(d.raan.sin() * sin_i2, -d.raan.cos() * sin_i2, d.inc.cos());
+    let shadow_free = orbit_shadow_free(&s, &normal, r, body.radius);
+    if !shadow_free {
+        warnings.push(Warning {
+            code: WarningCode::Eclipses,
+            severity: Severity::Approximate,
+            message: format!(
+                "the Sun is {:.3} deg from the orbit normal, beyond acos(Re/r) = {:.3} deg: the \
+                 deputy passes through Earth's shadow, where the sail gives no force",
+                conditions
+                    .sun_normal_angle
+                    .to_degrees()
+                    .min(180.0 - conditions.sun_normal_angle.to_degrees()),
+                onset.to_degrees()
+            ),
+        });
+    }
+
+    let feasible = !warnings.iter().any(|w| w.severity == Severity::Fatal);
+    let area = if required.is_finite() {
+        required.max(0.0)
+    } else {
+        f64::NAN
+    };
+    let drift_sail = half_orbit_drift(body.mu, d, &s, input.pressure, on_arc, area);
+    let drift_with_sail = drift_no_sail + drift_sail;
+    let off = conditions.in_plane_amplitude.asin();
+    if feasible && off > SUN_OFF_NORMAL_WARN {
+        warnings.push(Warning {
+            code: WarningCode::SunOffNormal,
+            severity: Severity::Approximate,
+            message: format!(
+                "the Sun is {:.4} deg off the deputy's orbit normal: the sail also changes the \
+                 in-plane elements, by dp = {:.4e} m, di = {:.4e} rad, dq = {:.4e}, dk = {:.4e} \
+                 per revolution (averaged theory)",
+                off.to_degrees(),
+                drift_sail.p,
+                drift_sail.inc,
+                drift_sail.q,
+                drift_sail.k
+            ),
+        });
+    }
+    let along_track_equal_time_per_rev = equal_time_along_track(body, c, d, drift_no_sail.raan);
+    warnings.push(Warning {
+        code: WarningCode::EqualTimeAlongTrack,
+        severity: Severity::Info,
+        message: format!(
+            "the design cancels the node drift, so the equal-u view (the paper's) loses its \
+             along-track drift, but at equal time the deputy still drifts {along_track_equal_time_per_rev:+.3} m \
+             per revolution along-track (differential J2 rate of u, which conditions (8)-(13) \
+             do not target)"
+        ),
+    });
+    let along_node = c.p * c.inc.cos();
+    warnings.sort_by_key(|w| match w.severity {
+        Severity::Fatal => 0,
+        Severity::Approximate => 1,
+        Severity::Info => 2,
+    });
+    Ok(DesignReport {
+        feasible,
+        conditions,
+        sign_test,
+        on_arc,
+        required_area_to_mass: area,
+        sail_acceleration: area * input.pressure,
+        sail_area_to_mass: input.sail_area_to_mass,
+        sail_suffices,
+        cos_beta,
+        shadow_free,
+        eclipse_onset_angle: onset,
+        drift_no_sail,
+        drift_sail,
+        drift_with_sail,
+        along_track_equal_time_per_rev,
+        along_track_equal_u_no_sail_per_rev: along_node * drift_no_sail.raan,
+        along_track_equal_u_with_sail_per_rev: along_node * drift_with_sail.raan,
+        warnings,
+    })
+}
+
+/// The design's fatal and informative warnings from the geometry alone: near-equatorial
+/// orbits, the Sun in the orbit plane (S . X2 = `dd`), no differential drift (`k_j` = 0).
+fn geometry_warnings(
+    c: &OrbitElements,
+    d: &OrbitElements,
+    dd: f64,
+    k_j: f64,
+    warnings: &mut Vec<Warning>,
+) {
+    let sin_i2 = d.inc.sin();
+    if sin_i2.abs() < SIN_I_DESIGN_MIN || c.inc.sin().abs() < SIN_I_DESIGN_MIN {
+        warnings.push(Warning {
+            code: WarningCode::NearEquatorial,
+            severity: Severity::Fatal,
+            message: format!(
+                "inclination too close to 0 or 180 deg (chief {:.4} deg, deputy {:.4} deg): \
+                 the node is ill-defined and eq. (1) divides by sin i; use |sin i| >= sin(1 deg)",
+                c.inc.to_degrees(),
+                d.inc.to_degrees()
+            ),
+        });
+    }
+    if dd.abs() < SUN_NORMAL_MIN {
+        warnings.push(Warning {
+            code: WarningCode::SunInOrbitPlane,
+            severity: Severity::Fatal,
+            message: format!(
+                "S . X2 = {dd:.3e}: the Sun lies in the deputy's orbit plane, so the sail has no \
+                 normal force and cannot move the node (condition 8c)"
+            ),
+        });
+    }
+    if k_j == 0.0 {
+        warnings.push(Warning {
+            code: WarningCode::NoDifferentialDrift,
+            severity: Severity::Info,
+            message: "the differential J2 node drift is zero: no sail is needed".into(),
+        });
+    }
+}
+
+/// The averaged drift per revolution of a black sail of effective A/m0 `area` [m²/kg] on the
+/// half-orbit `on_arc` of deputy `d` (closed form for a circular orbit, quadrature else), for
+/// the unit Sun direction `s` and pressure `pressure` [N/m²]; zero when `area` is not finite.
+fn half_orbit_drift(
+    mu: f64,
+    d: &OrbitElements,
+    s: &Vector3<f64>,
+    pressure: f64,
+    on_arc: [f64; 2],
+    area: f64,
+) -> ElementDrift {
+    let arcs = [(on_arc[0], on_arc[1], area)];
+    if area.is_finite() {
+        if d.e() == 0.0 {
+            sail_drift_circular_black(mu, d, s, pressure, &arcs)
+        } else {
+            let schedule =
+                ArcSchedule::half_orbit(on_arc[0], area).expect("a valid half-orbit arc");
+            sail_drift(mu, d, s, pressure, 0.0, &schedule)
+        }
+    } else {
+        ElementDrift::default()
+    }
+}
+
+/// Checks the design input; returns |S| (the Sun direction's length before normalising).
+fn validate(input: &DesignInput) -> Result<f64, DesignError> {
     input.chief.validate()?;
     input.deputy.validate()?;
     let flipped_c = wrap_pi(input.chief.inc) < 0.0;
@@ -351,61 +529,20 @@ pub fn design(input: &DesignInput) -> Result<DesignReport, DesignError> {
             requirement: "must be finite and >= 0 m^2/kg",
         });
     }
-    let s = input.sun_dir / s_norm;
-    let body = &input.body;
-    let (c, d) = (&input.chief, &input.deputy);
-    let eps = input.obliquity;
-    let th = longitude_of_direction(&s, eps);
-    let conditions = orbit_conditions(d.raan, d.inc, th, eps, &s);
-    let mut warnings = Vec::new();
+    Ok(s_norm)
+}
 
-    // Differential J2 drift (eq. 5) and the sign rule (after 13c).
-    let drift_no_sail = differential_j2_drift(body, c, d);
-    let k_j = 2.0 * PI * body.delta() * (d.inc.cos() / (d.p * d.p) - c.inc.cos() / (c.p * c.p));
-    let dd = conditions.s_dot_x2;
-    let sin_i2 = d.inc.sin();
-    let sign_test = sin_i2 / dd * k_j;
-    let on_arc = if sign_test < 0.0 {
-        [0.0, PI]
-    } else {
-        [PI, 2.0 * PI]
-    };
-    // A cos(beta) = -(m0/P) sin i2 / (p2² (cos u1 - cos u2) D) * 2 pi delta (...)  (after 13c)
-    let cos_diff = on_arc[0].cos() - on_arc[1].cos();
-    let required = -(sin_i2 / (d.p * d.p * cos_diff * dd)) * k_j / input.pressure;
-
-    if sin_i2.abs() < SIN_I_DESIGN_MIN || c.inc.sin().abs() < SIN_I_DESIGN_MIN {
-        warnings.push(Warning {
-            code: WarningCode::NearEquatorial,
-            severity: Severity::Fatal,
-            message: format!(
-                "inclination too close to 0 or 180 deg (chief {:.4} deg, deputy {:.4} deg): \
-                 the node is ill-defined and eq. (1) divides by sin i; use |sin i| >= sin(1 deg)",
-                c.inc.to_degrees(),
-                d.inc.to_degrees()
-            ),
-        });
-    }
-    if dd.abs() < SUN_NORMAL_MIN {
-        warnings.push(Warning {
-            code: WarningCode::SunInOrbitPlane,
-            severity: Severity::Fatal,
-            message: format!(
-                "S . X2 = {dd:.3e}: the Sun lies in the deputy's orbit plane, so the sail has no \
-                 normal force and cannot move the node (condition 8c)"
-            ),
-        });
-    }
-    if k_j == 0.0 {
-        warnings.push(Warning {
-            code: WarningCode::NoDifferentialDrift,
-            severity: Severity::Info,
-            message: "the differential J2 node drift is zero: no sail is needed".into(),
-        });
-    }
+/// Whether the actual sail `sail_area_to_mass` [m²/kg] (if given) suffices for the required
+/// A cos(beta)/m0 `required` [m²/kg], and the cos(beta) that realises the design with it; a
+/// fatal warning if it is too small.
+fn sail_fit(
+    sail_area_to_mass: Option<f64>,
+    required: f64,
+    warnings: &mut Vec<Warning>,
+) -> (Option<bool>, Option<f64>) {
     let mut sail_suffices = None;
     let mut cos_beta = None;
-    if let Some(am) = input.sail_area_to_mass {
+    if let Some(am) = sail_area_to_mass {
         let ok = required.is_finite() && am >= required;
         sail_suffices = Some(ok);
         if ok {
@@ -421,102 +558,22 @@ pub fn design(input: &DesignInput) -> Result<DesignReport, DesignError> {
             });
         }
     }
-    let r = d.p;
-    let onset = eclipse_onset_angle(r, body.radius);
-    let normal = Vector3::new(d.raan.sin() * sin_i2, -d.raan.cos() * sin_i2, d.inc.cos());
-    let shadow_free = orbit_shadow_free(&s, &normal, r, body.radius);
-    if !shadow_free {
-        warnings.push(Warning {
-            code: WarningCode::Eclipses,
-            severity: Severity::Approximate,
-            message: format!(
-                "the Sun is {:.3} deg from the orbit normal, beyond acos(Re/r) = {:.3} deg: the \
-                 deputy passes through Earth's shadow, where the sail gives no force",
-                conditions
-                    .sun_normal_angle
-                    .to_degrees()
-                    .min(180.0 - conditions.sun_normal_angle.to_degrees()),
-                onset.to_degrees()
-            ),
-        });
-    }
+    (sail_suffices, cos_beta)
+}
 
-    let feasible = !warnings.iter().any(|w| w.severity == Severity::Fatal);
-    let area = if required.is_finite() {
-        required.max(0.0)
-    } else {
-        f64::NAN
-    };
-    let arcs = [(on_arc[0], on_arc[1], area)];
-    let drift_sail = if area.is_finite() {
-        if d.e() == 0.0 {
-            sail_drift_circular_black(body.mu, d, &s, input.pressure, &arcs)
-        } else {
-            let schedule =
-                ArcSchedule::half_orbit(on_arc[0], area).expect("a valid half-orbit arc");
-            sail_drift(body.mu, d, &s, input.pressure, 0.0, &schedule)
-        }
-    } else {
-        ElementDrift::default()
-    };
-    let drift_with_sail = drift_no_sail + drift_sail;
-    let off = conditions.in_plane_amplitude.asin();
-    if feasible && off > SUN_OFF_NORMAL_WARN {
-        warnings.push(Warning {
-            code: WarningCode::SunOffNormal,
-            severity: Severity::Approximate,
-            message: format!(
-                "the Sun is {:.4} deg off the deputy's orbit normal: the sail also changes the \
-                 in-plane elements, by dp = {:.4e} m, di = {:.4e} rad, dq = {:.4e}, dk = {:.4e} \
-                 per revolution (averaged theory)",
-                off.to_degrees(),
-                drift_sail.p,
-                drift_sail.inc,
-                drift_sail.q,
-                drift_sail.k
-            ),
-        });
-    }
+/// The predicted equal-time along-track drift per revolution [m/rev] of deputy `d` against
+/// chief `c`, both taken circular at their nodes, with the differential node drift
+/// `d_raan_j2` [rad/rev]: -r (2 pi / T) dT_N + r cos(i1) dOmega_J (docs/method.md, sec. 6.5).
+fn equal_time_along_track(
+    body: &Body,
+    c: &OrbitElements,
+    d: &OrbitElements,
+    d_raan_j2: f64,
+) -> f64 {
     let t_c = nodal_period_circular(body, c.p, c.inc);
     let d_tn = nodal_period_circular(body, d.p, d.inc) - t_c;
     let along_node = c.p * c.inc.cos();
-    let along_track_equal_time_per_rev =
-        -c.p * 2.0 * PI / t_c * d_tn + along_node * drift_no_sail.raan;
-    warnings.push(Warning {
-        code: WarningCode::EqualTimeAlongTrack,
-        severity: Severity::Info,
-        message: format!(
-            "the design cancels the node drift, so the equal-u view (the paper's) loses its \
-             along-track drift, but at equal time the deputy still drifts {along_track_equal_time_per_rev:+.3} m \
-             per revolution along-track (differential J2 rate of u, which conditions (8)-(13) \
-             do not target)"
-        ),
-    });
-    warnings.sort_by_key(|w| match w.severity {
-        Severity::Fatal => 0,
-        Severity::Approximate => 1,
-        Severity::Info => 2,
-    });
-    Ok(DesignReport {
-        feasible,
-        conditions,
-        sign_test,
-        on_arc,
-        required_area_to_mass: area,
-        sail_acceleration: area * input.pressure,
-        sail_area_to_mass: input.sail_area_to_mass,
-        sail_suffices,
-        cos_beta,
-        shadow_free,
-        eclipse_onset_angle: onset,
-        drift_no_sail,
-        drift_sail,
-        drift_with_sail,
-        along_track_equal_time_per_rev,
-        along_track_equal_u_no_sail_per_rev: along_node * drift_no_sail.raan,
-        along_track_equal_u_with_sail_per_rev: along_node * drift_with_sail.raan,
-        warnings,
-    })
+    -c.p * 2.0 * PI / t_c * d_tn + along_node * d_raan_j2
 }
 
 impl DesignInput {

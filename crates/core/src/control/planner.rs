@@ -38,7 +38,8 @@
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
-    DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, ZeroConeT,
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus,
+    SupportedConeT, ZeroConeT,
 };
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -282,6 +283,53 @@ pub struct PlannerSettings {
     /// best profile turns more, the plan is re-solved with the normals restricted to a cone
     /// about its dominant normal, halved until the profile fits (a single normal turns 0).
     pub max_slew: Option<f64>,
+}
+
+impl PlannerSettings {
+    /// Checks the settings: the one place the planner's limits are enforced.
+    ///
+    /// # Errors
+    /// [`PlanError::Invalid`] naming the field.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        let bad = |field, value, requirement| {
+            Err(PlanError::Invalid {
+                field,
+                value,
+                requirement,
+            })
+        };
+        if !(4..=720).contains(&self.bins) {
+            return bad("bins", self.bins as f64, "must be in [4, 720]");
+        }
+        if !(self.max_tilt.is_finite() && (0.0..PI / 2.0).contains(&self.max_tilt)) {
+            return bad("max_tilt", self.max_tilt, "must be in [0, pi/2) rad");
+        }
+        Ok(())
+    }
+}
+
+impl SailLimits {
+    /// Checks the sail: a finite A/m0 >= 0 and a reflectivity in [0, 1].
+    ///
+    /// # Errors
+    /// [`PlanError::Invalid`] naming the field.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        if !(self.area_to_mass.is_finite() && self.area_to_mass >= 0.0) {
+            return Err(PlanError::Invalid {
+                field: "area_to_mass",
+                value: self.area_to_mass,
+                requirement: "must be finite and >= 0 m^2/kg",
+            });
+        }
+        if !(0.0..=1.0).contains(&self.reflectivity) {
+            return Err(PlanError::Invalid {
+                field: "reflectivity",
+                value: self.reflectivity,
+                requirement: "must be in [0, 1]",
+            });
+        }
+        Ok(())
+    }
 }
 
 impl Default for PlannerSettings {
@@ -558,31 +606,14 @@ pub fn plan_on(
     settings: &PlannerSettings,
 ) -> Result<Plan, PlanError> {
     let el = &orbit.mean;
-    let bad = |field, value, requirement| {
-        Err(PlanError::Invalid {
-            field,
-            value,
-            requirement,
-        })
-    };
-    if !(4..=720).contains(&settings.bins) {
-        return bad("bins", settings.bins as f64, "must be in [4, 720]");
-    }
-    if !(settings.max_tilt.is_finite() && (0.0..PI / 2.0).contains(&settings.max_tilt)) {
-        return bad("max_tilt", settings.max_tilt, "must be in [0, pi/2) rad");
-    }
-    if !(sail.area_to_mass.is_finite() && sail.area_to_mass >= 0.0) {
-        return bad(
-            "area_to_mass",
-            sail.area_to_mass,
-            "must be finite and >= 0 m^2/kg",
-        );
-    }
-    if !(0.0..=1.0).contains(&sail.reflectivity) {
-        return bad("reflectivity", sail.reflectivity, "must be in [0, 1]");
-    }
+    settings.validate()?;
+    sail.validate()?;
     if target.iter().any(|t| !t.is_finite()) {
-        return bad("target", f64::NAN, "must be finite");
+        return Err(PlanError::Invalid {
+            field: "target",
+            value: f64::NAN,
+            requirement: "must be finite",
+        });
     }
     let cands = candidates(settings, sail.reflectivity);
     let nb = settings.bins;
@@ -610,20 +641,7 @@ pub fn plan_on(
     let normal_of = |c: usize| cands[c].normal(&s0, &ident);
     let mut allowed: Option<(Vector3<f64>, f64)> = None;
     let (_x, status, arcs, duty, eff, slew, achieved) = loop {
-        let active: Vec<bool> = cols
-            .iter()
-            .map(|(_, c, _)| {
-                allowed.is_none_or(|(centre, half)| {
-                    normal_of(*c).dot(&centre).clamp(-1.0, 1.0).acos() <= half + 1e-12
-                })
-            })
-            .collect();
-        let used_cols: Vec<(usize, usize, [f64; 5])> = cols
-            .iter()
-            .zip(&active)
-            .filter(|(_, a)| **a)
-            .map(|(c, _)| *c)
-            .collect();
+        let (active, used_cols) = in_cone(&cols, &normal_of, allowed);
         // A fraction x of a bin flies a centred sub-arc, whose effect is x times the whole
         // bin's only to second order in the bin width (relative error about
         // (1 - x²) w² / 24, 0.3% at 24 bins): a few partly used mirror bins at 15 m²/kg leave
@@ -631,50 +649,19 @@ pub fn plan_on(
         // the profile's exact change is computed on its arcs and the target corrected for
         // the difference, twice (a fixed point; it converges because the error varies
         // slowly with the fractions).
-        let mut goal = *target;
-        let mut pass = 0;
-        let (x, status, arcs, duty, eff, exact) = loop {
-            let (xu, status) =
-                solve_polished(&used_cols, nb, &wts, &goal, settings, sail.area_to_mass)?;
-            let mut it = xu.iter();
-            let x: Vec<f64> = active
-                .iter()
-                .map(|a| {
-                    if *a {
-                        *it.next().expect("one per active")
-                    } else {
-                        0.0
-                    }
-                })
-                .collect();
-            let (arcs, duty, eff) = build_arcs(&cols, &x, &lit_parts, &cands, sail);
-            let mut exact = [0.0; 5];
-            for a in &arcs {
-                let g = arc_sensitivity_on(
-                    mu,
-                    orbit,
-                    sun,
-                    pressure,
-                    &SailLimits {
-                        area_to_mass: a.area_to_mass,
-                        ..*sail
-                    },
-                    &a.attitude,
-                    a.u_start,
-                    a.u_end,
-                );
-                for e in 0..5 {
-                    exact[e] += g[e];
-                }
-            }
-            pass += 1;
-            if pass == 3 || status.status == PlanStatus::QpFailed {
-                break (x, status, arcs, duty, eff, exact);
-            }
-            for e in 0..5 {
-                goal[e] += target[e] - exact[e];
-            }
-        };
+        let (x, status, arcs, duty, eff, exact) = Corrected {
+            mu,
+            orbit,
+            sun,
+            pressure,
+            sail,
+            settings,
+            cands: &cands,
+            cols: &cols,
+            lit_parts: &lit_parts,
+            wts: &wts,
+        }
+        .solve(&active, &used_cols, target)?;
         let slew = slew_travel(&arcs, &s0);
         let fits = settings.max_slew.is_none_or(|m| slew <= m + 1e-12);
         if fits || allowed.is_some_and(|(_, h)| h < 1e-4) {
@@ -685,17 +672,7 @@ pub fn plan_on(
         // profiles tilt their normal to both sides to steer a, q and k, and a cone about S
         // keeps both sides while it bounds the turns (a cone about the most used, tilted
         // normal left pushes of one sign only, and a changed by decimetres per revolution).
-        let mut per_cand = vec![0.0; cands.len()];
-        for ((_, c, _), xi) in cols.iter().zip(&x) {
-            per_cand[*c] += xi;
-        }
-        let centre = normal_of(0);
-        let widest = (0..cands.len())
-            .filter(|c| per_cand[*c] > 0.0)
-            .map(|c| normal_of(c).dot(&centre).clamp(-1.0, 1.0).acos())
-            .fold(0.0, f64::max);
-        let half = 0.8 * allowed.map_or(widest, |(_, h)| h.min(widest));
-        allowed = Some((centre, if half < 1e-4 { 0.0 } else { half }));
+        allowed = Some(shrunk_cone(&cols, &x, cands.len(), &normal_of, allowed));
     };
     let schedule = ArcSchedule::new(arcs)?;
     let mut residual_m = [0.0; 5];
@@ -730,6 +707,148 @@ pub fn plan_on(
         limits,
         status: status.status,
     })
+}
+
+/// The columns whose normal lies in the cone `allowed` (centre, half-angle [rad]; all when
+/// None), as a mask over `cols` and as a list.
+fn in_cone(
+    cols: &[(usize, usize, [f64; 5])],
+    normal_of: &dyn Fn(usize) -> Vector3<f64>,
+    allowed: Option<(Vector3<f64>, f64)>,
+) -> (Vec<bool>, Vec<(usize, usize, [f64; 5])>) {
+    let active: Vec<bool> = cols
+        .iter()
+        .map(|(_, c, _)| {
+            allowed.is_none_or(|(centre, half)| {
+                normal_of(*c).dot(&centre).clamp(-1.0, 1.0).acos() <= half + 1e-12
+            })
+        })
+        .collect();
+    let used_cols = cols
+        .iter()
+        .zip(&active)
+        .filter(|(_, a)| **a)
+        .map(|(c, _)| *c)
+        .collect();
+    (active, used_cols)
+}
+
+/// The next cone of allowed normals when a plan with fractions `x` turns too far: centred on
+/// the Sun direction (candidate 0), its half-angle a fifth less than the widest tilt used
+/// (or than the last cone's), and 0 once under 1e-4 rad.
+fn shrunk_cone(
+    cols: &[(usize, usize, [f64; 5])],
+    x: &[f64],
+    n_cands: usize,
+    normal_of: &dyn Fn(usize) -> Vector3<f64>,
+    allowed: Option<(Vector3<f64>, f64)>,
+) -> (Vector3<f64>, f64) {
+    let mut per_cand = vec![0.0; n_cands];
+    for ((_, c, _), xi) in cols.iter().zip(x) {
+        per_cand[*c] += xi;
+    }
+    let centre = normal_of(0);
+    let widest = (0..n_cands)
+        .filter(|c| per_cand[*c] > 0.0)
+        .map(|c| normal_of(c).dot(&centre).clamp(-1.0, 1.0).acos())
+        .fold(0.0, f64::max);
+    let half = 0.8 * allowed.map_or(widest, |(_, h)| h.min(widest));
+    (centre, if half < 1e-4 { 0.0 } else { half })
+}
+
+/// A plan's problem with its columns, for [`Corrected::solve`].
+struct Corrected<'a> {
+    mu: f64,
+    orbit: &'a OrbitPath<'a>,
+    sun: &'a SunPath,
+    pressure: f64,
+    sail: &'a SailLimits,
+    settings: &'a PlannerSettings,
+    cands: &'a [Attitude],
+    cols: &'a [(usize, usize, [f64; 5])],
+    lit_parts: &'a [Option<(f64, f64)>],
+    wts: &'a [f64; 5],
+}
+
+/// The fractions of every column, the QP's end, the arcs, the duty, the mean effective A/m0
+/// and the profile's exact change per revolution.
+type Solved = (Vec<f64>, QpEnd, Vec<Arc>, f64, f64, [f64; 5]);
+
+impl Corrected<'_> {
+    /// Solves on the `active` columns (`used_cols`) for `target`, correcting the target for
+    /// the profile's exact change on its arcs.
+    ///
+    /// A fraction x of a bin flies a centred sub-arc, whose effect is x times the whole
+    /// bin's only to second order in the bin width (relative error about
+    /// (1 - x²) w² / 24, 0.3% at 24 bins): a few partly used mirror bins at 15 m²/kg leave
+    /// some 0.1-0.3 m of a per revolution unplanned once the Sun is off the normal. So
+    /// the profile's exact change is computed on its arcs and the target corrected for
+    /// the difference, twice (a fixed point; it converges because the error varies
+    /// slowly with the fractions).
+    fn solve(
+        &self,
+        active: &[bool],
+        used_cols: &[(usize, usize, [f64; 5])],
+        target: &[f64; 5],
+    ) -> Result<Solved, PlanError> {
+        let Corrected {
+            mu,
+            orbit,
+            sun,
+            pressure,
+            sail,
+            settings,
+            cands,
+            cols,
+            lit_parts,
+            wts,
+        } = *self;
+        let nb = settings.bins;
+        let mut goal = *target;
+        let mut pass = 0;
+        loop {
+            let (xu, status) =
+                solve_polished(used_cols, nb, wts, &goal, settings, sail.area_to_mass)?;
+            let mut it = xu.iter();
+            let x: Vec<f64> = active
+                .iter()
+                .map(|a| {
+                    if *a {
+                        *it.next().expect("one per active")
+                    } else {
+                        0.0
+                    }
+                })
+                .collect();
+            let (arcs, duty, eff) = build_arcs(cols, &x, lit_parts, cands, sail);
+            let mut exact = [0.0; 5];
+            for a in &arcs {
+                let g = arc_sensitivity_on(
+                    mu,
+                    orbit,
+                    sun,
+                    pressure,
+                    &SailLimits {
+                        area_to_mass: a.area_to_mass,
+                        ..*sail
+                    },
+                    &a.attitude,
+                    a.u_start,
+                    a.u_end,
+                );
+                for e in 0..5 {
+                    exact[e] += g[e];
+                }
+            }
+            pass += 1;
+            if pass == 3 || status.status == PlanStatus::QpFailed {
+                return Ok((x, status, arcs, duty, eff, exact));
+            }
+            for e in 0..5 {
+                goal[e] += target[e] - exact[e];
+            }
+        }
+    }
 }
 
 /// The planner's columns: for each bin of u its lit part (None: all in shadow) and, for each
@@ -1055,55 +1174,83 @@ fn solve_fractions(
         bvec.extend(std::iter::repeat_n(0.0, n));
         bvec.extend_from_slice(capacity);
         let cones = [ZeroConeT(5), NonnegativeConeT(n + nb)];
-        // Interior-point solvers can stall on this badly scaled problem (targets of 1e-9
-        // rad next to metres of a); a second attempt without presolve, with more iterations
-        // and stronger regularisation, rescues those revolutions. If both fail, the sail stays
-        // off for the revolution and the status says why (the loop's feedback takes over at
-        // the next node).
-        for attempt in 0..2 {
-            let mut builder = DefaultSettingsBuilder::default();
-            // Tight tolerances, so that fractions at their bounds come out within 1e-6 of
-            // them and the snap below finds them.
-            builder
-                .verbose(false)
-                .max_iter(200)
-                .tol_gap_abs(1e-12)
-                .tol_gap_rel(1e-12)
-                .tol_feas(1e-12);
-            if attempt == 1 {
-                builder
-                    .max_iter(1000)
-                    .presolve_enable(false)
-                    .static_regularization_constant(1e-6);
-            }
-            let qp_settings = builder
-                .build()
-                .map_err(|e| PlanError::Setup(format!("{e:?}")))?;
-            let mut solver =
-                DefaultSolver::new(&p_csc, q_vec.as_slice(), &a_csc, &bvec, &cones, qp_settings)
-                    .map_err(|e| PlanError::Setup(format!("{e:?}")))?;
-            solver.solve();
-            status.solver = format!("{:?}", solver.solution.status);
-            if matches!(
-                solver.solution.status,
-                SolverStatus::Solved | SolverStatus::AlmostSolved
-            ) {
-                status.status = if solver.solution.status == SolverStatus::Solved {
-                    PlanStatus::Solved
-                } else {
-                    PlanStatus::AlmostSolved
+        match run_qp(&p_csc, &q_vec, &a_csc, &bvec, &cones, n)? {
+            Ok((xs, solved, text)) => {
+                x = xs;
+                status = QpEnd {
+                    status: solved,
+                    solver: text,
                 };
-                // The polish in [`solve_polished`] finds the fractions at their bounds.
-                x = solver.solution.x[..n]
-                    .iter()
-                    .map(|v| v.clamp(0.0, 1.0))
-                    .collect();
-                return Ok((x, status));
+            }
+            Err(text) => {
+                status = QpEnd {
+                    status: PlanStatus::QpFailed,
+                    solver: text,
+                };
             }
         }
-        status.status = PlanStatus::QpFailed;
     }
     Ok((x, status))
+}
+
+/// Solves the fractions' QP with Clarabel: `Ok(Ok((x, status, text)))` with the first `n`
+/// variables clamped to [0, 1], or `Ok(Err(text))` when both attempts fail (`text` is the
+/// solver's last status).
+///
+/// Interior-point solvers can stall on this badly scaled problem (targets of 1e-9 rad next
+/// to metres of a); a second attempt without presolve, with more iterations and stronger
+/// regularisation, rescues those revolutions. If both fail, the sail stays off for the
+/// revolution and the status says why (the loop's feedback takes over at the next node).
+fn run_qp(
+    p_csc: &CscMatrix<f64>,
+    q_vec: &[f64],
+    a_csc: &CscMatrix<f64>,
+    bvec: &[f64],
+    cones: &[SupportedConeT<f64>],
+    n: usize,
+) -> Result<Result<(Vec<f64>, PlanStatus, String), String>, PlanError> {
+    let mut last = String::new();
+    for attempt in 0..2 {
+        let mut builder = DefaultSettingsBuilder::default();
+        // Tight tolerances, so that fractions at their bounds come out within 1e-6 of
+        // them and the snap below finds them.
+        builder
+            .verbose(false)
+            .max_iter(200)
+            .tol_gap_abs(1e-12)
+            .tol_gap_rel(1e-12)
+            .tol_feas(1e-12);
+        if attempt == 1 {
+            builder
+                .max_iter(1000)
+                .presolve_enable(false)
+                .static_regularization_constant(1e-6);
+        }
+        let qp_settings = builder
+            .build()
+            .map_err(|e| PlanError::Setup(format!("{e:?}")))?;
+        let mut solver = DefaultSolver::new(&p_csc, q_vec, &a_csc, &bvec, &cones, qp_settings)
+            .map_err(|e| PlanError::Setup(format!("{e:?}")))?;
+        solver.solve();
+        last = format!("{:?}", solver.solution.status);
+        if matches!(
+            solver.solution.status,
+            SolverStatus::Solved | SolverStatus::AlmostSolved
+        ) {
+            let solved = if solver.solution.status == SolverStatus::Solved {
+                PlanStatus::Solved
+            } else {
+                PlanStatus::AlmostSolved
+            };
+            // The polish in [`solve_polished`] finds the fractions at their bounds.
+            let x = solver.solution.x[..n]
+                .iter()
+                .map(|v| v.clamp(0.0, 1.0))
+                .collect();
+            return Ok(Ok((x, solved, last)));
+        }
+    }
+    Ok(Err(last))
 }
 
 /// The profile of fractions `x` over the columns `cols`: arcs centred in each bin's lit
