@@ -333,7 +333,8 @@ def _clear_from_13a(base: Mapping[str, Any], fields: Sequence[str]) -> dict[str,
 
 
 def _expand(axes: Mapping[str, _F64], base: Scenario) -> list[str]:
-    d = _clear_from_13a(base.data, list(axes))
+    # The core's grid clears `sun.from_13a` for an axis over the Sun's longitude.
+    d = base.data
     doc = [{"field": name, "values": arr.tolist()} for name, arr in axes.items()]
     return _native.expand_grid(json.dumps({"base": d, "axes": doc}))
 

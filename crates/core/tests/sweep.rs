@@ -1,6 +1,6 @@
 //! Sweeps: order, bit-identical results across thread counts, and failures kept as rows.
 
-use sailform_core::scenario::Scenario;
+use sailform_core::scenario::{Scenario, SunFile};
 use sailform_core::sweep::{Axis, Grid, SweepOptions, sweep};
 use std::sync::atomic::{AtomicBool, AtomicUsize};
 
@@ -114,4 +114,33 @@ fn cancel_keeps_finished_rows() {
     .unwrap();
     assert!(res.cancelled);
     assert!(res.rows.is_empty());
+}
+
+#[test]
+fn an_axis_over_the_sun_longitude_replaces_the_base_s_13a_longitude() {
+    // The paper's base takes th from (13a); an axis over th means "this th, not (13a)'s", so
+    // the grid clears `from_13a` (the two are exclusive in a scenario).
+    let fixed = |s: &Scenario| match s.sun {
+        SunFile::Fixed {
+            longitude_deg,
+            from_13a,
+            ..
+        } => (longitude_deg, from_13a),
+        _ => panic!("the paper's Sun is fixed"),
+    };
+    assert_eq!(fixed(&Scenario::paper()), (None, Some(0)));
+    let scenarios = Grid {
+        base: Scenario::paper(),
+        axes: vec![Axis {
+            field: "sun.longitude_deg".into(),
+            values: vec![10.0, 100.0],
+        }],
+    }
+    .scenarios()
+    .unwrap();
+    assert_eq!(scenarios.len(), 2);
+    for (s, th) in scenarios.iter().zip([10.0, 100.0]) {
+        assert_eq!(fixed(s), (Some(th), None));
+        assert!(s.resolve().is_ok());
+    }
 }

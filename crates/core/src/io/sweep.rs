@@ -70,6 +70,10 @@ fn get_path(v: &Value, path: &str) -> Option<f64> {
         .and_then(Value::as_f64)
 }
 
+/// The axis fields that set the Sun's longitude, and so clear `sun.from_13a` in
+/// [`Grid::scenarios`].
+pub const SUN_LONGITUDES: [&str; 2] = ["sun.longitude_deg", "sun.longitude0_deg"];
+
 impl Grid {
     /// Number of scenarios.
     pub fn len(&self) -> usize {
@@ -87,7 +91,17 @@ impl Grid {
     /// # Errors
     /// [`ScenarioError`] for an axis that is not a scenario field.
     pub fn scenarios(&self) -> Result<Vec<Scenario>, ScenarioError> {
-        let base = serde_json::to_value(&self.base).expect("a scenario serialises");
+        let mut base = serde_json::to_value(&self.base).expect("a scenario serialises");
+        // A Sun longitude and (13a) are exclusive in a scenario, and the paper's base takes th
+        // from (13a): an axis over the longitude means "this longitude, not (13a)'s".
+        if self
+            .axes
+            .iter()
+            .any(|a| SUN_LONGITUDES.contains(&a.field.as_str()))
+            && let Some(sun) = base.get_mut("sun").and_then(Value::as_object_mut)
+        {
+            sun.insert("from_13a".into(), Value::Null);
+        }
         let n = self.len();
         let mut out = Vec::with_capacity(n);
         for idx in 0..n {
