@@ -9,6 +9,7 @@ use sailform_core::body::BodyError as CoreBodyError;
 use sailform_core::control::ControlError as CoreControlError;
 use sailform_core::design::DesignError as CoreDesignError;
 use sailform_core::dynamics::PropagationError;
+use sailform_core::dynamics::batch::BatchError;
 use sailform_core::elements::ElementsError as CoreElementsError;
 use sailform_core::formation::FormationError;
 use sailform_core::integrators::IntegrationError as CoreIntegrationError;
@@ -78,6 +79,8 @@ pub enum CoreError {
     Requirement(RequirementError),
     /// A map with a bad scenario, or a failed requirement.
     Map(MapError),
+    /// A batch propagation.
+    Batch(BatchError),
 }
 
 impl From<CoreScenarioError> for CoreError {
@@ -120,6 +123,11 @@ impl From<MapError> for CoreError {
         CoreError::Map(e)
     }
 }
+impl From<BatchError> for CoreError {
+    fn from(e: BatchError) -> Self {
+        CoreError::Batch(e)
+    }
+}
 impl From<SweepError> for CoreError {
     fn from(e: SweepError) -> Self {
         CoreError::Sweep(e)
@@ -136,8 +144,10 @@ pub fn to_py_err(err: impl Into<CoreError>) -> PyErr {
     use CoreError as C;
     use FormationError as F;
     let err = err.into();
-    if let C::Map(MapError::Requirement(e)) = err {
-        return to_py_err(e);
+    match err {
+        C::Map(MapError::Requirement(e)) => return to_py_err(e),
+        C::Batch(BatchError::Propagation(e)) => return to_py_err(e),
+        _ => {}
     }
     let msg = match &err {
         C::Scenario(e) => e.to_string(),
@@ -149,6 +159,7 @@ pub fn to_py_err(err: impl Into<CoreError>) -> PyErr {
         C::Sweep(e) => e.to_string(),
         C::Requirement(e) => e.to_string(),
         C::Map(e) => e.to_string(),
+        C::Batch(e) => e.to_string(),
     };
     match err {
         C::Scenario(_) => ScenarioError::new_err(msg),
@@ -186,6 +197,7 @@ pub fn to_py_err(err: impl Into<CoreError>) -> PyErr {
         C::Requirement(RequirementError::Invalid { .. }) => PyValueError::new_err(msg),
         C::Requirement(RequirementError::Elements { .. }) => ElementsError::new_err(msg),
         C::Map(_) => ScenarioError::new_err(msg),
+        C::Batch(_) => PyValueError::new_err(msg),
         C::Requirement(RequirementError::Solver { .. }) => PyRuntimeError::new_err(msg),
     }
 }

@@ -23,6 +23,7 @@ mod _native {
     use sailform_core::averaged;
     use sailform_core::body::ASTRONOMICAL_UNIT;
     use sailform_core::design::{inc_from_13b, longitudes_from_13a, raan_from_13a};
+    use sailform_core::dynamics::batch::{Batch, Form, FormError, HalfOrbitSail, propagate_many};
     use sailform_core::elements::{KeplerElements, OrbitElements};
     use sailform_core::formation::{self, COLUMN_UNITS, COLUMNS, FormationError};
     use sailform_core::io::maps::{self, MAP_COLUMNS, MAP_UNITS, MapSpec, MapTable};
@@ -39,9 +40,7 @@ mod _native {
         state_from_py, to_json, trajectory_to_py, vector3_from_py,
     };
     use crate::error::to_py_err;
-    use crate::sweep::{
-        Form, HalfOrbitSail, propagate_batch, run_sweep, scenarios_from_py, strategies_from_py,
-    };
+    use crate::sweep::{run_sweep, scenarios_from_py, strategies_from_py};
 
     #[pymodule_export]
     use crate::error::{
@@ -97,14 +96,11 @@ mod _native {
     }
 
     fn shadow_from_py(shadow: &str) -> PyResult<ShadowModel> {
-        match shadow {
-            "none" => Ok(ShadowModel::None),
-            "cylindrical" => Ok(ShadowModel::Cylindrical),
-            "conical" => Ok(ShadowModel::Conical),
-            other => Err(PyValueError::new_err(format!(
-                "shadow = {other:?} is unknown: use \"none\", \"cylindrical\" or \"conical\""
-            ))),
-        }
+        shadow
+            .parse()
+            .map_err(|e: sailform_core::shadow::ShadowModelError| {
+                PyValueError::new_err(e.to_string())
+            })
     }
 
     fn drift_to_py(d: &averaged::ElementDrift) -> Tuple5 {
@@ -510,7 +506,9 @@ mod _native {
         sail: Option<Tuple5>,
         threads: usize,
     ) -> PyResult<PropagateOut<'py>> {
-        let form = Form::from_py(form)?;
+        let form: Form = form
+            .parse()
+            .map_err(|e: FormError| PyValueError::new_err(e.to_string()))?;
         let body = body_from_py(mu, radius, j2)?;
         let els = elements
             .iter()
@@ -538,7 +536,17 @@ mod _native {
                     pressure,
                 },
             );
-        let ends = propagate_batch(py, &els, end, form, &settings, body, sail, threads)?;
+        let batch = Batch {
+            form,
+            end,
+            settings,
+            body,
+            sail,
+            threads: threads.max(1),
+        };
+        let ends = py
+            .detach(|| propagate_many(&els, &batch))
+            .map_err(to_py_err)?;
         let n = ends.len();
         let mut states = Vec::with_capacity(6 * n);
         let (mut t, mut evals, mut steps) = (
@@ -546,11 +554,11 @@ mod _native {
             Vec::with_capacity(n),
             Vec::with_capacity(n),
         );
-        for (state, t_end, n_evals, n_accepted) in ends {
-            states.extend_from_slice(&state);
-            t.push(t_end);
-            evals.push(n_evals as i64);
-            steps.push(n_accepted as i64);
+        for e in ends {
+            states.extend_from_slice(&e.state);
+            t.push(e.t);
+            evals.push(e.n_evals as i64);
+            steps.push(e.n_accepted as i64);
         }
         let states =
             Array2::from_shape_vec((n, 6), states).expect("every end state has 6 components");

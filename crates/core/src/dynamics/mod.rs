@@ -12,6 +12,8 @@
 //! (docs/method.md, sec. 6.7): in u directly; in t at the roots of u(t) - u_switch found on the
 //! dense output.
 
+pub mod batch;
+
 use nalgebra::{Matrix3, SVector, Vector3};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;

@@ -23,6 +23,29 @@ pub enum ShadowModel {
     Conical,
 }
 
+/// An unknown name for a [`ShadowModel`].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("shadow = {name:?} is unknown: use \"none\", \"cylindrical\" or \"conical\"")]
+pub struct ShadowModelError {
+    /// The name given.
+    pub name: String,
+}
+
+impl std::str::FromStr for ShadowModel {
+    type Err = ShadowModelError;
+    /// From its snake_case name, as in scenario files.
+    fn from_str(name: &str) -> Result<Self, ShadowModelError> {
+        match name {
+            "none" => Ok(ShadowModel::None),
+            "cylindrical" => Ok(ShadowModel::Cylindrical),
+            "conical" => Ok(ShadowModel::Conical),
+            other => Err(ShadowModelError {
+                name: other.to_string(),
+            }),
+        }
+    }
+}
+
 impl ShadowModel {
     /// The illumination factor in [0, 1] for a satellite at `r_sat` [m, ECI], the Sun at
     /// `r_sun` [m, ECI], and an occulting body of radius `body_radius` [m].

@@ -10,6 +10,7 @@ use crate::control::requirement::{
     NodeOnly, Requirement, RequirementError, RequirementInput, RequirementSettings,
     dawn_dusk_formation, requirement, sun_at_normal_angle, sun_on_day,
 };
+use crate::dynamics::batch::{PoolError, in_pool};
 use crate::environment::body::{ASTRONOMICAL_UNIT, Body};
 use crate::environment::shadow::ShadowModel;
 use crate::environment::sun::{analytic_sun, direction_from_longitude};
@@ -30,6 +31,9 @@ pub enum MapError {
     /// A bad scenario or grid.
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
+    /// The thread pool could not be started.
+    #[error(transparent)]
+    Pool(#[from] PoolError),
 }
 
 /// The requirement for a scenario at its t = 0, for a sail of reflectivity `reflectivity`
@@ -177,23 +181,14 @@ pub fn map(spec: &MapSpec) -> Result<MapTable, MapError> {
             return Err(invalid("reflectivities", e, "must be in [0, 1]"));
         }
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(spec.threads)
-        .build()
-        .map_err(|_| {
-            invalid(
-                "threads",
-                spec.threads as f64,
-                "could not start the thread pool",
-            )
-        })?;
+    let threads = spec.threads;
     let (nr, ni, ne) = (
         spec.radii.len(),
         spec.dincs.len(),
         spec.reflectivities.len(),
     );
     let n = spec.days.len() * nr * ni * ne;
-    let rows: Result<Vec<[f64; 17]>, MapError> = pool.install(|| {
+    let rows: Result<Result<Vec<[f64; 17]>, MapError>, PoolError> = in_pool(threads, || {
         (0..n)
             .into_par_iter()
             .map(|idx| {
@@ -225,7 +220,7 @@ pub fn map(spec: &MapSpec) -> Result<MapTable, MapError> {
             })
             .collect()
     });
-    let rows = rows?;
+    let rows = rows??;
     Ok(MapTable {
         n_rows: rows.len(),
         values: rows.into_iter().flatten().collect(),
@@ -263,13 +258,10 @@ pub fn sun_angle_curve(
             return Err(invalid("reflectivities", e, "must be in [0, 1]"));
         }
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|_| invalid("threads", threads as f64, "could not start the thread pool"))?;
+    let threads = threads;
     let ne = reflectivities.len();
     let d = &base.deputy;
-    let rows: Result<Vec<[f64; 17]>, MapError> = pool.install(|| {
+    let rows: Result<Result<Vec<[f64; 17]>, MapError>, PoolError> = in_pool(threads, || {
         (0..angles.len() * ne)
             .into_par_iter()
             .map(|idx| {
@@ -286,7 +278,7 @@ pub fn sun_angle_curve(
             })
             .collect()
     });
-    let rows = rows?;
+    let rows = rows??;
     Ok(MapTable {
         n_rows: rows.len(),
         values: rows.into_iter().flatten().collect(),
@@ -340,12 +332,9 @@ pub fn grid(
         }
     }
     let scenarios = grid.scenarios()?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|_| invalid("threads", threads as f64, "could not start the thread pool"))?;
+    let threads = threads;
     let ne = reflectivities.len();
-    let rows: Result<Vec<[f64; 17]>, MapError> = pool.install(|| {
+    let rows: Result<Result<Vec<[f64; 17]>, MapError>, PoolError> = in_pool(threads, || {
         (0..scenarios.len() * ne)
             .into_par_iter()
             .map(|idx| {
@@ -356,7 +345,7 @@ pub fn grid(
             })
             .collect()
     });
-    let rows = rows?;
+    let rows = rows??;
     Ok(MapTable {
         n_rows: rows.len(),
         values: rows.into_iter().flatten().collect(),

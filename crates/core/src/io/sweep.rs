@@ -15,6 +15,7 @@ use serde_json::Value;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
+use crate::dynamics::batch::{PoolError, in_pool};
 use crate::io::scenario::{Scenario, ScenarioError};
 use crate::simulation::formation::{Run, Strategy, compare, simulate_all};
 
@@ -338,13 +339,8 @@ pub struct SweepResult {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SweepError {
     /// The thread pool could not be built.
-    #[error("could not start {threads} sweep threads: {message}")]
-    ThreadPool {
-        /// Requested threads.
-        threads: usize,
-        /// The reason.
-        message: String,
-    },
+    #[error(transparent)]
+    Pool(#[from] PoolError),
 }
 
 /// Runs `scenarios` in parallel. `done` counts finished scenarios (for progress bars);
@@ -352,26 +348,19 @@ pub enum SweepError {
 /// the rows finished so far are returned.
 ///
 /// # Errors
-/// [`SweepError::ThreadPool`] if the pool cannot be created. Scenario failures are rows.
+/// [`SweepError::Pool`] if the pool cannot be created. Scenario failures are rows.
 pub fn sweep(
     scenarios: &[Scenario],
     opts: &SweepOptions,
     done: &AtomicUsize,
     cancel: &AtomicBool,
 ) -> Result<SweepResult, SweepError> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.threads)
-        .build()
-        .map_err(|e| SweepError::ThreadPool {
-            threads: opts.threads,
-            message: e.to_string(),
-        })?;
     let labels: Vec<String> = opts
         .strategies
         .iter()
         .map(|s| s.label().to_string())
         .collect();
-    let rows: Vec<Option<SweepRow>> = pool.install(|| {
+    let rows: Vec<Option<SweepRow>> = in_pool(opts.threads, || {
         scenarios
             .par_iter()
             .enumerate()
@@ -392,7 +381,7 @@ pub fn sweep(
                 Some(row)
             })
             .collect()
-    });
+    })?;
     let cancelled = rows.iter().any(Option::is_none);
     Ok(SweepResult {
         columns: SweepRow::column_names(&labels),
