@@ -1226,15 +1226,13 @@ def plot_attitude(outcome: StrategyOutcome, ax: Axes | None = None) -> Axes:
             label="Sun from the deputy's orbit normal",
         )
     tilt = np.degrees(h.max_tilt) if len(h) else np.zeros(0)
-    if np.isfinite(tilt).any() and np.nanmax(tilt) > 0.05:
-        lines += ax.plot(
-            h.t_days,
-            tilt,
-            ".",
-            markersize=3,
-            color="C2",
-            label="largest tilt of the sail normal from the Sun",
-        )
+    label = "largest tilt of the sail normal from the Sun"
+    if len(h) == 1 and np.isfinite(tilt[0]):
+        # One plan (the kept design): its tilt holds for the whole run.
+        end = max(outcome.duration / _DAY, float(h.t_days[0]))
+        lines += ax.plot([h.t_days[0], end], [tilt[0], tilt[0]], color="C2", label=label)
+    elif np.isfinite(tilt).any() and np.nanmax(tilt) > 0.05:
+        lines += ax.plot(h.t_days, tilt, ".", markersize=3, color="C2", label=label)
     ax.set_xlabel("time [days]")
     ax.set_ylabel("angle [deg]")
     ax.set_ylim(bottom=0.0)
@@ -1259,6 +1257,8 @@ def plot_attitude(outcome: StrategyOutcome, ax: Axes | None = None) -> Axes:
         ax.patch.set_visible(False)
     ax.set_title("Sun geometry, sail attitude and eclipses")
     if lines:
+        top = max((float(np.nanmax(ln.get_ydata())) for ln in ax.get_lines()), default=1.0)
+        ax.set_ylim(0.0, 1.5 * max(top, 1.0))  # headroom for the legend above the data
         ax.legend(lines, [str(x.get_label()) for x in lines], loc="upper left")
     return ax
 
