@@ -33,7 +33,7 @@ def test_state_round_trip(
 
 
 def test_the_papers_deputy_is_an_ordinary_orbit() -> None:
-    # The paper's negative inclinations (docs/method.md): (-32.2, -69.8) is (147.8, 69.8)
+    # The paper's negative inclinations (docs/method.md, sec. 6.4): (-32.2, -69.8) is (147.8, 69.8)
     # with u shifted by 180 deg.
     paper = sailform.orbit_elements_deg(-32.2, -69.8, 7.4e6, u_deg=10.0)
     c = paper.canonical()

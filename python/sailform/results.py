@@ -3,7 +3,7 @@
 Everything is in SI units and radians. Relative positions are the deputy's position relative
 to the chief, resolved in the chief's orbital frame (OSC): component 0 is X1 (transverse,
 "along-track"), 1 is X2 (orbit normal, "cross-track"), 2 is X3 (radial), in metres. Two views
-are kept side by side (see docs/method.md):
+are kept side by side (docs/method.md, sec. 6.5):
 
 - **equal time** (``rel_equal_time``): the deputy at the chief's time, the physical separation;
 - **equal u** (``rel_equal_u``): the deputy when its own argument of latitude equals the
