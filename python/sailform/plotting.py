@@ -230,6 +230,14 @@ def _colored_line(ax: Axes, points: np.ndarray, rows: np.ndarray, spr: int, **kw
     return lc
 
 
+def _few_ticks(ax: Axes, n: int = 6) -> None:
+    """At most about ``n`` ticks per axis, so that labels such as -1500 never touch."""
+    from matplotlib.ticker import MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(n))
+    ax.yaxis.set_major_locator(MaxNLocator(n))
+
+
 def _label_nodes(ax: Axes, xy: np.ndarray, first: int, last: int) -> None:
     """Number the first and last node passages; one label when they coincide."""
     x0, y0 = xy[0]
@@ -313,6 +321,7 @@ def plot_projection(
         _label_nodes(ax, pts[nodes], int(nodes[0]) // spr, int(nodes[-1]) // spr)
     ax.set_xlabel(f"{_NAMES[h]} [{uh}]")
     ax.set_ylabel(f"{_NAMES[v]} [{uv}]")
+    _few_ticks(ax)
     ax.set_title(VIEW_TITLES[view] + _stride_note(k))
     ax.grid(True, alpha=0.3)
     if legend:
