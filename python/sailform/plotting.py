@@ -230,6 +230,14 @@ def _colored_line(ax: Axes, points: np.ndarray, rows: np.ndarray, spr: int, **kw
     return lc
 
 
+def _few_ticks(ax: Axes, n: int = 6) -> None:
+    """At most about ``n`` ticks per axis, so that labels such as -1500 never touch."""
+    from matplotlib.ticker import MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(n))
+    ax.yaxis.set_major_locator(MaxNLocator(n))
+
+
 def _label_nodes(ax: Axes, xy: np.ndarray, first: int, last: int) -> None:
     """Number the first and last node passages; one label when they coincide."""
     x0, y0 = xy[0]
@@ -313,6 +321,7 @@ def plot_projection(
         _label_nodes(ax, pts[nodes], int(nodes[0]) // spr, int(nodes[-1]) // spr)
     ax.set_xlabel(f"{_NAMES[h]} [{uh}]")
     ax.set_ylabel(f"{_NAMES[v]} [{uv}]")
+    _few_ticks(ax)
     ax.set_title(VIEW_TITLES[view] + _stride_note(k))
     ax.grid(True, alpha=0.3)
     if legend:
@@ -1226,15 +1235,13 @@ def plot_attitude(outcome: StrategyOutcome, ax: Axes | None = None) -> Axes:
             label="Sun from the deputy's orbit normal",
         )
     tilt = np.degrees(h.max_tilt) if len(h) else np.zeros(0)
-    if np.isfinite(tilt).any() and np.nanmax(tilt) > 0.05:
-        lines += ax.plot(
-            h.t_days,
-            tilt,
-            ".",
-            markersize=3,
-            color="C2",
-            label="largest tilt of the sail normal from the Sun",
-        )
+    label = "largest tilt of the sail normal from the Sun"
+    if len(h) == 1 and np.isfinite(tilt[0]):
+        # One plan (the kept design): its tilt holds for the whole run.
+        end = max(outcome.duration / _DAY, float(h.t_days[0]))
+        lines += ax.plot([h.t_days[0], end], [tilt[0], tilt[0]], color="C2", label=label)
+    elif np.isfinite(tilt).any() and np.nanmax(tilt) > 0.05:
+        lines += ax.plot(h.t_days, tilt, ".", markersize=3, color="C2", label=label)
     ax.set_xlabel("time [days]")
     ax.set_ylabel("angle [deg]")
     ax.set_ylim(bottom=0.0)
@@ -1259,6 +1266,8 @@ def plot_attitude(outcome: StrategyOutcome, ax: Axes | None = None) -> Axes:
         ax.patch.set_visible(False)
     ax.set_title("Sun geometry, sail attitude and eclipses")
     if lines:
+        top = max((float(np.nanmax(ln.get_ydata())) for ln in ax.get_lines()), default=1.0)
+        ax.set_ylim(0.0, 1.5 * max(top, 1.0))  # headroom for the legend above the data
         ax.legend(lines, [str(x.get_label()) for x in lines], loc="upper left")
     return ax
 
