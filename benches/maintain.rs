@@ -7,10 +7,11 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use sailform_core::formation::{Strategy, simulate};
+use sailform_core::io::maps::requirement_for_scenario;
 use sailform_core::maintain::{MaintainSettings, j2_mean_drift};
 use sailform_core::mean::{MeanRates, osculating_to_mean};
 use sailform_core::planner::{OrbitPath, PlannerSettings, SailLimits, SunPath, plan_on};
-use sailform_core::requirement::{RequirementSettings, requirement_for_scenario};
+use sailform_core::requirement::RequirementSettings;
 use sailform_core::scenario::{ObliquityChoice, Scenario, SunFile};
 use sailform_core::shadow::ShadowModel;
 use std::hint::black_box;

@@ -493,6 +493,10 @@ mod _native {
     /// evaluations and the accepted steps.
     #[pyfunction]
     #[pyo3(signature = (elements, end, form, rtol, atol, mu, radius, j2, sail = None, threads = 1))]
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the Python function's keyword arguments, each documented in the stub"
+    )]
     fn propagate<'py>(
         py: Python<'py>,
         elements: Vec<Vec<f64>>,
@@ -585,6 +589,10 @@ mod _native {
     /// planner's: tilts of max_tilt k / tilts from S, k = 1..tilts, in `azimuths` directions).
     #[pyfunction(name = "requirement")]
     #[pyo3(signature = (scenario_json, reflectivity, tolerance = 0.01, bins = 24, tilts = 3, azimuths = 8, max_tilt = std::f64::consts::FRAC_PI_3))]
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the Python function's keyword arguments, each documented in the stub"
+    )]
     fn requirement_py(
         py: Python<'_>,
         scenario_json: &str,
@@ -613,6 +621,10 @@ mod _native {
     /// array, one row per (day, radius, dinc, reflectivity), the last varying fastest.
     #[pyfunction]
     #[pyo3(signature = (days, radii, dincs, reflectivities, year = 2026, shadow = "cylindrical", pressure = SOLAR_PRESSURE, tolerance = 0.01, bins = 24, tilts = 3, azimuths = 8, max_tilt = std::f64::consts::FRAC_PI_3, threads = 0))]
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the Python function's keyword arguments, each documented in the stub"
+    )]
     fn requirement_map<'py>(
         py: Python<'py>,
         days: Vec<f64>,
@@ -657,6 +669,10 @@ mod _native {
     /// values)` as `requirement_map`, angle slowest.
     #[pyfunction]
     #[pyo3(signature = (scenario_json, angles, azimuth, reflectivities, tolerance = 0.01, bins = 24, tilts = 3, azimuths = 8, max_tilt = std::f64::consts::FRAC_PI_3, threads = 0))]
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the Python function's keyword arguments, each documented in the stub"
+    )]
     fn requirement_curve<'py>(
         py: Python<'py>,
         scenario_json: &str,
@@ -685,6 +701,10 @@ mod _native {
     /// each reflectivity: `(columns, values)` as `requirement_map`, scenario slowest.
     #[pyfunction]
     #[pyo3(signature = (grid_json, reflectivities, tolerance = 0.01, bins = 24, tilts = 3, azimuths = 8, max_tilt = std::f64::consts::FRAC_PI_3, threads = 0))]
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the Python function's keyword arguments, each documented in the stub"
+    )]
     fn requirement_grid<'py>(
         py: Python<'py>,
         grid_json: &str,

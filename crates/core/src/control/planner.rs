@@ -543,6 +543,10 @@ fn nodes_sensitivity(
 /// full area over [u1, u2] (mean argument of latitude from the node [rad]) along `orbit`,
 /// with Sun direction `sun` (first order: eq. 1 with gamma = 1 at the orbit's elements; a
 /// from p, q, k by da = (dp + 2 a (q dq + k dk)) / (1 - e²), point by point).
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the physics of one arc: orbit, Sun, pressure, sail, attitude and the arc's two ends"
+)]
 pub fn arc_sensitivity_on(
     mu: f64,
     orbit: &OrbitPath,
@@ -564,6 +568,10 @@ pub fn arc_sensitivity_on(
 ///
 /// # Errors
 /// [`PlanError`] for bad settings or a solver failure.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the frozen-plane form of plan_on, kept for its callers; plan_on's inputs plus the node rate"
+)]
 pub fn plan(
     mu: f64,
     body_radius: f64,
@@ -594,6 +602,10 @@ pub fn plan(
 ///
 /// # Errors
 /// [`PlanError`] for bad settings or a solver failure.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the planner's inputs are independent physical quantities (orbit, Sun, pressure, shadow, sail, target, settings)"
+)]
 pub fn plan_on(
     mu: f64,
     body_radius: f64,
@@ -709,13 +721,21 @@ pub fn plan_on(
     })
 }
 
+/// One column of the QP: (bin, candidate normal, the per-revolution change of the five
+/// elements at A/m0 = 1 m²/kg of the whole bin).
+type Column = (usize, usize, [f64; 5]);
+
+/// What [`run_qp`] returns: the fractions, the status and the solver's status text when it
+/// solved, else that text.
+type QpOutcome = Result<(Vec<f64>, PlanStatus, String), String>;
+
 /// The columns whose normal lies in the cone `allowed` (centre, half-angle [rad]; all when
 /// None), as a mask over `cols` and as a list.
 fn in_cone(
     cols: &[(usize, usize, [f64; 5])],
     normal_of: &dyn Fn(usize) -> Vector3<f64>,
     allowed: Option<(Vector3<f64>, f64)>,
-) -> (Vec<bool>, Vec<(usize, usize, [f64; 5])>) {
+) -> (Vec<bool>, Vec<Column>) {
     let active: Vec<bool> = cols
         .iter()
         .map(|(_, c, _)| {
@@ -865,6 +885,10 @@ pub(crate) struct Columns {
 /// The sensitivities of `nb` equal bins of u along `orbit` for the candidate normals
 /// `cands`, on the lit part of each bin (shadow edges from the circular-orbit estimate of
 /// [`lit_part`], refined on the orbit by [`refine_shadow_edge`]).
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the columns depend on the orbit, the Sun, the pressure, the shadow model, the sail, the candidates and the bins"
+)]
 pub(crate) fn columns(
     mu: f64,
     body_radius: f64,
@@ -1208,7 +1232,7 @@ fn run_qp(
     bvec: &[f64],
     cones: &[SupportedConeT<f64>],
     n: usize,
-) -> Result<Result<(Vec<f64>, PlanStatus, String), String>, PlanError> {
+) -> Result<QpOutcome, PlanError> {
     let mut last = String::new();
     for attempt in 0..2 {
         let mut builder = DefaultSettingsBuilder::default();
@@ -1229,7 +1253,7 @@ fn run_qp(
         let qp_settings = builder
             .build()
             .map_err(|e| PlanError::Setup(format!("{e:?}")))?;
-        let mut solver = DefaultSolver::new(&p_csc, q_vec, &a_csc, &bvec, &cones, qp_settings)
+        let mut solver = DefaultSolver::new(p_csc, q_vec, a_csc, bvec, cones, qp_settings)
             .map_err(|e| PlanError::Setup(format!("{e:?}")))?;
         solver.solve();
         last = format!("{:?}", solver.solution.status);
@@ -1334,6 +1358,10 @@ fn merge_arcs(arcs: Vec<Arc>) -> Vec<Arc> {
     out
 }
 
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the explanation reads every number of the plan"
+)]
 fn explain(
     el: &OrbitElements,
     sun_dir: &Vector3<f64>,

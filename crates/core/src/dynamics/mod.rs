@@ -162,6 +162,10 @@ impl<C: SailControl + ?Sized> Dynamics<'_, C> {
 
     /// The perturbing acceleration's OSC components (F1, F2, F3) [m/s²] at elements
     /// (Omega, i, p, q, k, u) and time t, with its context.
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the Gauss state's five elements and u unpacked, in the hot loop (no struct to build per call)"
+    )]
     pub fn perturbation_osc(
         &self,
         seg: &Segment,
@@ -182,6 +186,10 @@ impl<C: SailControl + ?Sized> Dynamics<'_, C> {
     /// context (position, velocity, Sun, shadow, sail command) is built only when a force
     /// needs it (the sail) or when `want_ctx` asks for it; J2 uses eq. (3) directly.
     #[inline]
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the Gauss state unpacked with its sines and cosines, in the hot loop"
+    )]
     fn perturbation_osc_trig(
         &self,
         seg: &Segment,
@@ -227,6 +235,10 @@ impl<C: SailControl + ?Sized> Dynamics<'_, C> {
     }
 
     #[inline]
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the Gauss state unpacked with its sines and cosines, in the hot loop"
+    )]
     fn context_from_elements(
         &self,
         seg: &Segment,
@@ -261,6 +273,10 @@ impl<C: SailControl + ?Sized> Dynamics<'_, C> {
     }
 
     /// The Gauss equations (1) in u with the exact gamma = 1 - r³/(mu p) F2 sin u cot i.
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "eq. (1) reads the five elements, u and t unpacked, in the hot loop"
+    )]
     pub fn gauss_rates(
         &self,
         seg: &Segment,
@@ -593,6 +609,10 @@ pub fn propagate_gauss_u<C: SailControl + ?Sized>(
 /// Integrates in t from `t0` to `t_end` [s] a state whose argument of latitude (unwrapped)
 /// is `u_of(y)`, splitting at the control law's switches, which are located as roots of
 /// u(t) - u_switch on the dense output and then reached exactly by re-stepping.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the generic t-propagator takes the dynamics, the start and end, the settings, the right-hand side, the u of a state, the position and the callback"
+)]
 fn propagate_in_t<C, F, U, P>(
     control: &C,
     mut rhs: F,

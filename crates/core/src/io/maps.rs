@@ -258,7 +258,6 @@ pub fn sun_angle_curve(
             return Err(invalid("reflectivities", e, "must be in [0, 1]"));
         }
     }
-    let threads = threads;
     let ne = reflectivities.len();
     let d = &base.deputy;
     let rows: Result<Result<Vec<[f64; 17]>, MapError>, PoolError> = in_pool(threads, || {
@@ -332,7 +331,6 @@ pub fn grid(
         }
     }
     let scenarios = grid.scenarios()?;
-    let threads = threads;
     let ne = reflectivities.len();
     let rows: Result<Result<Vec<[f64; 17]>, MapError>, PoolError> = in_pool(threads, || {
         (0..scenarios.len() * ne)
