@@ -79,6 +79,7 @@ fn bench_sweep(c: &mut Criterion) {
         let opts = SweepOptions {
             threads,
             strategies: vec![Strategy::Kept],
+            time_limit: None,
         };
         group.bench_function(format!("threads_{threads}"), |b| {
             b.iter(|| {

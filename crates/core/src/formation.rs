@@ -109,6 +109,9 @@ pub struct Formation {
     pub integrator: Settings,
 }
 
+/// Hard ceiling on a run's sampled rows, whatever the limits.
+const MAX_ROWS: f64 = 4_294_967_296.0;
+
 /// Names of the columns of [`Trajectory::data`], in order, with units.
 pub const COLUMNS: [&str; 21] = [
     "t",
@@ -318,8 +321,14 @@ pub enum FormationError {
     },
 }
 
-/// Progress callback: receives the fraction done in [0, 1]; returns false to stop.
+/// Progress callback: receives the fraction done in [0, 1]; returns false to stop. It is
+/// called at every node passage and every [`WORK_PER_CHECK`] integration steps or samples.
 pub type Progress<'a> = &'a mut dyn FnMut(f64) -> bool;
+
+/// Integration steps plus samples served between two calls of the progress callback (a few
+/// milliseconds of work), so that a stop request is honoured promptly however long a
+/// revolution takes.
+pub const WORK_PER_CHECK: usize = 2048;
 
 impl Formation {
     /// Checks the settings.
@@ -345,6 +354,17 @@ impl Formation {
         };
         if !(self.duration.is_finite() && self.duration > 0.0) {
             return bad("duration", self.duration, "must be finite and > 0 s");
+        }
+        // A hard ceiling on the rows a run could push (the documented, user-settable bounds
+        // are checked where scenarios are resolved, see crate::limits).
+        let rows =
+            self.duration / self.env.body.period(self.chief.a()) * self.samples_per_rev as f64;
+        if !(rows.is_finite() && rows <= MAX_ROWS) {
+            return bad(
+                "duration",
+                self.duration,
+                "asks for more than 2^32 samples (duration / period x samples_per_rev)",
+            );
         }
         if self.samples_per_rev < 4 || self.samples_per_rev > 100_000 {
             return bad(
@@ -453,7 +473,7 @@ fn sample_chief(
     let y0 = Vector6::new(el.raan, el.inc, el.p, el.q, el.k, 0.0);
     let mut solver = Solver::new(settings, el.u, y0)?;
     let period = f.env.body.period(el.a());
-    let cap = ((f.duration / period * 1.1 + 2.0) * f.samples_per_rev as f64) as usize;
+    let cap = crate::limits::reserve_rows(f.duration, period, f.samples_per_rev);
     let mut out = ChiefSamples {
         u: Vec::with_capacity(cap),
         y: Vec::with_capacity(cap),
@@ -472,8 +492,16 @@ fn sample_chief(
         out.y.push(y0);
         j = 1;
     }
+    let mut work = 0usize;
     loop {
         let step: DenseStep<6> = solver.step(&mut rhs, rev_end)?;
+        work += 1;
+        if work >= WORK_PER_CHECK {
+            work = 0;
+            if !progress((step.y1[5] / f.duration).clamp(0.0, 1.0) * 0.3) {
+                return Err(FormationError::Interrupted { t: step.y1[5] });
+            }
+        }
         loop {
             let uj = u_first + j as f64 * du;
             if uj > step.x1 + 1e-12 * uj.abs().max(1.0) {
@@ -494,6 +522,7 @@ fn sample_chief(
             out.u.push(uj);
             out.y.push(y);
             j += 1;
+            work += 1;
         }
         if solver.x() >= rev_end {
             rev_end += TAU;
@@ -736,6 +765,7 @@ fn simulate_with_chief(
     let t_last = chief.y.last().map_or(0.0, |y| y[5]);
     let mut rev_start = (el.u / TAU).floor() * TAU;
     let chief_state = |j: usize| chief.state[j];
+    let (mut work, mut served) = (0usize, 0usize);
 
     'revs: loop {
         let rev_end = rev_start + TAU;
@@ -847,6 +877,17 @@ fn simulate_with_chief(
             while solver.x() < seg.u_end {
                 let stop = shadow.stop().unwrap_or(seg.u_end);
                 let step = solver.step(&mut rhs, stop)?;
+                // Interruptions are checked every few milliseconds of work (steps and
+                // samples served), not only at node passages.
+                work += 1 + (ju + jt).saturating_sub(served);
+                served = ju + jt;
+                if work >= WORK_PER_CHECK {
+                    work = 0;
+                    let t = step.y1[5];
+                    if !progress(0.3 + 0.7 * (t / f.duration).clamp(0.0, 1.0)) {
+                        return Err(FormationError::Interrupted { t });
+                    }
+                }
                 if shadow.check(&mut solver, &step, shadow_pos) {
                     continue;
                 }

@@ -31,6 +31,7 @@ pub mod elements;
 pub mod formation;
 pub mod frames;
 pub mod integrators;
+pub mod limits;
 pub mod maintain;
 pub mod mean;
 pub mod perturbations;

@@ -42,6 +42,7 @@ use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, TAU};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::averaged::SunGeometry;
 use crate::body::{ASTRONOMICAL_UNIT, Body};
@@ -277,6 +278,12 @@ pub enum RequirementError {
     /// A bad scenario.
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
+    /// A bound of [`crate::limits`] is exceeded (too many points or LP columns).
+    #[error("requirement {0}")]
+    Limit(#[from] crate::limits::LimitError),
+    /// The caller's cancel flag was set.
+    #[error("interrupted")]
+    Interrupted,
     /// The LP solver stopped without a solution or a certificate of infeasibility.
     #[error(
         "the requirement LP stopped with status {status}: loosen `tolerance` or use fewer bins"
@@ -360,6 +367,7 @@ fn validate(
     if p.azimuths > 72 {
         return Err(invalid("azimuths", p.azimuths as f64, "must be at most 72"));
     }
+    crate::limits::Limits::default().check_planner("bins", p.bins, p.tilts, p.azimuths)?;
     Ok(())
 }
 
@@ -828,6 +836,24 @@ fn row(
 /// # Errors
 /// [`RequirementError::Invalid`] naming the first bad axis value, or a solver failure.
 pub fn map(spec: &MapSpec) -> Result<MapTable, RequirementError> {
+    map_cancellable(spec, &AtomicBool::new(false))
+}
+
+/// [`map`], stopping with [`RequirementError::Interrupted`] soon after `cancel` is set (it is
+/// read before each point).
+///
+/// # Errors
+/// As [`map`].
+pub fn map_cancellable(spec: &MapSpec, cancel: &AtomicBool) -> Result<MapTable, RequirementError> {
+    crate::limits::Limits::default().check_points(
+        "days x radii x dincs x reflectivities",
+        &[
+            spec.days.len(),
+            spec.radii.len(),
+            spec.dincs.len(),
+            spec.reflectivities.len(),
+        ],
+    )?;
     for &d in &spec.days {
         if !d.is_finite() {
             return Err(invalid("days", d, "must be finite [day of year]"));
@@ -853,7 +879,7 @@ pub fn map(spec: &MapSpec) -> Result<MapTable, RequirementError> {
         }
     }
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(spec.threads)
+        .num_threads(spec.threads.min(crate::limits::MAX_THREADS))
         .build()
         .map_err(|_| {
             invalid(
@@ -872,6 +898,9 @@ pub fn map(spec: &MapSpec) -> Result<MapTable, RequirementError> {
         (0..n)
             .into_par_iter()
             .map(|idx| {
+                if cancel.load(Ordering::Relaxed) {
+                    return Err(RequirementError::Interrupted);
+                }
                 let refl = spec.reflectivities[idx % ne];
                 let dinc = spec.dincs[(idx / ne) % ni];
                 let radius = spec.radii[(idx / (ne * ni)) % nr];
@@ -923,6 +952,35 @@ pub fn sun_angle_curve(
     settings: &RequirementSettings,
     threads: usize,
 ) -> Result<MapTable, RequirementError> {
+    sun_angle_curve_cancellable(
+        base,
+        angles,
+        azimuth,
+        reflectivities,
+        settings,
+        threads,
+        &AtomicBool::new(false),
+    )
+}
+
+/// [`sun_angle_curve`], stopping with [`RequirementError::Interrupted`] soon after `cancel`
+/// is set.
+///
+/// # Errors
+/// As [`sun_angle_curve`].
+pub fn sun_angle_curve_cancellable(
+    base: &RequirementInput,
+    angles: &[f64],
+    azimuth: f64,
+    reflectivities: &[f64],
+    settings: &RequirementSettings,
+    threads: usize,
+    cancel: &AtomicBool,
+) -> Result<MapTable, RequirementError> {
+    crate::limits::Limits::default().check_points(
+        "angles x reflectivities",
+        &[angles.len(), reflectivities.len()],
+    )?;
     for &a in angles {
         if !a.is_finite() {
             return Err(invalid("angles", a, "must be finite [rad]"));
@@ -937,7 +995,7 @@ pub fn sun_angle_curve(
         }
     }
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
+        .num_threads(threads.min(crate::limits::MAX_THREADS))
         .build()
         .map_err(|_| invalid("threads", threads as f64, "could not start the thread pool"))?;
     let ne = reflectivities.len();
@@ -946,6 +1004,9 @@ pub fn sun_angle_curve(
         (0..angles.len() * ne)
             .into_par_iter()
             .map(|idx| {
+                if cancel.load(Ordering::Relaxed) {
+                    return Err(RequirementError::Interrupted);
+                }
                 let refl = reflectivities[idx % ne];
                 let s = sun_at_normal_angle(d.raan, d.inc, angles[idx / ne], azimuth);
                 let inp = RequirementInput {
@@ -1007,6 +1068,29 @@ pub fn grid(
     settings: &RequirementSettings,
     threads: usize,
 ) -> Result<MapTable, RequirementError> {
+    grid_cancellable(
+        grid,
+        reflectivities,
+        settings,
+        threads,
+        &AtomicBool::new(false),
+    )
+}
+
+/// [`grid`], stopping with [`RequirementError::Interrupted`] soon after `cancel` is set.
+///
+/// # Errors
+/// As [`grid`].
+pub fn grid_cancellable(
+    grid: &Grid,
+    reflectivities: &[f64],
+    settings: &RequirementSettings,
+    threads: usize,
+    cancel: &AtomicBool,
+) -> Result<MapTable, RequirementError> {
+    grid.base
+        .limits
+        .check_points("axes x reflectivities", &[grid.len(), reflectivities.len()])?;
     for &e in reflectivities {
         if !(0.0..=1.0).contains(&e) {
             return Err(invalid("reflectivities", e, "must be in [0, 1]"));
@@ -1014,7 +1098,7 @@ pub fn grid(
     }
     let scenarios = grid.scenarios()?;
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
+        .num_threads(threads.min(crate::limits::MAX_THREADS))
         .build()
         .map_err(|_| invalid("threads", threads as f64, "could not start the thread pool"))?;
     let ne = reflectivities.len();
@@ -1022,6 +1106,9 @@ pub fn grid(
         (0..scenarios.len() * ne)
             .into_par_iter()
             .map(|idx| {
+                if cancel.load(Ordering::Relaxed) {
+                    return Err(RequirementError::Interrupted);
+                }
                 let inp = scenario_input(&scenarios[idx / ne], reflectivities[idx % ne])?;
                 let r = requirement(&inp, settings)?;
                 let (c, d) = (&inp.chief, &inp.deputy);

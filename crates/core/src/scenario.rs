@@ -12,14 +12,18 @@ use std::f64::consts::PI;
 use crate::body::{Body, OBLIQUITY_J2000, OBLIQUITY_PAPER, SOLAR_PRESSURE};
 use crate::design::longitudes_from_13a;
 use crate::dynamics::Environment;
-use crate::elements::OrbitElements;
+use crate::elements::{OrbitElements, wrap_pi};
 use crate::formation::{Formation, RunSpec, SailSpec, Strategy};
 use crate::integrators::{Method, Settings};
+use crate::limits::{LimitError, Limits};
 use crate::maintain::MaintainSettings;
 use crate::shadow::ShadowModel;
 use crate::sun::{MEAN_SOLAR_RATE, SunModel, julian_date};
 
 const D2R: f64 = PI / 180.0;
+
+/// Largest Sun rate `sun.rate_deg_per_day` in size [deg/day]: one turn a day.
+const MAX_SUN_RATE_DEG_PER_DAY: f64 = 360.0;
 
 /// Errors of scenario parsing and resolution. Messages name the field and the value.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -37,6 +41,16 @@ pub enum ScenarioError {
         /// What it must satisfy.
         requirement: String,
     },
+}
+
+impl From<LimitError> for ScenarioError {
+    fn from(e: LimitError) -> Self {
+        ScenarioError::Invalid {
+            field: e.field,
+            value: e.value,
+            requirement: e.requirement,
+        }
+    }
 }
 
 fn invalid(field: &str, value: impl std::fmt::Display, requirement: &str) -> ScenarioError {
@@ -103,7 +117,9 @@ pub enum SunFile {
     },
     /// Montenbruck & Gill's analytic ephemeris from an epoch (Julian date, TT).
     Analytic {
-        /// Epoch as "YYYY-MM-DDTHH:MM:SS" (TT).
+        /// Epoch as "YYYY-MM-DDTHH:MM:SS": TT by default (the paper's ephemeris time), UTC
+        /// with a trailing `Z` or ` UTC` (converted to TT with the leap seconds); years
+        /// 1800-2200.
         epoch: Option<String>,
         /// Epoch as a Julian date (TT).
         epoch_jd: Option<f64>,
@@ -442,6 +458,14 @@ pub struct Scenario {
     /// The closed loop (`maintain` strategy).
     #[serde(default, deserialize_with = "maintain_table")]
     pub maintain: MaintainFile,
+    /// Bounds on the work and memory this scenario may ask for ([`Limits`]; omitted fields
+    /// take the defaults listed in [`crate::limits`]).
+    #[serde(default, skip_serializing_if = "is_default_limits")]
+    pub limits: Limits,
+}
+
+fn is_default_limits(l: &Limits) -> bool {
+    *l == Limits::default()
 }
 
 /// The paper's case, `scenarios/paper-2009.toml`, embedded.
@@ -461,38 +485,125 @@ pub struct Resolved {
     pub runs: Vec<RunSpec>,
 }
 
+/// Years an epoch may lie in: the analytic ephemeris of Montenbruck & Gill (sec. 3.3.2) is
+/// a fit to a few centuries about J2000.
+pub const EPOCH_YEARS: std::ops::RangeInclusive<i32> = 1800..=2200;
+
+/// Julian dates (TT) of the first and last instants of [`EPOCH_YEARS`].
+const EPOCH_JD: (f64, f64) = (2_378_496.5, 2_524_958.5);
+
+/// An epoch "YYYY-MM-DD[THH:MM[:SS[.fff]]]" with an optional time scale: no suffix or ` TT`
+/// is Terrestrial Time (the default, as the paper's ephemeris needs), a trailing `Z` or
+/// ` UTC` is UTC, converted to TT with the leap seconds (hifitime). The calendar is checked
+/// (no February 31), the year must be in [`EPOCH_YEARS`]. Returns the Julian date (TT).
 fn parse_epoch(s: &str) -> Result<f64, ScenarioError> {
-    let bad = || {
+    use hifitime::{Epoch, TimeScale};
+    let bad = |why: &str| {
         invalid(
             "sun.epoch",
             format!("{s:?}"),
-            "must be \"YYYY-MM-DDTHH:MM:SS\" (TT)",
+            &format!(
+                "{why}: give \"YYYY-MM-DDTHH:MM:SS\" (TT), with a trailing Z or \" UTC\" for \
+                 UTC, years {}-{}",
+                EPOCH_YEARS.start(),
+                EPOCH_YEARS.end()
+            ),
         )
     };
-    let (date, time) = s.split_once(['T', ' ']).unwrap_or((s, "00:00:00"));
+    let text = s.trim();
+    let (text, scale) = if let Some(t) = text.strip_suffix('Z') {
+        (t, TimeScale::UTC)
+    } else if let Some(t) = text.strip_suffix(" UTC") {
+        (t.trim_end(), TimeScale::UTC)
+    } else if let Some(t) = text.strip_suffix(" TT") {
+        (t.trim_end(), TimeScale::TT)
+    } else {
+        (text, TimeScale::TT)
+    };
+    let (date, time) = text.split_once(['T', ' ']).unwrap_or((text, "00:00:00"));
     let d: Vec<&str> = date.split('-').collect();
-    let tm: Vec<&str> = time.trim_end_matches('Z').split(':').collect();
+    let tm: Vec<&str> = time.split(':').collect();
     if d.len() != 3 || tm.is_empty() || tm.len() > 3 {
-        return Err(bad());
+        return Err(bad("not a date"));
     }
-    let year: i32 = d[0].parse().map_err(|_| bad())?;
-    let month: u32 = d[1].parse().map_err(|_| bad())?;
-    let day: u32 = d[2].parse().map_err(|_| bad())?;
-    let hour: u32 = tm[0].parse().map_err(|_| bad())?;
-    let minute: u32 = tm.get(1).map_or(Ok(0), |x| x.parse()).map_err(|_| bad())?;
+    let num = |x: &str| x.parse::<u32>().map_err(|_| bad("not a date"));
+    let year: i32 = d[0].parse().map_err(|_| bad("not a date"))?;
+    if !EPOCH_YEARS.contains(&year) {
+        return Err(bad("year out of range"));
+    }
+    let (month, day, hour) = (num(d[1])?, num(d[2])?, num(tm[0])?);
+    let minute = tm.get(1).map_or(Ok(0), |x| num(x))?;
     let second: f64 = tm
         .get(2)
         .map_or(Ok(0.0), |x| x.parse())
-        .map_err(|_| bad())?;
-    if !(1..=12).contains(&month)
-        || !(1..=31).contains(&day)
-        || hour > 23
-        || minute > 59
-        || !(0.0..61.0).contains(&second)
-    {
-        return Err(bad());
+        .map_err(|_| bad("not a date"))?;
+    if !(second.is_finite() && (0.0..61.0).contains(&second)) || month > 12 || day > 31 {
+        return Err(bad("not a calendar date"));
     }
-    Ok(julian_date(year, month, day, hour, minute, second))
+    let whole = second.floor();
+    let nanos = ((second - whole) * 1e9).round().min(999_999_999.0) as u32;
+    let small = |v: u32| u8::try_from(v).map_err(|_| bad("not a calendar date"));
+    let epoch = Epoch::maybe_from_gregorian(
+        year,
+        small(month)?,
+        small(day)?,
+        small(hour)?,
+        small(minute)?,
+        whole as u8,
+        nanos,
+        scale,
+    )
+    .map_err(|_| bad("not a calendar date"))?;
+    Ok(match scale {
+        // The Julian date of the calendar fields as they are (the validated numbers).
+        TimeScale::TT => julian_date(year, month, day, hour, minute, second),
+        _ => epoch.to_jde_tt_days(),
+    })
+}
+
+/// Refuses a text longer than [`crate::limits::MAX_TEXT_BYTES`] before parsing it.
+fn check_size(what: &str, text: &str) -> Result<(), ScenarioError> {
+    if text.len() > crate::limits::MAX_TEXT_BYTES {
+        return Err(ScenarioError::Parse(format!(
+            "{what} text is {} bytes, more than the {} bytes a scenario or grid may have",
+            text.len(),
+            crate::limits::MAX_TEXT_BYTES
+        )));
+    }
+    Ok(())
+}
+
+/// A parse error's message with the field path in front (`field `chief.inc_deg`: ...`),
+/// unless the path is the root or the message already names it.
+fn with_path(path: &str, msg: &str) -> String {
+    if path.is_empty() || path == "." || msg.contains(&format!("`{path}`")) {
+        msg.to_string()
+    } else {
+        format!("field `{path}`: {msg}")
+    }
+}
+
+/// Parses JSON text of any serde type (a scenario, a grid) with the field path in the error
+/// and the size limit of [`crate::limits::MAX_TEXT_BYTES`]; `what` names it in messages.
+///
+/// # Errors
+/// [`ScenarioError::Parse`] naming `what`, the field path and the JSON error.
+pub fn parse_json<T: serde::de::DeserializeOwned>(
+    what: &str,
+    text: &str,
+) -> Result<T, ScenarioError> {
+    check_size(what, text)?;
+    let mut de = serde_json::Deserializer::from_str(text);
+    let value: T = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let path = e.path().to_string();
+        ScenarioError::Parse(format!(
+            "{what}: {}",
+            with_path(&path, &e.into_inner().to_string())
+        ))
+    })?;
+    de.end()
+        .map_err(|e| ScenarioError::Parse(format!("{what}: {e}")))?;
+    Ok(value)
 }
 
 fn finite(field: &str, v: f64) -> Result<f64, ScenarioError> {
@@ -509,7 +620,15 @@ impl Scenario {
     /// # Errors
     /// [`ScenarioError::Parse`] with the TOML error (it names unknown fields and the line).
     pub fn from_toml_str(text: &str) -> Result<Self, ScenarioError> {
-        toml::from_str(text).map_err(|e| {
+        check_size("scenario", text)?;
+        let path_err = |e: serde_path_to_error::Error<toml::de::Error>| {
+            let path = e.path().to_string();
+            (path, e.into_inner())
+        };
+        let parsed = toml::Deserializer::parse(text)
+            .map_err(|e| (String::from("."), e))
+            .and_then(|de| serde_path_to_error::deserialize(de).map_err(path_err));
+        parsed.map_err(|(path, e)| {
             // One line: "TOML parse error at line L, column C: <message>".
             let full = e.to_string();
             let head = full.lines().next().unwrap_or("TOML parse error").trim();
@@ -528,7 +647,7 @@ impl Scenario {
                 })
                 .collect();
             let msg = body.join(", ");
-            ScenarioError::Parse(format!("{head}: {msg}"))
+            ScenarioError::Parse(with_path(&path, &format!("{head}: {msg}")))
         })
     }
 
@@ -537,7 +656,14 @@ impl Scenario {
     /// # Errors
     /// [`ScenarioError::Parse`] with the JSON error.
     pub fn from_json_str(text: &str) -> Result<Self, ScenarioError> {
-        serde_json::from_str(text).map_err(|e| ScenarioError::Parse(e.to_string()))
+        check_size("scenario", text)?;
+        let mut de = serde_json::Deserializer::from_str(text);
+        let value: Self = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+            let path = e.path().to_string();
+            ScenarioError::Parse(with_path(&path, &e.into_inner().to_string()))
+        })?;
+        de.end().map_err(|e| ScenarioError::Parse(e.to_string()))?;
+        Ok(value)
     }
 
     /// The paper's case (the embedded `scenarios/paper-2009.toml`).
@@ -594,8 +720,28 @@ impl Scenario {
                 requirement,
             } => invalid(&format!("body.{field}"), value, requirement),
         })?;
+        self.limits.validate()?;
         let chief = self.elements("chief", &self.chief)?;
         let deputy = self.elements("deputy", &self.deputy)?;
+        for (which, s, el) in [
+            ("chief", &self.chief, &chief),
+            ("deputy", &self.deputy, &deputy),
+        ] {
+            crate::limits::check_orbit(el.p, el.e(), body.radius)
+                .map_err(|why| invalid(&format!("{which}.p_m"), s.p_m, &why))?;
+        }
+        if (wrap_pi(chief.inc) < 0.0) != (wrap_pi(deputy.inc) < 0.0) {
+            return Err(invalid(
+                "deputy.inc_deg",
+                self.deputy.inc_deg,
+                &format!(
+                    "must have the sign of chief.inc_deg = {} (both orbits in the same \
+                     representation: negate the inclination and add 180 deg to raan_deg, \
+                     as the paper does)",
+                    self.chief.inc_deg
+                ),
+            ));
+        }
         let obl = |choice: ObliquityChoice, deg: Option<f64>| -> Result<f64, ScenarioError> {
             match deg {
                 Some(d) => Ok(finite("sun.obliquity_deg", d)? * D2R),
@@ -643,6 +789,13 @@ impl Scenario {
             } => {
                 let eps = obl(*obliquity, *obliquity_deg)?;
                 let rate = match rate_deg_per_day {
+                    Some(r) if r.abs() > MAX_SUN_RATE_DEG_PER_DAY => {
+                        return Err(invalid(
+                            "sun.rate_deg_per_day",
+                            r,
+                            "must be at most 360 deg/day in size (the mean rate is 0.98565)",
+                        ));
+                    }
                     Some(r) => finite("sun.rate_deg_per_day", *r)? * D2R / 86_400.0,
                     None => MEAN_SOLAR_RATE,
                 };
@@ -655,7 +808,18 @@ impl Scenario {
             SunFile::Analytic { epoch, epoch_jd } => {
                 let jd = match (epoch, epoch_jd) {
                     (Some(s), None) => parse_epoch(s)?,
-                    (None, Some(jd)) => finite("sun.epoch_jd", *jd)?,
+                    (None, Some(jd)) => {
+                        let jd = finite("sun.epoch_jd", *jd)?;
+                        if !(EPOCH_JD.0..=EPOCH_JD.1).contains(&jd) {
+                            return Err(invalid(
+                                "sun.epoch_jd",
+                                jd,
+                                "must be a Julian date (TT) of the years 1800-2200, in \
+                                 [2378496.5, 2524958.5]",
+                            ));
+                        }
+                        jd
+                    }
                     _ => {
                         return Err(invalid(
                             "sun.epoch",
@@ -692,23 +856,38 @@ impl Scenario {
             ));
         }
         let sim = &self.simulation;
-        let duration = match (sim.duration_periods, sim.duration_days, sim.duration_s) {
-            (Some(n), None, None) => {
-                finite("simulation.duration_periods", n)? * body.period(chief.a())
-            }
-            (None, Some(d), None) => finite("simulation.duration_days", d)? * 86_400.0,
-            (None, None, Some(s)) => finite("simulation.duration_s", s)?,
-            (None, None, None) => 5.0 * body.period(chief.a()),
-            _ => {
-                return Err(invalid(
-                    "simulation.duration_*",
-                    "several",
-                    "give only one of duration_periods, duration_days, duration_s",
-                ));
-            }
-        };
+        let (duration_field, duration_value, duration) =
+            match (sim.duration_periods, sim.duration_days, sim.duration_s) {
+                (Some(n), None, None) => (
+                    "simulation.duration_periods",
+                    n,
+                    finite("simulation.duration_periods", n)? * body.period(chief.a()),
+                ),
+                (None, Some(d), None) => (
+                    "simulation.duration_days",
+                    d,
+                    finite("simulation.duration_days", d)? * 86_400.0,
+                ),
+                (None, None, Some(s)) => (
+                    "simulation.duration_s",
+                    s,
+                    finite("simulation.duration_s", s)?,
+                ),
+                (None, None, None) => (
+                    "simulation.duration_periods",
+                    5.0,
+                    5.0 * body.period(chief.a()),
+                ),
+                _ => {
+                    return Err(invalid(
+                        "simulation.duration_*",
+                        "several",
+                        "give only one of duration_periods, duration_days, duration_s",
+                    ));
+                }
+            };
         if duration <= 0.0 {
-            return Err(invalid("simulation.duration", duration, "must be > 0"));
+            return Err(invalid(duration_field, duration_value, "must be > 0"));
         }
         if !(4..=100_000).contains(&sim.samples_per_rev) {
             return Err(invalid(
@@ -744,7 +923,12 @@ impl Scenario {
             crate::integrators::IntegrationError::InvalidSettings { field, value } => invalid(
                 &format!("integrator.{field}"),
                 value,
-                "tolerances must be finite and > 0, steps finite and >= 0",
+                match field {
+                    "rtol" => "must be finite and >= 2.2e-15 (10 x the unit round-off)",
+                    "atol" => "must be finite and > 0",
+                    "max_steps" => "must be >= 1",
+                    _ => "steps must be finite and >= 0",
+                },
             ),
             other => invalid("integrator", "", &other.to_string()),
         })?;
@@ -755,6 +939,19 @@ impl Scenario {
                 "RK4 needs a fixed step h_init > 0 [rad]",
             ));
         }
+        // Before anything is sized from them: the work and memory the scenario asks for
+        // (each maintain sail is a run of its own).
+        let n_runs = sim.strategies.len() + self.maintain.sails.as_ref().map_or(0, Vec::len);
+        self.limits.check_run(&crate::limits::RunSize {
+            duration_field,
+            duration_value,
+            duration,
+            period: body.period(chief.a()),
+            samples_per_rev: sim.samples_per_rev,
+            runs: n_runs,
+            max_steps: self.integrator.max_steps,
+            h_max: self.integrator.h_max,
+        })?;
         let formation = Formation {
             env: Environment {
                 body,
@@ -779,6 +976,12 @@ impl Scenario {
         // Checked even when the loop does not run, so that a typo does not wait for the day
         // the strategy is switched on.
         let settings = self.maintain.settings()?;
+        self.limits.check_planner(
+            "maintain.bins",
+            settings.planner.bins,
+            settings.planner.tilts,
+            settings.planner.azimuths,
+        )?;
         let variants = self.maintain.sail_variants(s.reflectivity)?;
         let mut runs = Vec::with_capacity(strategies.len() + variants.len());
         for strategy in &strategies {

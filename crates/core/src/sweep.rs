@@ -53,7 +53,13 @@ fn set_path(v: &mut Value, path: &str, x: f64) -> Result<(), ScenarioError> {
             .as_object_mut()
             .ok_or_else(|| bad("is not a field of the scenario"))?;
         if j + 1 == parts.len() {
-            let num = serde_json::Number::from_f64(x).ok_or_else(|| bad("must be finite"))?;
+            // Whole numbers go in as integers, so that integer fields (samples_per_rev,
+            // maintain.bins) can be swept too; float fields read integers as well.
+            let num = if x.fract() == 0.0 && x.abs() < 9.0e15 {
+                serde_json::Number::from(x as i64)
+            } else {
+                serde_json::Number::from_f64(x).ok_or_else(|| bad("must be finite"))?
+            };
             obj.insert((*p).to_string(), Value::Number(num));
             return Ok(());
         }
@@ -73,7 +79,10 @@ fn get_path(v: &Value, path: &str) -> Option<f64> {
 impl Grid {
     /// Number of scenarios.
     pub fn len(&self) -> usize {
-        self.axes.iter().map(|a| a.values.len()).product()
+        self.axes
+            .iter()
+            .try_fold(1usize, |n, a| n.checked_mul(a.values.len()))
+            .unwrap_or(usize::MAX)
     }
 
     /// Whether the grid is empty.
@@ -87,7 +96,10 @@ impl Grid {
     /// # Errors
     /// [`ScenarioError`] for an axis that is not a scenario field.
     pub fn scenarios(&self) -> Result<Vec<Scenario>, ScenarioError> {
-        let base = serde_json::to_value(&self.base).expect("a scenario serialises");
+        let sizes: Vec<usize> = self.axes.iter().map(|a| a.values.len()).collect();
+        self.base.limits.check_points("axes", &sizes)?;
+        let base =
+            serde_json::to_value(&self.base).map_err(|e| ScenarioError::Parse(e.to_string()))?;
         let n = self.len();
         let mut out = Vec::with_capacity(n);
         for idx in 0..n {
@@ -114,8 +126,13 @@ impl Grid {
                 let ci = get_path(&v, "chief.inc_deg").unwrap_or(0.0);
                 set_path(&mut v, "deputy.inc_deg", ci + d)?;
             }
-            let s: Scenario =
-                serde_json::from_value(v).map_err(|e| ScenarioError::Parse(e.to_string()))?;
+            let s: Scenario = serde_path_to_error::deserialize(v).map_err(|e| {
+                ScenarioError::Parse(format!(
+                    "grid point {idx}: field `{}`: {}",
+                    e.path(),
+                    e.inner()
+                ))
+            })?;
             out.push(s);
         }
         Ok(out)
@@ -130,6 +147,10 @@ pub struct SweepOptions {
     /// Strategies to run for every scenario (the scenarios' own `simulation.strategies` are
     /// not used by sweeps).
     pub strategies: Vec<Strategy>,
+    /// Wall-clock limit of one scenario [s] (None: no limit); a scenario that takes longer
+    /// stops within a few milliseconds of it and is a row with the error.
+    #[serde(default)]
+    pub time_limit: Option<f64>,
 }
 
 impl Default for SweepOptions {
@@ -137,6 +158,7 @@ impl Default for SweepOptions {
         SweepOptions {
             threads: 0,
             strategies: vec![Strategy::NoSail, Strategy::Kept],
+            time_limit: None,
         }
     }
 }
@@ -255,13 +277,31 @@ fn run_one(
         design.along_track_equal_time_per_rev,
         design.along_track_equal_u_no_sail_per_rev,
     ]);
-    let mut progress = |_: f64| !cancel.load(Ordering::Relaxed);
+    let mut timed_out = false;
+    let mut progress = |_: f64| {
+        if cancel.load(Ordering::Relaxed) {
+            return false;
+        }
+        match opts.time_limit {
+            Some(limit) if started.elapsed().as_secs_f64() > limit => {
+                timed_out = true;
+                false
+            }
+            _ => true,
+        }
+    };
     // Trajectories are needed only for the "worse than no sail" comparison, and only while
     // this scenario runs.
     let runs: Vec<Run> = match simulate_all(f, &opts.strategies, true, &mut progress) {
         Ok(r) => r,
         Err(e) => {
-            let mut row = fail(e.to_string());
+            let msg = match opts.time_limit {
+                Some(limit) if timed_out => {
+                    format!("time limit of {limit} s per scenario exceeded ({e})")
+                }
+                _ => e.to_string(),
+            };
+            let mut row = fail(msg);
             row.values[..DESIGN_COLUMNS.len()].copy_from_slice(&values);
             return row;
         }
@@ -331,6 +371,12 @@ pub enum SweepError {
         /// The reason.
         message: String,
     },
+    /// The time limit is not a finite positive number of seconds.
+    #[error("sweep time_limit = {value} is invalid: must be finite and > 0 s")]
+    TimeLimit {
+        /// The value [s].
+        value: f64,
+    },
 }
 
 /// Runs `scenarios` in parallel. `done` counts finished scenarios (for progress bars);
@@ -345,8 +391,20 @@ pub fn sweep(
     done: &AtomicUsize,
     cancel: &AtomicBool,
 ) -> Result<SweepResult, SweepError> {
+    // More threads than scenarios or than MAX_THREADS only cost memory.
+    let threads = match opts.threads {
+        0 => 0,
+        n => n
+            .min(crate::limits::MAX_THREADS)
+            .min(scenarios.len().max(1)),
+    };
+    if let Some(limit) = opts.time_limit
+        && !(limit.is_finite() && limit > 0.0)
+    {
+        return Err(SweepError::TimeLimit { value: limit });
+    }
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.threads)
+        .num_threads(threads)
         .build()
         .map_err(|e| SweepError::ThreadPool {
             threads: opts.threads,
@@ -365,7 +423,28 @@ pub fn sweep(
                 if cancel.load(Ordering::Relaxed) {
                     return None;
                 }
-                let row = run_one(i, s, opts, cancel);
+                // A panic is a bug; as a last defence it becomes this row's error and the
+                // other rows are kept.
+                let row = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    run_one(i, s, opts, cancel)
+                }))
+                .unwrap_or_else(|payload| {
+                    let msg = payload
+                        .downcast_ref::<&str>()
+                        .map(|m| (*m).to_string())
+                        .or_else(|| payload.downcast_ref::<String>().cloned())
+                        .unwrap_or_default();
+                    SweepRow {
+                        index: i,
+                        error: Some(format!(
+                            "internal error in sailform-core (a bug: please report this \
+                             scenario): {msg}"
+                        )),
+                        strategies: labels.clone(),
+                        values: vec![f64::NAN; SweepRow::column_names(&labels).len()],
+                        wall_time: 0.0,
+                    }
+                });
                 if cancel.load(Ordering::Relaxed)
                     && row
                         .error

@@ -93,5 +93,6 @@ fn bad_input_names_the_field() {
 #[test]
 fn mixed_representations_are_refused() {
     let text = paper_with("inc_deg = -69.8", "inc_deg = 69.8");
-    assert!(err_of(&text).contains("different"), "{}", err_of(&text));
+    let e = err_of(&text);
+    assert!(e.contains("deputy.inc_deg") && e.contains("sign"), "{e}");
 }

@@ -38,6 +38,13 @@ create_exception!(
 );
 create_exception!(
     sailform,
+    InfeasibleError,
+    DesignError,
+    "The design at t = 0 cannot work (the Sun in the orbit plane, a sail too small, ...) and a \
+     strategy would fly it: the input is valid, the formation cannot be held this way."
+);
+create_exception!(
+    sailform,
     BodyError,
     PyValueError,
     "The central body's constants are out of range; the message names the constant."
@@ -48,6 +55,14 @@ create_exception!(
     PyRuntimeError,
     "The numerical integration failed (step budget exhausted, step size too small, \
      non-finite state)."
+);
+
+create_exception!(
+    sailform,
+    InternalError,
+    PyRuntimeError,
+    "A bug in sailform-core was caught at the binding boundary (a Rust panic); the message \
+     names what was being done. Please report the input."
 );
 
 /// Every core error the bindings can meet.
@@ -139,9 +154,8 @@ pub fn to_py_err(err: impl Into<CoreError>) -> PyErr {
         | C::Formation(F::Design(CoreDesignError::Elements(_)))
         | C::Formation(F::Propagation(PropagationError::Elements(_)))
         | C::Propagation(PropagationError::Elements(_)) => ElementsError::new_err(msg),
-        C::Design(_) | C::Formation(F::Design(_)) | C::Formation(F::Infeasible { .. }) => {
-            DesignError::new_err(msg)
-        }
+        C::Formation(F::Infeasible { .. }) => InfeasibleError::new_err(msg),
+        C::Design(_) | C::Formation(F::Design(_)) => DesignError::new_err(msg),
         C::Body(_) => BodyError::new_err(msg),
         C::Formation(F::Integration(CoreIntegrationError::InvalidSettings { .. }))
         | C::Propagation(PropagationError::Integration(CoreIntegrationError::InvalidSettings {
@@ -155,10 +169,13 @@ pub fn to_py_err(err: impl Into<CoreError>) -> PyErr {
         C::Formation(F::Controller(_)) => IntegrationError::new_err(msg),
         C::Formation(F::Interrupted { .. }) => PyKeyboardInterrupt::new_err(msg),
         C::Propagation(_) => IntegrationError::new_err(msg),
+        C::Sweep(SweepError::TimeLimit { .. }) => PyValueError::new_err(msg),
         C::Sweep(_) => PyRuntimeError::new_err(msg),
         C::Requirement(RequirementError::Invalid { .. }) => PyValueError::new_err(msg),
         C::Requirement(RequirementError::Elements { .. }) => ElementsError::new_err(msg),
         C::Requirement(RequirementError::Scenario(_)) => ScenarioError::new_err(msg),
         C::Requirement(RequirementError::Solver { .. }) => PyRuntimeError::new_err(msg),
+        C::Requirement(RequirementError::Limit(_)) => ScenarioError::new_err(msg),
+        C::Requirement(RequirementError::Interrupted) => PyKeyboardInterrupt::new_err(msg),
     }
 }

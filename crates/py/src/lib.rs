@@ -10,6 +10,7 @@
 
 mod convert;
 mod error;
+mod guard;
 mod sweep;
 
 /// The native module behind the `sailform` package.
@@ -45,7 +46,20 @@ mod _native {
     };
 
     #[pymodule_export]
-    use crate::error::{BodyError, DesignError, ElementsError, IntegrationError, ScenarioError};
+    use crate::error::{
+        BodyError, DesignError, ElementsError, InfeasibleError, IntegrationError, InternalError,
+        ScenarioError,
+    };
+    use crate::guard::{guarded, interruptible};
+
+    /// Loads NumPy's C API once at import (a Ctrl-C during its first, lazy load would be a
+    /// panic) and installs the quiet panic hook of [`crate::guard`].
+    #[pymodule_init]
+    fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
+        crate::guard::install_panic_hook();
+        let _ = PyArray1::<f64>::zeros(m.py(), 0, false);
+        Ok(())
+    }
 
     type Tuple5 = (f64, f64, f64, f64, f64);
     /// What `sweep` returns: columns, values, index, errors, wall times, cancelled.
@@ -68,10 +82,12 @@ mod _native {
     /// What the requirement tables return: column names and an (n_rows, n_columns) array.
     type TableOut<'py> = (Vec<&'static str>, Bound<'py, PyArray2<f64>>);
 
-    fn table_to_py(py: Python<'_>, t: MapTable) -> TableOut<'_> {
-        let array = Array2::from_shape_vec((t.n_rows, MAP_COLUMNS.len()), t.values)
-            .expect("every map row has one value per column");
-        (MAP_COLUMNS.to_vec(), array.into_pyarray(py))
+    fn table_to_py(py: Python<'_>, t: MapTable) -> PyResult<TableOut<'_>> {
+        let array =
+            Array2::from_shape_vec((t.n_rows, MAP_COLUMNS.len()), t.values).map_err(|e| {
+                pyo3::exceptions::PyRuntimeError::new_err(format!("map table shape: {e}"))
+            })?;
+        Ok((MAP_COLUMNS.to_vec(), array.into_pyarray(py)))
     }
 
     /// The LP's settings: `tolerance`, `bins` u-bins, and the reflective sail's candidate
@@ -116,6 +132,13 @@ mod _native {
             .map_err(to_py_err)
     }
 
+    /// The default bounds of `sailform_core::limits::Limits` as JSON text (the fields of a
+    /// scenario's `[limits]` table).
+    #[pyfunction]
+    fn default_limits() -> PyResult<String> {
+        to_json(&sailform_core::limits::Limits::default())
+    }
+
     /// Version of the native core.
     #[pyfunction]
     fn version() -> &'static str {
@@ -132,6 +155,13 @@ mod _native {
     /// returns it as normalised JSON text (degrees, as in files).
     #[pyfunction]
     fn parse_scenario(text: &str, fmt: &str) -> PyResult<String> {
+        guarded(
+            || "parsing a scenario".into(),
+            || parse_scenario_inner(text, fmt),
+        )
+    }
+
+    fn parse_scenario_inner(text: &str, fmt: &str) -> PyResult<String> {
         let scenario = match fmt {
             "toml" => Scenario::from_toml_str(text),
             "json" => Scenario::from_json_str(text),
@@ -149,14 +179,20 @@ mod _native {
     /// The resolved scenario (SI units and radians) as JSON text: name, formation, strategies.
     #[pyfunction]
     fn resolve_scenario(scenario_json: &str) -> PyResult<String> {
-        to_json(&resolved(scenario_json)?)
+        guarded(
+            || "resolving a scenario".into(),
+            || to_json(&resolved(scenario_json)?),
+        )
     }
 
     /// The design report at t = 0 for a scenario (JSON text in, JSON text out).
     #[pyfunction]
     fn design(scenario_json: &str) -> PyResult<String> {
         let r = resolved(scenario_json)?;
-        to_json(&r.formation.design().map_err(to_py_err)?)
+        guarded(
+            || format!("designing scenario {:?}", r.name),
+            || to_json(&r.formation.design().map_err(to_py_err)?),
+        )
     }
 
     /// Simulates every strategy of a scenario.
@@ -178,29 +214,37 @@ mod _native {
     ) -> PyResult<(String, Vec<Bound<'py, PyArray2<f64>>>)> {
         let r = resolved(scenario_json)?;
         let mut stashed: Option<PyErr> = None;
-        let outcome = py.detach(|| {
-            let mut callback = |fraction: f64| -> bool {
-                Python::attach(|py| {
-                    let result = py.check_signals().and_then(|()| match &progress {
-                        Some(cb) => cb.call1(py, (fraction,)).map(drop),
-                        None => Ok(()),
-                    });
-                    match result {
-                        Ok(()) => true,
-                        Err(e) => {
-                            stashed = Some(e);
-                            false
-                        }
-                    }
-                })
-            };
-            // Trajectories are always kept here: the comparison needs them, and the core
-            // fills the buffer either way.
-            formation::simulate_runs(&r.formation, &r.runs, true, &mut callback).map(|runs| {
-                let comparison = formation::compare(&runs, r.formation.samples_per_rev);
-                (runs, comparison)
-            })
-        });
+        let name = r.name.clone();
+        let outcome = guarded(
+            || format!("simulating scenario {name:?}"),
+            || {
+                Ok(py.detach(|| {
+                    let mut callback = |fraction: f64| -> bool {
+                        Python::attach(|py| {
+                            let result = py.check_signals().and_then(|()| match &progress {
+                                Some(cb) => cb.call1(py, (fraction,)).map(drop),
+                                None => Ok(()),
+                            });
+                            match result {
+                                Ok(()) => true,
+                                Err(e) => {
+                                    stashed = Some(e);
+                                    false
+                                }
+                            }
+                        })
+                    };
+                    // Trajectories are always kept here: the comparison needs them, and the core
+                    // fills the buffer either way.
+                    formation::simulate_runs(&r.formation, &r.runs, true, &mut callback).map(
+                        |runs| {
+                            let comparison = formation::compare(&runs, r.formation.samples_per_rev);
+                            (runs, comparison)
+                        },
+                    )
+                }))
+            },
+        )?;
         let (mut runs, comparison) = match outcome {
             Ok(x) => x,
             Err(FormationError::Interrupted { .. }) if stashed.is_some() => {
@@ -427,26 +471,34 @@ mod _native {
     /// row's wall time [s], and whether the sweep stopped early. Rows are in input order
     /// and bit-identical for any thread count.
     ///
+    /// `time_limit` [s] bounds each scenario's wall time: one that takes longer is a row with
+    /// the error.
+    ///
     /// About every 50 ms the calling thread calls `progress(done, total)` (if given) and
     /// checks for signals. Ctrl-C, or a `KeyboardInterrupt` raised by `progress`, stops the
     /// sweep promptly (running scenarios stop at their next revolution) and returns the rows
     /// finished so far with `cancelled = True`; any other exception raised by `progress`
     /// stops it too and is re-raised.
     #[pyfunction]
-    #[pyo3(signature = (scenarios_json, threads, strategies, progress = None))]
+    #[pyo3(signature = (scenarios_json, threads, strategies, progress = None, time_limit = None))]
     fn sweep<'py>(
         py: Python<'py>,
         scenarios_json: Vec<String>,
         threads: usize,
         strategies: Vec<String>,
         progress: Option<Py<PyAny>>,
+        time_limit: Option<f64>,
     ) -> PyResult<SweepOut<'py>> {
         let scenarios = scenarios_from_py(&scenarios_json)?;
         let opts = SweepOptions {
             threads,
             strategies: strategies_from_py(&strategies)?,
+            time_limit,
         };
-        let result = run_sweep(py, &scenarios, &opts, progress.as_ref())?;
+        let result = guarded(
+            || format!("sweeping {} scenarios", scenarios.len()),
+            || run_sweep(py, &scenarios, &opts, progress.as_ref()),
+        )?;
         let n_cols = result.columns.len();
         let n_rows = result.rows.len();
         let mut values = Vec::with_capacity(n_rows * n_cols);
@@ -459,8 +511,9 @@ mod _native {
             errors.push(row.error);
             wall.push(row.wall_time);
         }
-        let values = Array2::from_shape_vec((n_rows, n_cols), values)
-            .expect("every sweep row has one value per column");
+        let values = Array2::from_shape_vec((n_rows, n_cols), values).map_err(|e| {
+            pyo3::exceptions::PyRuntimeError::new_err(format!("sweep table shape: {e}"))
+        })?;
         Ok((
             result.columns,
             values.into_pyarray(py),
@@ -475,13 +528,19 @@ mod _native {
     /// `{"base": scenario, "axes": [{"field": "deputy.inc_deg", "values": [...]}, ...]}`.
     #[pyfunction]
     fn expand_grid(grid_json: &str) -> PyResult<Vec<String>> {
-        let grid: Grid = serde_json::from_str(grid_json).map_err(|e| {
-            to_py_err(sailform_core::scenario::ScenarioError::Parse(format!(
-                "grid: {e}"
-            )))
-        })?;
-        let scenarios = grid.scenarios().map_err(to_py_err)?;
-        Ok(scenarios.iter().map(Scenario::to_json).collect())
+        guarded(
+            || "expanding a grid".into(),
+            || {
+                let grid = grid_from_json(grid_json)?;
+                let scenarios = grid.scenarios().map_err(to_py_err)?;
+                Ok(scenarios.iter().map(Scenario::to_json).collect())
+            },
+        )
+    }
+
+    /// A grid from JSON text, its size and parse errors as `ScenarioError`s with the path.
+    fn grid_from_json(grid_json: &str) -> PyResult<Grid> {
+        sailform_core::scenario::parse_json::<Grid>("grid", grid_json).map_err(to_py_err)
     }
 
     /// Propagates single satellites from the paper's elements (raan, inc, p, q, k, u), one
@@ -537,7 +596,10 @@ mod _native {
                     pressure,
                 },
             );
-        let ends = propagate_batch(py, &els, end, form, &settings, body, sail, threads)?;
+        let ends = guarded(
+            || format!("propagating {} orbits", els.len()),
+            || propagate_batch(py, &els, end, form, &settings, body, sail, threads),
+        )?;
         let n = ends.len();
         let mut states = Vec::with_capacity(6 * n);
         let (mut t, mut evals, mut steps) = (
@@ -551,8 +613,9 @@ mod _native {
             evals.push(n_evals as i64);
             steps.push(n_accepted as i64);
         }
-        let states =
-            Array2::from_shape_vec((n, 6), states).expect("every end state has 6 components");
+        let states = Array2::from_shape_vec((n, 6), states).map_err(|e| {
+            pyo3::exceptions::PyRuntimeError::new_err(format!("state table shape: {e}"))
+        })?;
         Ok((
             states.into_pyarray(py),
             t.into_pyarray(py),
@@ -588,9 +651,10 @@ mod _native {
     ) -> PyResult<String> {
         let scenario = Scenario::from_json_str(scenario_json).map_err(to_py_err)?;
         let settings = requirement_settings(tolerance, bins, tilts, azimuths, max_tilt);
-        let r = py
-            .detach(|| requirement::requirement_for_scenario(&scenario, reflectivity, &settings))
-            .map_err(to_py_err)?;
+        let r = interruptible(py, "computing a requirement", |_| {
+            requirement::requirement_for_scenario(&scenario, reflectivity, &settings)
+        })?
+        .map_err(to_py_err)?;
         to_json(&r)
     }
 
@@ -637,8 +701,11 @@ mod _native {
             settings: requirement_settings(tolerance, bins, tilts, azimuths, max_tilt),
             threads,
         };
-        let t = py.detach(|| requirement::map(&spec)).map_err(to_py_err)?;
-        Ok(table_to_py(py, t))
+        let t = interruptible(py, "computing a requirement map", |cancel| {
+            requirement::map_cancellable(&spec, cancel)
+        })?
+        .map_err(to_py_err)?;
+        table_to_py(py, t)
     }
 
     /// The requirement of a scenario's formation (at t = 0, elements taken as mean elements)
@@ -663,20 +730,20 @@ mod _native {
     ) -> PyResult<TableOut<'py>> {
         let scenario = Scenario::from_json_str(scenario_json).map_err(to_py_err)?;
         let settings = requirement_settings(tolerance, bins, tilts, azimuths, max_tilt);
-        let t = py
-            .detach(|| {
-                let base = requirement::scenario_input(&scenario, 0.0)?;
-                requirement::sun_angle_curve(
-                    &base,
-                    &angles,
-                    azimuth,
-                    &reflectivities,
-                    &settings,
-                    threads,
-                )
-            })
-            .map_err(to_py_err)?;
-        Ok(table_to_py(py, t))
+        let t = interruptible(py, "computing a Sun-angle curve", |cancel| {
+            let base = requirement::scenario_input(&scenario, 0.0)?;
+            requirement::sun_angle_curve_cancellable(
+                &base,
+                &angles,
+                azimuth,
+                &reflectivities,
+                &settings,
+                threads,
+                cancel,
+            )
+        })?
+        .map_err(to_py_err)?;
+        table_to_py(py, t)
     }
 
     /// The requirement of every scenario of a sweep grid (JSON text, as `expand_grid`) for
@@ -694,15 +761,12 @@ mod _native {
         max_tilt: f64,
         threads: usize,
     ) -> PyResult<TableOut<'py>> {
-        let grid: Grid = serde_json::from_str(grid_json).map_err(|e| {
-            to_py_err(sailform_core::scenario::ScenarioError::Parse(format!(
-                "grid: {e}"
-            )))
-        })?;
+        let grid = grid_from_json(grid_json)?;
         let settings = requirement_settings(tolerance, bins, tilts, azimuths, max_tilt);
-        let t = py
-            .detach(|| requirement::grid(&grid, &reflectivities, &settings, threads))
-            .map_err(to_py_err)?;
-        Ok(table_to_py(py, t))
+        let t = interruptible(py, "computing a requirement grid", |cancel| {
+            requirement::grid_cancellable(&grid, &reflectivities, &settings, threads, cancel)
+        })?
+        .map_err(to_py_err)?;
+        table_to_py(py, t)
     }
 }

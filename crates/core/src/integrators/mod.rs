@@ -480,6 +480,9 @@ const H_MIN_REL: f64 = 1e-14;
 /// Absolute floor of the step magnitude.
 const H_MIN_ABS: f64 = 1e-300;
 
+/// Smallest relative tolerance, 10 x the unit round-off (Hairer's DOP853 refuses less).
+pub const MIN_RTOL: f64 = 10.0 * f64::EPSILON;
+
 /// `y + h * sum_j a_j k_j`, skipping zero coefficients (allocation-free).
 #[inline]
 pub(crate) fn lincomb<const N: usize>(
@@ -507,15 +510,21 @@ impl Settings {
     /// Checks the settings as [`Solver::new`] does.
     ///
     /// # Errors
-    /// [`IntegrationError::InvalidSettings`] naming the first offending field: `rtol` or `atol`
-    /// not finite and > 0, `h_max` negative or NaN, `h_init` negative or not finite, or
+    /// [`IntegrationError::InvalidSettings`] naming the first offending field: `rtol` not
+    /// finite and >= [`MIN_RTOL`], `max_steps` = 0, `atol` not finite and > 0, `h_max`
+    /// negative or NaN, `h_init` negative or not finite, or
     /// `h_init` not > 0 with [`Method::Rk4`].
     pub fn validate(&self) -> Result<(), IntegrationError> {
         let bad = |field: &'static str, value: f64| {
             Err(IntegrationError::InvalidSettings { field, value })
         };
-        if !(self.rtol > 0.0 && self.rtol.is_finite()) {
+        // Hairer's DOP853 refuses rtol <= 10 uround: below it the error test compares
+        // round-off with round-off and the step shrinks to nothing.
+        if !(self.rtol >= MIN_RTOL && self.rtol.is_finite()) {
             return bad("rtol", self.rtol);
+        }
+        if self.max_steps == 0 {
+            return bad("max_steps", 0.0);
         }
         if !(self.atol > 0.0 && self.atol.is_finite()) {
             return bad("atol", self.atol);
