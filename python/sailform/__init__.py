@@ -18,7 +18,9 @@ from ._native import (
     BodyError,
     DesignError,
     ElementsError,
+    InfeasibleError,
     IntegrationError,
+    InternalError,
     ScenarioError,
 )
 from ._native import version as _version
@@ -141,5 +143,7 @@ __all__ = [
     "DesignError",
     "BodyError",
     "IntegrationError",
+    "InfeasibleError",
+    "InternalError",
     "__version__",
 ]

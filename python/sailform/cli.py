@@ -11,15 +11,26 @@ from __future__ import annotations
 
 import argparse
 import csv
+import errno
 import json
 import math
+import os
+import signal
 import sys
+import threading
 import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from ._native import BodyError, DesignError, ElementsError, IntegrationError, ScenarioError
+from ._native import (
+    BodyError,
+    DesignError,
+    ElementsError,
+    InfeasibleError,
+    IntegrationError,
+    ScenarioError,
+)
 from .maintain import maintain
 from .report import format_design, format_rows, paper_rows, write_csv, write_json
 from .results import SimulationResult
@@ -534,24 +545,109 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+MAX_THREADS = 256
+"""Largest ``--threads`` accepted (the core's bound on worker threads)."""
+
+
+def _check_args(args: argparse.Namespace) -> None:
+    """Refuse bad ``--threads`` and unusable ``--out`` paths before any work starts."""
+    threads = getattr(args, "threads", None)
+    if isinstance(threads, int) and not 0 <= threads <= MAX_THREADS:
+        raise ValueError(
+            f"--threads: `threads` = {threads} is invalid: must be in [0, {MAX_THREADS}] "
+            "(0: one per core)"
+        )
+    command = getattr(args, "command", None)
+    for option in ("out", "json"):
+        value = getattr(args, option, None)
+        if not isinstance(value, (str, os.PathLike)):
+            continue
+        path = Path(value)
+        if command == "sweep":  # a file to write
+            if path.is_dir():
+                raise ValueError(f"--{option} {path} is a folder: give a file name")
+            parent = path.parent
+            if not parent.is_dir():
+                raise ValueError(f"--{option} {path}: the folder {parent} does not exist")
+            if not os.access(parent, os.W_OK):
+                raise ValueError(f"--{option} {path}: the folder {parent} is not writable")
+        elif option == "out":  # a folder to fill
+            if path.exists() and not path.is_dir():
+                raise ValueError(f"--out {path} exists and is not a folder")
+            path.mkdir(parents=True, exist_ok=True)
+            if not os.access(path, os.W_OK):
+                raise ValueError(f"--out {path} is not writable")
+
+
+def _os_error(e: OSError) -> tuple[str, int]:
+    """One line and the exit code for an OSError: 1 for a full disk or an I/O failure, 2 for a
+    path the user gave that cannot be used."""
+    what = e.strerror or str(e) or type(e).__name__
+    where = f": {e.filename}" if e.filename else ""
+    code = 1 if e.errno in (errno.ENOSPC, errno.EDQUOT, errno.EIO, errno.ENOMEM) else 2
+    return f"{what}{where}", code
+
+
+def _on_sigterm(signum: int, frame: Any) -> None:
+    """SIGTERM stops like Ctrl-C: a sweep keeps its finished rows."""
+    raise KeyboardInterrupt
+
+
+def _error(message: str) -> None:
+    """One line on stderr (newlines in the message folded)."""
+    line = " ".join(str(message).split())
+    print(f"sailform: error: {line}", file=sys.stderr)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit code."""
+    """Run the command line; returns the exit code.
+
+    Every failure is one line on stderr and an exit code: 2 bad input (a bad file, value,
+    option or path), 1 the work cannot be done or failed (an infeasible design, a failed
+    integration, a full disk, an internal error), 130 interrupted (Ctrl-C or SIGTERM).
+    """
     args = build_parser().parse_args(argv)
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
+        _check_args(args)
         code: int = args.func(args)
+        sys.stdout.flush()
         return code
-    except _BAD_INPUT as e:
-        print(f"sailform: error: {e}", file=sys.stderr)
-        return 2
-    except OSError as e:
-        print(f"sailform: error: {e.strerror or e}: {e.filename}", file=sys.stderr)
-        return 2
-    except IntegrationError as e:
-        print(f"sailform: error: integration failed: {e}", file=sys.stderr)
-        return 1
     except KeyboardInterrupt:
         print("\nsailform: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # The reader went away (`sailform ... | head`): stop quietly.
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+        except (OSError, ValueError):
+            pass
+        return 1
+    except InfeasibleError as e:
+        _error(f"the design cannot work: {e}")
+        return 1
+    except (*_BAD_INPUT, ValueError, RecursionError) as e:
+        _error(str(e) if not isinstance(e, RecursionError) else "input nested too deeply")
+        return 2
+    except OSError as e:
+        line, code = _os_error(e)
+        _error(line)
+        return code
+    except IntegrationError as e:
+        _error(f"integration failed: {e}")
+        return 1
+    except MemoryError:
+        _error("out of memory: lower the sizes, or raise the [limits] a scenario sets")
+        return 1
+    except Exception as e:  # the last line of defence: one line, never a traceback
+        _error(f"{type(e).__name__}: {e}")
+        return 1
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

@@ -119,6 +119,12 @@ def _segments(points: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndar
     return np.stack([points[start], points[start + 1]], axis=1), start
 
 
+def _plain_text(text: str) -> str:
+    """``text`` (a scenario name) with ``$`` escaped, so that matplotlib shows it as typed
+    instead of parsing it as mathtext."""
+    return text.replace("$", r"\$")
+
+
 def _stride_note(k: int) -> str:
     return "" if k == 1 else f", every {k}th rev. drawn"
 
@@ -565,7 +571,7 @@ def save_figures(
     for r in runs:
         label = r.strategy
         title = (
-            f"{result.name or 'scenario'}, {label}: "
+            f"{_plain_text(result.name or 'scenario')}, {label}: "
             f"{_drift_line(r, 'equal_u')}; {_drift_line(r, 'equal_time')}"
         )
         save(
@@ -573,7 +579,9 @@ def save_figures(
             f"relative_motion_{label}.png",
         )
         save(
-            figure_trajectory_3d(r, spr, title=f"{result.name or 'scenario'}, {label}"),
+            figure_trajectory_3d(
+                r, spr, title=f"{_plain_text(result.name or 'scenario')}, {label}"
+            ),
             f"trajectory_3d_{label}.png",
         )
         if r.strategy != "no_sail":
@@ -581,7 +589,7 @@ def save_figures(
                 figure_sail_acceleration(
                     r,
                     samples_per_rev=spr,
-                    title=f"{result.name or 'scenario'}, {label}: sail acceleration",
+                    title=f"{_plain_text(result.name or 'scenario')}, {label}: sail acceleration",
                 ),
                 f"sail_acceleration_{label}.png",
             )
@@ -803,7 +811,7 @@ def figure_maintain_comparison(result: MaintainResult) -> Figure:
     ax.set_xlabel("time [days]")
     ax.set_ylabel("largest |deviation| component per revolution [m]")
     ax.set_title(
-        f"{result.name or 'scenario'}: equal-time separation, deviation from "
+        f"{_plain_text(result.name or 'scenario')}: equal-time separation, deviation from "
         f"revolution 1, {result.duration_days:.1f} days",
         fontsize=9,
     )
@@ -837,9 +845,9 @@ def save_maintain_figures(
     written: list[Path] = []
     for label, o in result.outcomes.items():
         path = out / f"{label}.png"
-        figure_maintain_outcome(o, title=f"{result.name or 'scenario'}, {label}").savefig(
-            path, dpi=dpi
-        )
+        figure_maintain_outcome(
+            o, title=f"{_plain_text(result.name or 'scenario')}, {label}"
+        ).savefig(path, dpi=dpi)
         written.append(path)
     path = out / "comparison.png"
     figure_maintain_comparison(result).savefig(path, dpi=dpi)

@@ -22,6 +22,46 @@ from ._native import ScenarioError
 __all__ = ["Scenario", "ScenarioLike", "load_scenario", "paper_scenario", "as_scenario"]
 
 
+MAX_FILE_BYTES = 1 << 20
+"""Largest scenario or grid file read [bytes] (1 MiB; scenario files are a few kB)."""
+
+
+def read_text(path: str | os.PathLike[str], what: str = "scenario file") -> str:
+    """The UTF-8 text of a scenario or grid file, refusing a file over :data:`MAX_FILE_BYTES`
+    or one that is not UTF-8 text with a :class:`ScenarioError` naming it."""
+    p = Path(path)
+    size = p.stat().st_size
+    if size > MAX_FILE_BYTES:
+        raise ScenarioError(
+            f"{what} {p} is {size} bytes, more than the {MAX_FILE_BYTES} bytes allowed"
+        )
+    data = p.read_bytes()
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise ScenarioError(
+            f"{what} {p} is not UTF-8 text (byte {data[e.start]:#04x} at offset {e.start})"
+        ) from None
+    if "\x00" in text:
+        raise ScenarioError(f"{what} {p} is binary, not text (it holds NUL bytes)")
+    return text
+
+
+def _plain(value: Any) -> Any:
+    """``value`` with numpy scalars and arrays (float32, int64, ...) as Python numbers and
+    lists, so that a dictionary built with numpy serialises."""
+    if isinstance(value, Mapping):
+        return {key: _plain(item) for key, item in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(item) for item in value]
+    item = getattr(value, "item", None)
+    if callable(item) and type(value).__module__ == "numpy":
+        if getattr(value, "ndim", 0) == 0:
+            return item()
+        return _plain(value.tolist())
+    return value
+
+
 def _check_finite(value: Any, path: str) -> None:
     """Refuse NaN and infinities, which JSON cannot carry, naming the field."""
     if isinstance(value, Mapping):
@@ -66,8 +106,13 @@ class Scenario:
             ``sail``, ``simulation``, ``integrator``, ``name``, ``description``; angles in
             degrees (``*_deg``), lengths in metres (``p_m``), as in the file format.
         """
+        data = _plain(data)
         _check_finite(data, "")
-        return cls._from_text(json.dumps(data), "json")
+        try:
+            text = json.dumps(data)
+        except (TypeError, ValueError) as e:
+            raise ScenarioError(f"scenario cannot be serialised: {e}") from None
+        return cls._from_text(text, "json")
 
     @classmethod
     def from_toml(cls, text: str) -> Scenario:
@@ -89,7 +134,7 @@ class Scenario:
             The file.
         """
         p = Path(path)
-        text = p.read_text(encoding="utf-8")
+        text = read_text(p)
         return cls.from_json(text) if p.suffix.lower() == ".json" else cls.from_toml(text)
 
     @classmethod

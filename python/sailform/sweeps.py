@@ -36,9 +36,9 @@ import json
 import math
 import os
 import sys
-import time
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import Executor
+from concurrent.futures import as_completed as futures_as_completed
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Protocol
@@ -54,7 +54,7 @@ else:  # pragma: no cover
 from . import _native
 from ._native import ScenarioError
 from ._progress import ProgressBar
-from .scenario import Scenario, ScenarioLike, as_scenario
+from .scenario import Scenario, ScenarioLike, as_scenario, read_text
 
 __all__ = ["sweep", "SweepResult", "GridFile", "load_grid", "STRATEGIES", "column_unit"]
 
@@ -230,10 +230,37 @@ def _convert(items: Sequence[ScenarioLike]) -> tuple[list[str], dict[int, str]]:
     return texts, errors
 
 
-def _grid_axes(grid: Mapping[str, npt.ArrayLike]) -> dict[str, _F64]:
+MAX_THREADS = 256
+"""Largest ``threads`` a sweep accepts (the core's bound on worker threads)."""
+
+
+def _max_points(base: Scenario) -> int:
+    """The base scenario's bound on grid points (``limits.max_grid_points``)."""
+    limits = base.data.get("limits") or {}
+    value = limits.get("max_grid_points") if isinstance(limits, Mapping) else None
+    if isinstance(value, int) and value > 0:
+        return value
+    return int(json.loads(_native.default_limits())["max_grid_points"])
+
+
+def _check_points(where: str, sizes: Sequence[int], limit: int) -> None:
+    """Refuse a grid of more than ``limit`` points before anything is allocated."""
+    n = math.prod(sizes)
+    if n > limit:
+        dims = " x ".join(str(k) for k in sizes)
+        raise ScenarioError(
+            f"{where}: {dims} = {n} grid points is too many: more than "
+            f"limits.max_grid_points = {limit} (raise it in the base scenario's [limits])"
+        )
+
+
+def _grid_axes(grid: Mapping[str, npt.ArrayLike], limit: int | None = None) -> dict[str, _F64]:
     axes: dict[str, _F64] = {}
     if not grid:
         raise ScenarioError("grid is empty: give at least one axis, e.g. {'dinc_deg': [0.1]}")
+    if limit is not None:
+        sizes = [int(np.size(v)) for v in grid.values()]
+        _check_points("grid", sizes, limit)
     for name, values in grid.items():
         arr = np.atleast_1d(np.asarray(values, dtype=np.float64))
         if arr.ndim != 1 or arr.size == 0:
@@ -272,9 +299,11 @@ def _expand(axes: Mapping[str, _F64], base: Scenario) -> list[str]:
     return _native.expand_grid(json.dumps({"base": d, "axes": doc}))
 
 
-def _sweep_chunk(texts: list[str], threads: int, strategies: list[str]) -> _Native:
+def _sweep_chunk(
+    texts: list[str], threads: int, strategies: list[str], time_limit: float | None = None
+) -> _Native:
     """Run one chunk natively (on an executor's worker): the raw result of ``_native.sweep``."""
-    return _native.sweep(texts, threads, strategies, None)
+    return _native.sweep(texts, threads, strategies, None, time_limit)
 
 
 def _workers(executor: Any, is_dask: bool) -> int:
@@ -289,6 +318,20 @@ def _workers(executor: Any, is_dask: bool) -> int:
     return os.cpu_count() or 1
 
 
+def _failed_chunk(n: int, n_columns: int, error: BaseException) -> _Native:
+    """A chunk of ``n`` error rows (values NaN) for a chunk whose run raised ``error``."""
+    text = " ".join(f"{type(error).__name__}: {error}".split())
+    message = f"chunk failed on its worker: {text}"
+    return (
+        [],
+        np.full((n, n_columns), np.nan),
+        np.arange(n, dtype=np.int64),
+        [message] * n,
+        np.zeros(n),
+        False,
+    )
+
+
 def _run_executor(
     executor: Any,
     texts: list[str],
@@ -296,46 +339,68 @@ def _run_executor(
     strategies: list[str],
     chunk_size: int | None,
     report: ProgressCallback | None,
+    n_columns: int,
+    retries: int = 0,
+    time_limit: float | None = None,
 ) -> list[tuple[int, _Native]]:
-    """Chunks of ``texts`` run on ``executor``; (chunk start, raw result) in input order."""
+    """Chunks of ``texts`` run on ``executor``; (chunk start, raw result) in input order.
+
+    Chunks are collected as they complete. A chunk that raises (a killed worker, a worker
+    without sailform, out of memory) is retried up to ``retries`` times (by Dask itself on a
+    ``distributed.Client``) and then becomes error rows for its index range, with the
+    exception's text; the other chunks' rows are kept. On Ctrl-C (or SIGTERM turned into
+    ``KeyboardInterrupt``) the pending chunks are cancelled and the finished rows returned,
+    with a marker that says the sweep was cancelled.
+    """
     is_dask = callable(getattr(executor, "gather", None))
     n = len(texts)
     size = chunk_size or max(1, math.ceil(n / (4 * _workers(executor, is_dask))))
     starts = list(range(0, n, size))
     per_chunk = threads if threads > 0 else 1
-    extra = {"pure": False} if is_dask else {}
-    futures = [
-        executor.submit(_sweep_chunk, texts[s : s + size], per_chunk, strategies, **extra)
-        for s in starts
-    ]
+    extra: dict[str, Any] = {"pure": False, "retries": retries} if is_dask else {}
+    completed_iter: Any = (
+        importlib.import_module("distributed").as_completed if is_dask else futures_as_completed
+    )
+
+    def submit(k: int) -> Any:
+        chunk = texts[starts[k] : starts[k] + size]
+        return executor.submit(_sweep_chunk, chunk, per_chunk, strategies, time_limit, **extra)
+
+    futures = {k: submit(k) for k in range(len(starts))}
+    attempts = dict.fromkeys(futures, 0)
     results: dict[int, _Native] = {}
-    pending = set(range(len(futures)))
     done = 0
     try:
-        while pending:
-            ready = [k for k in sorted(pending) if futures[k].done()]
-            if not ready:
-                time.sleep(0.02)
-                continue
-            if is_dask:
-                values = executor.gather([futures[k] for k in ready])
-            else:
-                values = [futures[k].result() for k in ready]
-            for k, value in zip(ready, values, strict=True):
+        while len(results) < len(starts):
+            by_future = {id(f): k for k, f in futures.items() if k not in results}
+            for future in completed_iter([futures[k] for k in by_future.values()]):
+                k = by_future[id(future)]
+                try:
+                    value = future.result()
+                except KeyboardInterrupt:
+                    raise
+                except BaseException as e:  # the chunk failed, not the sweep
+                    if not is_dask and attempts[k] < retries:
+                        attempts[k] += 1
+                        futures[k] = submit(k)
+                        continue
+                    count = min(size, n - starts[k])
+                    value = _failed_chunk(count, n_columns, e)
                 results[k] = value
-                pending.discard(k)
                 done += len(value[3])
-            if report is not None:
-                report(done, n)
+                if report is not None:
+                    report(done, n)
     except KeyboardInterrupt:
-        for k in pending:
-            futures[k].cancel()
+        for k, f in futures.items():
+            if k not in results:
+                f.cancel()
         # Chunks already running finish on their workers; their rows are not waited for.
         chunks = [(starts[k], results[k]) for k in sorted(results)]
         return [*chunks, (-1, _interrupted())]
     except BaseException:
-        for k in pending:
-            futures[k].cancel()
+        for k, f in futures.items():
+            if k not in results:
+                f.cancel()
         raise
     return [(starts[k], results[k]) for k in sorted(results)]
 
@@ -356,6 +421,8 @@ def sweep(
     progress: bool | ProgressCallback | None = True,
     executor: Executor | _DaskClient | None = None,
     chunk_size: int | None = None,
+    retries: int = 0,
+    time_limit: float | None = None,
 ) -> SweepResult:
     """Run many scenarios natively, in parallel, one row of metrics each.
 
@@ -396,6 +463,12 @@ def sweep(
         The rows are gathered in input order and equal the local sweep's.
     chunk_size : int, optional
         Scenarios per chunk with an executor (default: about 4 chunks per worker).
+    retries : int
+        With an executor: times a failed chunk is run again (passed to Dask's ``submit``)
+        before its rows become errors naming the exception; the other rows are kept.
+    time_limit : float, optional
+        Wall-clock limit of one scenario [s]: a scenario that takes longer stops within a
+        few milliseconds of it and is a row with the error (default: no limit).
 
     Returns
     -------
@@ -413,8 +486,16 @@ def sweep(
         raise ValueError("sweep() needs either scenarios or grid=, not both")
     if base is not None and grid is None:
         raise ValueError("base= is the scenario a grid= varies: give grid= too")
-    if not (isinstance(threads, int) and threads >= 0):
-        raise ValueError(f"threads = {threads!r} must be an integer >= 0 (0: one per core)")
+    if not (isinstance(threads, int) and 0 <= threads <= MAX_THREADS):
+        raise ValueError(
+            f"threads = {threads!r} must be an integer in [0, {MAX_THREADS}] (0: one per core)"
+        )
+    if not (isinstance(retries, int) and retries >= 0):
+        raise ValueError(f"retries = {retries!r} must be an integer >= 0")
+    if time_limit is not None and not (
+        isinstance(time_limit, (int, float)) and math.isfinite(time_limit) and time_limit > 0
+    ):
+        raise ValueError(f"time_limit = {time_limit!r} must be finite and > 0 s (or None)")
     if chunk_size is not None and not (isinstance(chunk_size, int) and chunk_size > 0):
         raise ValueError(f"chunk_size = {chunk_size!r} must be a positive integer")
     labels = [str(s) for s in strategies]
@@ -424,8 +505,9 @@ def sweep(
     axes: dict[str, _F64] = {}
     pre_errors: dict[int, str] = {}
     if grid is not None:
-        axes = _grid_axes(grid)
-        texts = _expand(axes, Scenario.paper() if base is None else _as_scenario(base))
+        base_scenario = Scenario.paper() if base is None else _as_scenario(base)
+        axes = _grid_axes(grid, _max_points(base_scenario))
+        texts = _expand(axes, base_scenario)
     else:
         assert scenarios is not None
         texts, pre_errors = _convert(scenarios)
@@ -444,9 +526,19 @@ def sweep(
     callback = report if (bar is not None or user is not None) else None
     try:
         if executor is None:
-            chunks = [(0, _native.sweep(texts, threads, labels, callback))]
+            chunks = [(0, _native.sweep(texts, threads, labels, callback, time_limit))]
         else:
-            chunks = _run_executor(executor, texts, threads, labels, chunk_size, callback)
+            chunks = _run_executor(
+                executor,
+                texts,
+                threads,
+                labels,
+                chunk_size,
+                callback,
+                len(names),
+                retries,
+                time_limit,
+            )
     finally:
         if bar is not None:
             bar.close()
@@ -522,7 +614,7 @@ def _flatten(table: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
     return out
 
 
-def _axis_values(where: str, name: str, spec: Any) -> _F64:
+def _axis_values(where: str, name: str, spec: Any, limit: int) -> _F64:
     if isinstance(spec, Mapping):
         if set(spec) != {"start", "stop", "num"}:
             raise ScenarioError(
@@ -530,8 +622,13 @@ def _axis_values(where: str, name: str, spec: Any) -> _F64:
                 f"{{start, stop, num}}, got the keys {sorted(spec)}"
             )
         num = spec["num"]
-        if not (isinstance(num, int) and num >= 1):
+        if not (isinstance(num, int) and not isinstance(num, bool) and num >= 1):
             raise ScenarioError(f"{where}: axis `{name}`: num = {num!r} must be an integer >= 1")
+        if num > limit:
+            raise ScenarioError(
+                f"{where}: axis `{name}`: num = {num} is too large: more than "
+                f"limits.max_grid_points = {limit}"
+            )
         try:
             return np.linspace(float(spec["start"]), float(spec["stop"]), num)
         except (TypeError, ValueError):
@@ -573,10 +670,20 @@ def load_grid(path: str | os.PathLike[str]) -> GridFile:
     """
     p = Path(path)
     where = f"grid file {p}"
+    text = read_text(p, "grid file")
     try:
-        doc = tomllib.loads(p.read_text(encoding="utf-8"))
+        doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise ScenarioError(f"{where}: {e}") from None
+    except RecursionError:
+        raise ScenarioError(f"{where}: tables or arrays nested too deeply") from None
+    try:
+        return _grid_from_doc(p, where, doc)
+    except RecursionError:
+        raise ScenarioError(f"{where}: tables or arrays nested too deeply") from None
+
+
+def _grid_from_doc(p: Path, where: str, doc: dict[str, Any]) -> GridFile:
     unknown = sorted(set(doc) - {"base", "strategies", "set", "axes"})
     if unknown:
         raise ScenarioError(
@@ -605,7 +712,9 @@ def load_grid(path: str | os.PathLike[str]) -> GridFile:
     axes_doc = doc.get("axes")
     if not isinstance(axes_doc, Mapping) or not axes_doc:
         raise ScenarioError(f"{where}: needs an [axes] table with at least one axis")
-    axes = {name: _axis_values(where, name, v) for name, v in _flatten(axes_doc).items()}
+    limit = _max_points(base)
+    axes = {name: _axis_values(where, name, v, limit) for name, v in _flatten(axes_doc).items()}
+    _check_points(where, [a.size for a in axes.values()], limit)
     strategies = doc.get("strategies")
     if strategies is not None and not (
         isinstance(strategies, list) and all(isinstance(x, str) for x in strategies)
