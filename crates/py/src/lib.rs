@@ -26,10 +26,9 @@ mod _native {
     use sailform_core::design::{inc_from_13b, longitudes_from_13a, raan_from_13a};
     use sailform_core::elements::{KeplerElements, OrbitElements};
     use sailform_core::formation::{self, COLUMN_UNITS, COLUMNS, FormationError};
+    use sailform_core::io::maps::{self, MAP_COLUMNS, MAP_UNITS, MapSpec, MapTable};
     use sailform_core::planner::PlannerSettings;
-    use sailform_core::requirement::{
-        self, MAP_COLUMNS, MAP_UNITS, MapSpec, MapTable, RequirementSettings,
-    };
+    use sailform_core::requirement::RequirementSettings;
     use sailform_core::scenario::{PAPER_2009_TOML, Resolved, Scenario};
     use sailform_core::shadow::ShadowModel;
     use sailform_core::sun::direction_from_longitude;
@@ -652,7 +651,7 @@ mod _native {
         let scenario = Scenario::from_json_str(scenario_json).map_err(to_py_err)?;
         let settings = requirement_settings(tolerance, bins, tilts, azimuths, max_tilt);
         let r = interruptible(py, "computing a requirement", |_| {
-            requirement::requirement_for_scenario(&scenario, reflectivity, &settings)
+            maps::requirement_for_scenario(&scenario, reflectivity, &settings)
         })?
         .map_err(to_py_err)?;
         to_json(&r)
@@ -702,7 +701,7 @@ mod _native {
             threads,
         };
         let t = interruptible(py, "computing a requirement map", |cancel| {
-            requirement::map_cancellable(&spec, cancel)
+            maps::map_cancellable(&spec, cancel)
         })?
         .map_err(to_py_err)?;
         table_to_py(py, t)
@@ -731,8 +730,8 @@ mod _native {
         let scenario = Scenario::from_json_str(scenario_json).map_err(to_py_err)?;
         let settings = requirement_settings(tolerance, bins, tilts, azimuths, max_tilt);
         let t = interruptible(py, "computing a Sun-angle curve", |cancel| {
-            let base = requirement::scenario_input(&scenario, 0.0)?;
-            requirement::sun_angle_curve_cancellable(
+            let base = maps::scenario_input(&scenario, 0.0)?;
+            maps::sun_angle_curve_cancellable(
                 &base,
                 &angles,
                 azimuth,
@@ -764,7 +763,7 @@ mod _native {
         let grid = grid_from_json(grid_json)?;
         let settings = requirement_settings(tolerance, bins, tilts, azimuths, max_tilt);
         let t = interruptible(py, "computing a requirement grid", |cancel| {
-            requirement::grid_cancellable(&grid, &reflectivities, &settings, threads, cancel)
+            maps::grid_cancellable(&grid, &reflectivities, &settings, threads, cancel)
         })?
         .map_err(to_py_err)?;
         table_to_py(py, t)

@@ -9,16 +9,16 @@
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-use crate::body::{Body, OBLIQUITY_J2000, OBLIQUITY_PAPER, SOLAR_PRESSURE};
-use crate::design::longitudes_from_13a;
+use crate::control::design::longitudes_from_13a;
+use crate::control::maintain::MaintainSettings;
 use crate::dynamics::Environment;
-use crate::elements::{OrbitElements, wrap_pi};
-use crate::formation::{Formation, RunSpec, SailSpec, Strategy};
+use crate::environment::body::{Body, OBLIQUITY_J2000, OBLIQUITY_PAPER, SOLAR_PRESSURE};
+use crate::environment::limits::{LimitError, Limits};
+use crate::environment::shadow::ShadowModel;
+use crate::environment::sun::{MEAN_SOLAR_RATE, SunModel, julian_date};
 use crate::integrators::{Method, Settings};
-use crate::limits::{LimitError, Limits};
-use crate::maintain::MaintainSettings;
-use crate::shadow::ShadowModel;
-use crate::sun::{MEAN_SOLAR_RATE, SunModel, julian_date};
+use crate::orbit::elements::{OrbitElements, wrap_pi};
+use crate::simulation::formation::{Formation, RunSpec, SailSpec, Strategy};
 
 const D2R: f64 = PI / 180.0;
 
@@ -230,7 +230,7 @@ impl Default for SimulationFile {
 }
 
 /// The closed loop's settings in a file (`[maintain]`, mapping to [`MaintainSettings`] and its
-/// [`crate::planner::PlannerSettings`]), with degrees at the edge. Every field is optional:
+/// [`crate::control::planner::PlannerSettings`]), with degrees at the edge. Every field is optional:
 /// omitted ones take [`MaintainSettings::default`]'s values. Used only when
 /// `simulation.strategies` lists `maintain`.
 ///
@@ -459,7 +459,7 @@ pub struct Scenario {
     #[serde(default, deserialize_with = "maintain_table")]
     pub maintain: MaintainFile,
     /// Bounds on the work and memory this scenario may ask for ([`Limits`]; omitted fields
-    /// take the defaults listed in [`crate::limits`]).
+    /// take the defaults listed in [`crate::environment::limits`]).
     #[serde(default, skip_serializing_if = "is_default_limits")]
     pub limits: Limits,
 }
@@ -469,7 +469,7 @@ fn is_default_limits(l: &Limits) -> bool {
 }
 
 /// The paper's case, `scenarios/paper-2009.toml`, embedded.
-pub const PAPER_2009_TOML: &str = include_str!("../../../scenarios/paper-2009.toml");
+pub const PAPER_2009_TOML: &str = include_str!("../../../../scenarios/paper-2009.toml");
 
 /// A resolved scenario: SI units and radians.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -561,13 +561,13 @@ fn parse_epoch(s: &str) -> Result<f64, ScenarioError> {
     })
 }
 
-/// Refuses a text longer than [`crate::limits::MAX_TEXT_BYTES`] before parsing it.
+/// Refuses a text longer than [`crate::environment::limits::MAX_TEXT_BYTES`] before parsing it.
 fn check_size(what: &str, text: &str) -> Result<(), ScenarioError> {
-    if text.len() > crate::limits::MAX_TEXT_BYTES {
+    if text.len() > crate::environment::limits::MAX_TEXT_BYTES {
         return Err(ScenarioError::Parse(format!(
             "{what} text is {} bytes, more than the {} bytes a scenario or grid may have",
             text.len(),
-            crate::limits::MAX_TEXT_BYTES
+            crate::environment::limits::MAX_TEXT_BYTES
         )));
     }
     Ok(())
@@ -584,7 +584,7 @@ fn with_path(path: &str, msg: &str) -> String {
 }
 
 /// Parses JSON text of any serde type (a scenario, a grid) with the field path in the error
-/// and the size limit of [`crate::limits::MAX_TEXT_BYTES`]; `what` names it in messages.
+/// and the size limit of [`crate::environment::limits::MAX_TEXT_BYTES`]; `what` names it in messages.
 ///
 /// # Errors
 /// [`ScenarioError::Parse`] naming `what`, the field path and the JSON error.
@@ -688,11 +688,13 @@ impl Scenario {
         };
         el.validate().map_err(|e| {
             let (field, value) = match e {
-                crate::elements::ElementsError::Equatorial { .. } => {
+                crate::orbit::elements::ElementsError::Equatorial { .. } => {
                     ("inc_deg", s.inc_deg.to_string())
                 }
-                crate::elements::ElementsError::NonPositive { .. } => ("p_m", s.p_m.to_string()),
-                crate::elements::ElementsError::NotElliptic { value, .. } => {
+                crate::orbit::elements::ElementsError::NonPositive { .. } => {
+                    ("p_m", s.p_m.to_string())
+                }
+                crate::orbit::elements::ElementsError::NotElliptic { value, .. } => {
                     ("q, k", format!("e = {value}"))
                 }
                 _ => ("elements", String::new()),
@@ -714,7 +716,7 @@ impl Scenario {
             j2: b.j2.unwrap_or(Body::EARTH.j2),
         };
         body.validate().map_err(|e| match e {
-            crate::body::BodyError::Invalid {
+            crate::environment::body::BodyError::Invalid {
                 field,
                 value,
                 requirement,
@@ -727,7 +729,7 @@ impl Scenario {
             ("chief", &self.chief, &chief),
             ("deputy", &self.deputy, &deputy),
         ] {
-            crate::limits::check_orbit(el.p, el.e(), body.radius)
+            crate::environment::limits::check_orbit(el.p, el.e(), body.radius)
                 .map_err(|why| invalid(&format!("{which}.p_m"), s.p_m, &why))?;
         }
         if (wrap_pi(chief.inc) < 0.0) != (wrap_pi(deputy.inc) < 0.0) {
@@ -942,16 +944,17 @@ impl Scenario {
         // Before anything is sized from them: the work and memory the scenario asks for
         // (each maintain sail is a run of its own).
         let n_runs = sim.strategies.len() + self.maintain.sails.as_ref().map_or(0, Vec::len);
-        self.limits.check_run(&crate::limits::RunSize {
-            duration_field,
-            duration_value,
-            duration,
-            period: body.period(chief.a()),
-            samples_per_rev: sim.samples_per_rev,
-            runs: n_runs,
-            max_steps: self.integrator.max_steps,
-            h_max: self.integrator.h_max,
-        })?;
+        self.limits
+            .check_run(&crate::environment::limits::RunSize {
+                duration_field,
+                duration_value,
+                duration,
+                period: body.period(chief.a()),
+                samples_per_rev: sim.samples_per_rev,
+                runs: n_runs,
+                max_steps: self.integrator.max_steps,
+                h_max: self.integrator.h_max,
+            })?;
         let formation = Formation {
             env: Environment {
                 body,

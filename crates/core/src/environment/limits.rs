@@ -195,7 +195,7 @@ impl Limits {
         if s.h_max > 0.0 {
             let steps = revs * std::f64::consts::TAU / s.h_max;
             let budget = (s.max_steps.min(self.max_steps)) as f64;
-            if !(steps <= budget) {
+            if steps.is_nan() || steps > budget {
                 return Err(over(
                     "integrator.h_max",
                     s.h_max,
