@@ -372,12 +372,14 @@ CLI_CASES: list[tuple[str, Callable[[Path], list[str]], int, tuple[str, ...]]] =
         "sail_too_small_simulate",
         lambda t: [
             "simulate",
-            write_json(t, "s.json", scenario(sail__area_to_mass=1e-6)),
+            write_json(
+                t, "s.json", scenario(sail__area_to_mass=1e-6, simulation__strategies=["kept"])
+            ),
             "--out",
             str(t / "o"),
         ],
         1,
-        ("cannot work",),
+        ("infeasible",),
     ),
     (
         "sail_too_small_design",
@@ -418,7 +420,9 @@ def test_full_disk_is_one_line_without_none(tmp_path: Path) -> None:
     if not os.path.exists("/dev/full") or not os.access("/dev", os.W_OK):
         pytest.skip("needs a writable /dev/full")
     grid = _grid(tmp_path, "strategies = ['no_sail']\n[axes]\ndinc_deg = [0.1]\n")
-    code, _, err = run_cli(["sweep", grid, "--out", "/dev/full", "--quiet"], tmp_path)
+    full = tmp_path / "rows.csv"
+    full.symlink_to("/dev/full")
+    code, _, err = run_cli(["sweep", grid, "--out", str(full), "--quiet"], tmp_path)
     assert code == 1, err
     assert_one_line(err, "No space left on device")
     assert "None" not in err
@@ -459,6 +463,13 @@ def test_broken_pipe_is_quiet(tmp_path: Path) -> None:
 def _interrupt_after(args: list[str], cwd: Path, delay: float, sig: int) -> tuple[int, str, float]:
     """Exit code, stderr and seconds from the signal to the exit."""
     p = _cli(args, cwd)
+    # The work has started once the output folder exists (it is made just before): a signal
+    # during the interpreter's start-up would test Python, not sailform.
+    out = Path(args[args.index("--out") + 1])
+    started = time.monotonic()
+    folder = out.suffix != ".csv"
+    while folder and not out.exists() and time.monotonic() - started < TIMEOUT and p.poll() is None:
+        time.sleep(0.05)
     time.sleep(delay)
     assert p.poll() is None, "the command ended before the signal"
     sent = time.monotonic()

@@ -187,11 +187,12 @@ def _simulate(args: argparse.Namespace) -> int:
             warnings = warning_lines(report)
             listed.remove("kept")
             if not listed:
+                # The warnings on stdout, the one error line on stderr.
+                print("\n".join(warnings))
                 print(
                     f"sailform: error: the design at t = 0 is infeasible: {not_run}",
                     file=sys.stderr,
                 )
-                print("\n".join(warnings), file=sys.stderr)
                 return 1
             data["simulation"]["strategies"] = listed
             scenario = Scenario.from_dict(data)
@@ -838,7 +839,8 @@ def _check_args(args: argparse.Namespace) -> None:
         if not isinstance(value, (str, os.PathLike)):
             continue
         path = Path(value)
-        if command == "sweep":  # a file to write
+        is_file = option == "json" or path.suffix.lower() == ".csv"
+        if command == "sweep" and is_file:  # a file to write
             if path.is_dir():
                 raise ValueError(f"--{option} {path} is a folder: give a file name")
             parent = path.parent

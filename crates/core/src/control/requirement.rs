@@ -541,7 +541,7 @@ fn achieved(cols: &[Column], y: &[f64]) -> [f64; 5] {
 /// A cos(beta)/m0 (9.303 m²/kg, design.rs's closed form); holding p as well while the node
 /// regresses within the revolution costs a few % more:
 /// ```
-/// use sailform_core::requirement::requirement_for_scenario;
+/// use sailform_core::io::maps::requirement_for_scenario;
 /// use sailform_core::scenario::Scenario;
 /// let r = requirement_for_scenario(&Scenario::paper(), 0.0, &Default::default()).unwrap();
 /// let node_only = r.node_only.unwrap().area_to_mass;
