@@ -79,12 +79,6 @@ class _Progress:
             self.bar.close()
 
 
-def _figure_count(result: SimulationResult, paper_names: bool) -> int:
-    if paper_names:
-        return 5
-    return sum(2 if r.strategy == "no_sail" else 3 for r in result.runs.values())
-
-
 def _print_drifts(result: SimulationResult) -> None:
     width = max((len(label) for label in result.runs), default=8)
     for r in result.runs.values():
