@@ -40,6 +40,7 @@ orbit conditions (:mod:`sailform.averaged`: ``j2_drift``, ``differential_j2_drif
 
 from ._native import (
     BodyError,
+    ControlError,
     DesignError,
     ElementsError,
     IntegrationError,
@@ -142,6 +143,7 @@ __all__ = [
     "DesignError",
     "BodyError",
     "IntegrationError",
+    "ControlError",
     "__version__",
 ]
 

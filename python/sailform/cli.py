@@ -20,7 +20,14 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from ._native import BodyError, DesignError, ElementsError, IntegrationError, ScenarioError
+from ._native import (
+    BodyError,
+    ControlError,
+    DesignError,
+    ElementsError,
+    IntegrationError,
+    ScenarioError,
+)
 from ._native import version as _version
 from ._progress import FIGURE_SECONDS, ProgressBar, weighted_runs
 from .maintain import maintain
@@ -824,6 +831,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except IntegrationError as e:
         print(f"sailform: error: integration failed: {e}", file=sys.stderr)
+        return 1
+    except ControlError as e:
+        print(f"sailform: error: the sail controller failed: {e}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print("\nsailform: interrupted", file=sys.stderr)

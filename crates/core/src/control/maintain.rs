@@ -6,7 +6,7 @@
 //! - **Estimate.** Both satellites' osculating elements at their node passages are mapped to
 //!   mean elements with the same first-order map ([`crate::orbit::mean::osculating_to_mean`]), so
 //!   that the differential mean elements (Omega, i, a, q, k) and the equal-time along-track
-//!   separation s = r (Delta lambda) are consistent (METHOD.md: mixing mean and osculating
+//!   separation s = r (Delta lambda) are consistent (docs/method.md, sec. 8.2: mixing mean and osculating
 //!   elements leaves metres per revolution). The along-track phase is
 //!   lambda = (omega + M) + cos(i) Omega of the mean elements, carried to a common time with
 //!   the mean rates.
@@ -28,10 +28,10 @@
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-use crate::control::planner::PlannerSettings;
+use crate::control::planner::{PlanLimit, PlannerSettings};
 use crate::environment::body::Body;
 use crate::orbit::elements::{OrbitElements, wrap_pi};
-use crate::orbit::mean::{MeanRates, mean_argument_of_latitude, osculating_to_mean};
+use crate::orbit::mean::{MeanError, MeanRates, mean_argument_of_latitude, osculating_to_mean};
 
 /// Settings of the closed loop.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -100,35 +100,29 @@ pub struct PlanEvent {
     pub slew: f64,
     /// Angle between S and the deputy's orbit normal [rad].
     pub sun_normal_angle: f64,
-    /// The planner's explanation of its residual, if any.
-    pub limits: Vec<String>,
+    /// The planner's explanation of its residual, if any (serialised with each limit's
+    /// `message`).
+    #[serde(serialize_with = "crate::control::planner::serialize_limits")]
+    pub limits: Vec<PlanLimit>,
     /// The profile flown over the revolution (arcs in the deputy's osculating u, each with
     /// its attitude): the sail's duty and attitude history.
     pub arcs: Vec<crate::forces::attitude::Arc>,
-}
-
-/// Errors of the loop's estimation.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum MaintainError {
-    /// The mean-element map refused the elements.
-    #[error("mean elements: {0}")]
-    Mean(String),
 }
 
 /// Mean elements of both satellites at their node passages, and the differential state at
 /// the deputy's node time `t_d` (the chief passed its node at `t_c`).
 ///
 /// # Errors
-/// [`MaintainError::Mean`] if the map refuses the elements.
+/// [`MeanError`] if the map refuses the elements.
 pub fn measure(
     body: &Body,
     chief_osc: &OrbitElements,
     t_c: f64,
     deputy_osc: &OrbitElements,
     t_d: f64,
-) -> Result<(DiffState, OrbitElements, OrbitElements), MaintainError> {
-    let c = osculating_to_mean(body, chief_osc).map_err(|e| MaintainError::Mean(e.to_string()))?;
-    let d = osculating_to_mean(body, deputy_osc).map_err(|e| MaintainError::Mean(e.to_string()))?;
+) -> Result<(DiffState, OrbitElements, OrbitElements), MeanError> {
+    let c = osculating_to_mean(body, chief_osc)?;
+    let d = osculating_to_mean(body, deputy_osc)?;
     let rc = MeanRates::of(body, &c);
     // Along-track phase of each, carried to t_d with its mean rate.
     let lam_c =
@@ -218,7 +212,7 @@ pub fn j2_mean_drift(
 /// full-area mirror bin moves a by tens of metres, the bins the plan combines cancel to
 /// centimetres, and 1e-3 of each leaves a bias of some 0.01-0.04 m of a per revolution,
 /// slowly varying with the Sun geometry (measured one revolution open loop against the
-/// integrated Gauss equations, closing note of issue 6). Through the along-track loop's
+/// integrated Gauss equations; docs/method.md, sec. 8.2). Through the along-track loop's
 /// double integration a constant bias b of a turns into a standing along-track error of
 /// 3 pi b tau_a tau_along (about 110 m for b = 0.05 m/rev): the observer removes it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
