@@ -207,6 +207,7 @@ class SailHistory:
             _empty(n),
             _empty(n, 5),
             tuple(() for _ in events),
+            tuple(() for _ in events),
         )
 
 
