@@ -25,6 +25,7 @@ from typing import Any
 
 from ._native import (
     BodyError,
+    ControlError,
     DesignError,
     ElementsError,
     InfeasibleError,
@@ -87,12 +88,6 @@ class _Progress:
     def close(self) -> None:
         if self.bar is not None:
             self.bar.close()
-
-
-def _figure_count(result: SimulationResult, paper_names: bool) -> int:
-    if paper_names:
-        return 5
-    return sum(2 if r.strategy == "no_sail" else 3 for r in result.runs.values())
 
 
 def _print_drifts(result: SimulationResult) -> None:
@@ -915,6 +910,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return code
     except IntegrationError as e:
         _error(f"integration failed: {e}")
+        return 1
+    except ControlError as e:
+        _error(f"the sail controller failed: {e}")
         return 1
     except MemoryError:
         _error("out of memory: lower the sizes, or raise the [limits] a scenario sets")

@@ -38,14 +38,15 @@
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
-    DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, ZeroConeT,
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus,
+    SupportedConeT, ZeroConeT,
 };
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{PI, TAU};
 
 use crate::environment::shadow::ShadowModel;
-use crate::forces::attitude::{Arc, ArcSchedule, Attitude};
+use crate::forces::attitude::{Arc, ArcSchedule, Attitude, ScheduleError};
 use crate::forces::sail_acceleration;
 use crate::orbit::elements::OrbitElements;
 use crate::orbit::frames::osc_matrix;
@@ -75,8 +76,190 @@ impl SunPath {
     }
 }
 
-/// Start of [`Plan::status`] when the QP solver failed twice and the sail stays off.
-pub const QP_FAILED: &str = "the QP solver failed";
+/// How a plan's QP ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlanStatus {
+    /// Solved.
+    Solved,
+    /// Solved to reduced accuracy.
+    AlmostSolved,
+    /// No usable sail (no area, or the whole orbit in shadow): nothing to solve.
+    NoUsableSail,
+    /// The QP solver failed twice: the sail stays off this revolution.
+    QpFailed,
+}
+
+impl std::fmt::Display for PlanStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            PlanStatus::Solved => "solved",
+            PlanStatus::AlmostSolved => "solved to reduced accuracy",
+            PlanStatus::NoUsableSail => "no usable sail (no area, or the whole orbit in shadow)",
+            PlanStatus::QpFailed => "the QP solver failed: the sail stays off this revolution",
+        })
+    }
+}
+
+/// A controlled differential element, in [`CHANNELS`] order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Channel {
+    /// The node Omega [rad].
+    Raan,
+    /// The inclination i [rad].
+    Inc,
+    /// The semi-major axis a [m].
+    A,
+    /// q = e cos(omega).
+    Q,
+    /// k = e sin(omega).
+    K,
+}
+
+impl Channel {
+    /// The channels in order.
+    pub const ALL: [Channel; 5] = [
+        Channel::Raan,
+        Channel::Inc,
+        Channel::A,
+        Channel::Q,
+        Channel::K,
+    ];
+}
+
+impl std::fmt::Display for Channel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(CHANNELS[*self as usize])
+    }
+}
+
+/// Why a plan's residual is what it is: each limit has a snake_case `code` and its numbers;
+/// its [`Display`](std::fmt::Display) is the explanation in words.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "code", rename_all = "snake_case")]
+pub enum PlanLimit {
+    /// The sail is on almost all the revolution: it is too small for the target.
+    SailTooSmall {
+        /// Fraction of the revolution on.
+        duty: f64,
+        /// The sail's A/m0 [m²/kg].
+        area_to_mass: f64,
+    },
+    /// A black sail with the Sun off the orbit normal: moving the node also moves p and e.
+    BlackSailOffNormal {
+        /// Angle of S from the normal [rad].
+        sun_normal_angle: f64,
+        /// S . X2.
+        d: f64,
+        /// In-plane component A of S.
+        a: f64,
+        /// In-plane component B of S.
+        b: f64,
+    },
+    /// The Sun in the orbit plane: no normal force.
+    SunInOrbitPlane,
+    /// Part of the revolution is in shadow.
+    Shadow {
+        /// Shadowed fraction of the revolution.
+        fraction: f64,
+        /// Angle of S from the normal [rad].
+        sun_normal_angle: f64,
+    },
+    /// One element misses its target.
+    Missed {
+        /// The element.
+        channel: Channel,
+        /// What it wanted per revolution.
+        target: f64,
+        /// What it achieves.
+        achieved: f64,
+        /// The miss in metres (weights W).
+        residual_m: f64,
+    },
+    /// The QP failed and the sail stays off.
+    QpFailed {
+        /// The solver's last status.
+        solver: String,
+    },
+}
+
+impl std::fmt::Display for PlanLimit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PlanLimit::SailTooSmall { duty, area_to_mass } => write!(
+                f,
+                "the sail is on {:.0}% of the revolution: A/m0 = {:.3} m^2/kg is too small for the target",
+                duty * 100.0,
+                area_to_mass
+            ),
+            PlanLimit::BlackSailOffNormal {
+                sun_normal_angle,
+                d,
+                a,
+                b,
+            } => write!(
+                f,
+                "black sail with the Sun {:.2} deg off the orbit normal: its force is always -S, so \
+                 moving the node (S . X2 = {:.3}) also moves p and pumps e through the in-plane \
+                 components A = {:.3}, B = {:.3} of S (averaged Gauss equations)",
+                sun_normal_angle.to_degrees(),
+                d,
+                a,
+                b
+            ),
+            PlanLimit::SunInOrbitPlane => f.write_str(
+                "the Sun is in the orbit plane: no normal force, the node and i cannot be moved",
+            ),
+            PlanLimit::Shadow {
+                fraction,
+                sun_normal_angle,
+            } => write!(
+                f,
+                "{:.0}% of the revolution is in shadow (the Sun {:.1} deg from the orbit normal), \
+                 where the sail gives no force",
+                100.0 * fraction,
+                sun_normal_angle.to_degrees()
+            ),
+            PlanLimit::Missed {
+                channel,
+                target,
+                achieved,
+                residual_m,
+            } => write!(
+                f,
+                "{} misses its target by {:.3e} ({:.3} m): wanted {:.3e}, achieved {:.3e}",
+                channel,
+                achieved - target,
+                residual_m,
+                target,
+                achieved
+            ),
+            PlanLimit::QpFailed { solver } => write!(
+                f,
+                "the QP solver failed ({solver}): the sail stays off this revolution"
+            ),
+        }
+    }
+}
+
+/// Serialises limits as objects with their `code`, their numbers and their `message`, so that
+/// readers of the JSON need not format the explanation again.
+pub fn serialize_limits<S: serde::Serializer>(
+    limits: &[PlanLimit],
+    s: S,
+) -> Result<S::Ok, S::Error> {
+    #[derive(Serialize)]
+    struct WithMessage<'a> {
+        #[serde(flatten)]
+        limit: &'a PlanLimit,
+        message: String,
+    }
+    s.collect_seq(limits.iter().map(|limit| WithMessage {
+        limit,
+        message: limit.to_string(),
+    }))
+}
 
 /// Names of the controlled differential elements, in order.
 pub const CHANNELS: [&str; 5] = ["raan", "inc", "a", "q", "k"];
@@ -100,6 +283,53 @@ pub struct PlannerSettings {
     /// best profile turns more, the plan is re-solved with the normals restricted to a cone
     /// about its dominant normal, halved until the profile fits (a single normal turns 0).
     pub max_slew: Option<f64>,
+}
+
+impl PlannerSettings {
+    /// Checks the settings: the one place the planner's limits are enforced.
+    ///
+    /// # Errors
+    /// [`PlanError::Invalid`] naming the field.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        let bad = |field, value, requirement| {
+            Err(PlanError::Invalid {
+                field,
+                value,
+                requirement,
+            })
+        };
+        if !(4..=720).contains(&self.bins) {
+            return bad("bins", self.bins as f64, "must be in [4, 720]");
+        }
+        if !(self.max_tilt.is_finite() && (0.0..PI / 2.0).contains(&self.max_tilt)) {
+            return bad("max_tilt", self.max_tilt, "must be in [0, pi/2) rad");
+        }
+        Ok(())
+    }
+}
+
+impl SailLimits {
+    /// Checks the sail: a finite A/m0 >= 0 and a reflectivity in [0, 1].
+    ///
+    /// # Errors
+    /// [`PlanError::Invalid`] naming the field.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        if !(self.area_to_mass.is_finite() && self.area_to_mass >= 0.0) {
+            return Err(PlanError::Invalid {
+                field: "area_to_mass",
+                value: self.area_to_mass,
+                requirement: "must be finite and >= 0 m^2/kg",
+            });
+        }
+        if !(0.0..=1.0).contains(&self.reflectivity) {
+            return Err(PlanError::Invalid {
+                field: "reflectivity",
+                value: self.reflectivity,
+                requirement: "must be in [0, 1]",
+            });
+        }
+        Ok(())
+    }
 }
 
 impl Default for PlannerSettings {
@@ -144,10 +374,18 @@ pub struct Plan {
     pub shadow_fraction: f64,
     /// Angle through which the normal turns over the revolution, arc to arc [rad].
     pub slew: f64,
-    /// Why the residual is what it is, in words, when it is not negligible.
-    pub limits: Vec<String>,
-    /// Solver status.
-    pub status: String,
+    /// Why the residual is what it is, when it is not negligible.
+    #[serde(serialize_with = "serialize_limits")]
+    pub limits: Vec<PlanLimit>,
+    /// How the QP ended.
+    pub status: PlanStatus,
+}
+
+/// How one QP solve ended: the status, and the solver's own status text.
+#[derive(Debug, Clone, PartialEq)]
+struct QpEnd {
+    status: PlanStatus,
+    solver: String,
 }
 
 /// Errors of [`plan`].
@@ -163,9 +401,13 @@ pub enum PlanError {
         /// What it must satisfy.
         requirement: &'static str,
     },
-    /// The QP solver failed.
-    #[error("the sail planner's QP failed: {0}")]
-    Solver(String),
+    /// Clarabel refused the QP's settings or data. Its error types are neither `Clone` nor
+    /// `PartialEq`, so their text is kept.
+    #[error("the sail planner's QP could not be set up: {0}")]
+    Setup(String),
+    /// The planned arcs do not form a profile.
+    #[error("the sail planner's profile: {0}")]
+    Profile(#[from] ScheduleError),
 }
 
 pub(crate) fn candidates(settings: &PlannerSettings, reflectivity: f64) -> Vec<Attitude> {
@@ -208,7 +450,7 @@ pub(crate) fn weights(el: &OrbitElements) -> [f64; 5] {
 /// J2 short-period wobble of the osculating plane (about J2 (R/p)² sin i cos i ~ 3e-4 rad,
 /// at 2u). Over a half-orbit arc that wobble changes a by some 0.02 m per revolution on the
 /// paper's orbit, which a frozen mean plane does not see and the along-track loop then has to
-/// chase (measured in the closing note of issue 6).
+/// chase (docs/method.md, sec. 8.2).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OrbitPath<'a> {
     /// Mean elements at the start of the revolution (u = 0 at the mean node).
@@ -301,6 +543,10 @@ fn nodes_sensitivity(
 /// full area over [u1, u2] (mean argument of latitude from the node [rad]) along `orbit`,
 /// with Sun direction `sun` (first order: eq. 1 with gamma = 1 at the orbit's elements; a
 /// from p, q, k by da = (dp + 2 a (q dq + k dk)) / (1 - e²), point by point).
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the physics of one arc: orbit, Sun, pressure, sail, attitude and the arc's two ends"
+)]
 pub fn arc_sensitivity_on(
     mu: f64,
     orbit: &OrbitPath,
@@ -322,6 +568,10 @@ pub fn arc_sensitivity_on(
 ///
 /// # Errors
 /// [`PlanError`] for bad settings or a solver failure.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the frozen-plane form of plan_on, kept for its callers; plan_on's inputs plus the node rate"
+)]
 pub fn plan(
     mu: f64,
     body_radius: f64,
@@ -352,6 +602,10 @@ pub fn plan(
 ///
 /// # Errors
 /// [`PlanError`] for bad settings or a solver failure.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the planner's inputs are independent physical quantities (orbit, Sun, pressure, shadow, sail, target, settings)"
+)]
 pub fn plan_on(
     mu: f64,
     body_radius: f64,
@@ -364,31 +618,14 @@ pub fn plan_on(
     settings: &PlannerSettings,
 ) -> Result<Plan, PlanError> {
     let el = &orbit.mean;
-    let bad = |field, value, requirement| {
-        Err(PlanError::Invalid {
-            field,
-            value,
-            requirement,
-        })
-    };
-    if !(4..=720).contains(&settings.bins) {
-        return bad("bins", settings.bins as f64, "must be in [4, 720]");
-    }
-    if !(settings.max_tilt.is_finite() && (0.0..PI / 2.0).contains(&settings.max_tilt)) {
-        return bad("max_tilt", settings.max_tilt, "must be in [0, pi/2) rad");
-    }
-    if !(sail.area_to_mass.is_finite() && sail.area_to_mass >= 0.0) {
-        return bad(
-            "area_to_mass",
-            sail.area_to_mass,
-            "must be finite and >= 0 m^2/kg",
-        );
-    }
-    if !(0.0..=1.0).contains(&sail.reflectivity) {
-        return bad("reflectivity", sail.reflectivity, "must be in [0, 1]");
-    }
+    settings.validate()?;
+    sail.validate()?;
     if target.iter().any(|t| !t.is_finite()) {
-        return bad("target", f64::NAN, "must be finite");
+        return Err(PlanError::Invalid {
+            field: "target",
+            value: f64::NAN,
+            requirement: "must be finite",
+        });
     }
     let cands = candidates(settings, sail.reflectivity);
     let nb = settings.bins;
@@ -416,20 +653,7 @@ pub fn plan_on(
     let normal_of = |c: usize| cands[c].normal(&s0, &ident);
     let mut allowed: Option<(Vector3<f64>, f64)> = None;
     let (_x, status, arcs, duty, eff, slew, achieved) = loop {
-        let active: Vec<bool> = cols
-            .iter()
-            .map(|(_, c, _)| {
-                allowed.is_none_or(|(centre, half)| {
-                    normal_of(*c).dot(&centre).clamp(-1.0, 1.0).acos() <= half + 1e-12
-                })
-            })
-            .collect();
-        let used_cols: Vec<(usize, usize, [f64; 5])> = cols
-            .iter()
-            .zip(&active)
-            .filter(|(_, a)| **a)
-            .map(|(c, _)| *c)
-            .collect();
+        let (active, used_cols) = in_cone(&cols, &normal_of, allowed);
         // A fraction x of a bin flies a centred sub-arc, whose effect is x times the whole
         // bin's only to second order in the bin width (relative error about
         // (1 - x²) w² / 24, 0.3% at 24 bins): a few partly used mirror bins at 15 m²/kg leave
@@ -437,11 +661,174 @@ pub fn plan_on(
         // the profile's exact change is computed on its arcs and the target corrected for
         // the difference, twice (a fixed point; it converges because the error varies
         // slowly with the fractions).
+        let (x, status, arcs, duty, eff, exact) = Corrected {
+            mu,
+            orbit,
+            sun,
+            pressure,
+            sail,
+            settings,
+            cands: &cands,
+            cols: &cols,
+            lit_parts: &lit_parts,
+            wts: &wts,
+        }
+        .solve(&active, &used_cols, target)?;
+        let slew = slew_travel(&arcs, &s0);
+        let fits = settings.max_slew.is_none_or(|m| slew <= m + 1e-12);
+        if fits || allowed.is_some_and(|(_, h)| h < 1e-4) {
+            break (x, status, arcs, duty, eff, slew, exact);
+        }
+        // The cone of allowed normals is centred on the Sun direction (the untilted normal,
+        // candidate 0) and shrinks by a fifth from the widest tilt the plan used: the
+        // profiles tilt their normal to both sides to steer a, q and k, and a cone about S
+        // keeps both sides while it bounds the turns (a cone about the most used, tilted
+        // normal left pushes of one sign only, and a changed by decimetres per revolution).
+        allowed = Some(shrunk_cone(&cols, &x, cands.len(), &normal_of, allowed));
+    };
+    let schedule = ArcSchedule::new(arcs)?;
+    let mut residual_m = [0.0; 5];
+    for e in 0..5 {
+        residual_m[e] = wts[e] * (achieved[e] - target[e]);
+    }
+    let mut limits = explain(
+        el,
+        &sun.at(0.0),
+        sail,
+        target,
+        &achieved,
+        &residual_m,
+        &wts,
+        duty,
+        1.0 - lit_total / TAU,
+    );
+    if status.status == PlanStatus::QpFailed {
+        limits.push(PlanLimit::QpFailed {
+            solver: status.solver,
+        });
+    }
+    Ok(Plan {
+        schedule,
+        target: *target,
+        achieved,
+        residual_m,
+        duty,
+        mean_effective_area_to_mass: eff,
+        slew,
+        shadow_fraction: 1.0 - lit_total / TAU,
+        limits,
+        status: status.status,
+    })
+}
+
+/// One column of the QP: (bin, candidate normal, the per-revolution change of the five
+/// elements at A/m0 = 1 m²/kg of the whole bin).
+type Column = (usize, usize, [f64; 5]);
+
+/// What [`run_qp`] returns: the fractions, the status and the solver's status text when it
+/// solved, else that text.
+type QpOutcome = Result<(Vec<f64>, PlanStatus, String), String>;
+
+/// The columns whose normal lies in the cone `allowed` (centre, half-angle [rad]; all when
+/// None), as a mask over `cols` and as a list.
+fn in_cone(
+    cols: &[(usize, usize, [f64; 5])],
+    normal_of: &dyn Fn(usize) -> Vector3<f64>,
+    allowed: Option<(Vector3<f64>, f64)>,
+) -> (Vec<bool>, Vec<Column>) {
+    let active: Vec<bool> = cols
+        .iter()
+        .map(|(_, c, _)| {
+            allowed.is_none_or(|(centre, half)| {
+                normal_of(*c).dot(&centre).clamp(-1.0, 1.0).acos() <= half + 1e-12
+            })
+        })
+        .collect();
+    let used_cols = cols
+        .iter()
+        .zip(&active)
+        .filter(|(_, a)| **a)
+        .map(|(c, _)| *c)
+        .collect();
+    (active, used_cols)
+}
+
+/// The next cone of allowed normals when a plan with fractions `x` turns too far: centred on
+/// the Sun direction (candidate 0), its half-angle a fifth less than the widest tilt used
+/// (or than the last cone's), and 0 once under 1e-4 rad.
+fn shrunk_cone(
+    cols: &[(usize, usize, [f64; 5])],
+    x: &[f64],
+    n_cands: usize,
+    normal_of: &dyn Fn(usize) -> Vector3<f64>,
+    allowed: Option<(Vector3<f64>, f64)>,
+) -> (Vector3<f64>, f64) {
+    let mut per_cand = vec![0.0; n_cands];
+    for ((_, c, _), xi) in cols.iter().zip(x) {
+        per_cand[*c] += xi;
+    }
+    let centre = normal_of(0);
+    let widest = (0..n_cands)
+        .filter(|c| per_cand[*c] > 0.0)
+        .map(|c| normal_of(c).dot(&centre).clamp(-1.0, 1.0).acos())
+        .fold(0.0, f64::max);
+    let half = 0.8 * allowed.map_or(widest, |(_, h)| h.min(widest));
+    (centre, if half < 1e-4 { 0.0 } else { half })
+}
+
+/// A plan's problem with its columns, for [`Corrected::solve`].
+struct Corrected<'a> {
+    mu: f64,
+    orbit: &'a OrbitPath<'a>,
+    sun: &'a SunPath,
+    pressure: f64,
+    sail: &'a SailLimits,
+    settings: &'a PlannerSettings,
+    cands: &'a [Attitude],
+    cols: &'a [(usize, usize, [f64; 5])],
+    lit_parts: &'a [Option<(f64, f64)>],
+    wts: &'a [f64; 5],
+}
+
+/// The fractions of every column, the QP's end, the arcs, the duty, the mean effective A/m0
+/// and the profile's exact change per revolution.
+type Solved = (Vec<f64>, QpEnd, Vec<Arc>, f64, f64, [f64; 5]);
+
+impl Corrected<'_> {
+    /// Solves on the `active` columns (`used_cols`) for `target`, correcting the target for
+    /// the profile's exact change on its arcs.
+    ///
+    /// A fraction x of a bin flies a centred sub-arc, whose effect is x times the whole
+    /// bin's only to second order in the bin width (relative error about
+    /// (1 - x²) w² / 24, 0.3% at 24 bins): a few partly used mirror bins at 15 m²/kg leave
+    /// some 0.1-0.3 m of a per revolution unplanned once the Sun is off the normal. So
+    /// the profile's exact change is computed on its arcs and the target corrected for
+    /// the difference, twice (a fixed point; it converges because the error varies
+    /// slowly with the fractions).
+    fn solve(
+        &self,
+        active: &[bool],
+        used_cols: &[(usize, usize, [f64; 5])],
+        target: &[f64; 5],
+    ) -> Result<Solved, PlanError> {
+        let Corrected {
+            mu,
+            orbit,
+            sun,
+            pressure,
+            sail,
+            settings,
+            cands,
+            cols,
+            lit_parts,
+            wts,
+        } = *self;
+        let nb = settings.bins;
         let mut goal = *target;
         let mut pass = 0;
-        let (x, status, arcs, duty, eff, exact) = loop {
+        loop {
             let (xu, status) =
-                solve_polished(&used_cols, nb, &wts, &goal, settings, sail.area_to_mass)?;
+                solve_polished(used_cols, nb, wts, &goal, settings, sail.area_to_mass)?;
             let mut it = xu.iter();
             let x: Vec<f64> = active
                 .iter()
@@ -453,7 +840,7 @@ pub fn plan_on(
                     }
                 })
                 .collect();
-            let (arcs, duty, eff) = build_arcs(&cols, &x, &lit_parts, &cands, sail);
+            let (arcs, duty, eff) = build_arcs(cols, &x, lit_parts, cands, sail);
             let mut exact = [0.0; 5];
             for a in &arcs {
                 let g = arc_sensitivity_on(
@@ -474,67 +861,14 @@ pub fn plan_on(
                 }
             }
             pass += 1;
-            if pass == 3 || status.starts_with(QP_FAILED) {
-                break (x, status, arcs, duty, eff, exact);
+            if pass == 3 || status.status == PlanStatus::QpFailed {
+                return Ok((x, status, arcs, duty, eff, exact));
             }
             for e in 0..5 {
                 goal[e] += target[e] - exact[e];
             }
-        };
-        let slew = slew_travel(&arcs, &s0);
-        let fits = settings.max_slew.is_none_or(|m| slew <= m + 1e-12);
-        if fits || allowed.is_some_and(|(_, h)| h < 1e-4) {
-            break (x, status, arcs, duty, eff, slew, exact);
         }
-        // The cone of allowed normals is centred on the Sun direction (the untilted normal,
-        // candidate 0) and shrinks by a fifth from the widest tilt the plan used: the
-        // profiles tilt their normal to both sides to steer a, q and k, and a cone about S
-        // keeps both sides while it bounds the turns (a cone about the most used, tilted
-        // normal left pushes of one sign only, and a changed by decimetres per revolution).
-        let mut per_cand = vec![0.0; cands.len()];
-        for ((_, c, _), xi) in cols.iter().zip(&x) {
-            per_cand[*c] += xi;
-        }
-        let centre = normal_of(0);
-        let widest = (0..cands.len())
-            .filter(|c| per_cand[*c] > 0.0)
-            .map(|c| normal_of(c).dot(&centre).clamp(-1.0, 1.0).acos())
-            .fold(0.0, f64::max);
-        let half = 0.8 * allowed.map_or(widest, |(_, h)| h.min(widest));
-        allowed = Some((centre, if half < 1e-4 { 0.0 } else { half }));
-    };
-    let schedule =
-        ArcSchedule::new(arcs).map_err(|e| PlanError::Solver(format!("profile: {e}")))?;
-    let mut residual_m = [0.0; 5];
-    for e in 0..5 {
-        residual_m[e] = wts[e] * (achieved[e] - target[e]);
     }
-    let mut limits = explain(
-        el,
-        &sun.at(0.0),
-        sail,
-        target,
-        &achieved,
-        &residual_m,
-        &wts,
-        duty,
-        1.0 - lit_total / TAU,
-    );
-    if status.starts_with(QP_FAILED) {
-        limits.push(status.clone());
-    }
-    Ok(Plan {
-        schedule,
-        target: *target,
-        achieved,
-        residual_m,
-        duty,
-        mean_effective_area_to_mass: eff,
-        slew,
-        shadow_fraction: 1.0 - lit_total / TAU,
-        limits,
-        status,
-    })
 }
 
 /// The planner's columns: for each bin of u its lit part (None: all in shadow) and, for each
@@ -551,6 +885,10 @@ pub(crate) struct Columns {
 /// The sensitivities of `nb` equal bins of u along `orbit` for the candidate normals
 /// `cands`, on the lit part of each bin (shadow edges from the circular-orbit estimate of
 /// [`lit_part`], refined on the orbit by [`refine_shadow_edge`]).
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the columns depend on the orbit, the Sun, the pressure, the shadow model, the sail, the candidates and the bins"
+)]
 pub(crate) fn columns(
     mu: f64,
     body_radius: f64,
@@ -715,10 +1053,10 @@ fn solve_polished(
     target: &[f64; 5],
     settings: &PlannerSettings,
     area_to_mass: f64,
-) -> Result<(Vec<f64>, String), PlanError> {
+) -> Result<(Vec<f64>, QpEnd), PlanError> {
     let ones = vec![1.0; nb];
     let (mut x, status) = solve_fractions(cols, nb, &ones, wts, target, settings, area_to_mass)?;
-    if status.starts_with(QP_FAILED) {
+    if status.status == PlanStatus::QpFailed {
         return Ok((x, status));
     }
     let fixed: Vec<Option<f64>> = x
@@ -755,7 +1093,7 @@ fn solve_polished(
         *c = c.max(0.0);
     }
     let (xf, st) = solve_fractions(&free, nb, &capacity, wts, &rest, settings, area_to_mass)?;
-    if st.starts_with(QP_FAILED) {
+    if st.status == PlanStatus::QpFailed {
         // Keep the first solution, snapped.
         return Ok((x, status));
     }
@@ -785,10 +1123,13 @@ fn solve_fractions(
     target: &[f64; 5],
     settings: &PlannerSettings,
     area_to_mass: f64,
-) -> Result<(Vec<f64>, String), PlanError> {
+) -> Result<(Vec<f64>, QpEnd), PlanError> {
     let n = cols.len();
     let mut x = vec![0.0; n];
-    let mut status = "no usable sail (no area, or the whole orbit in shadow)".to_string();
+    let mut status = QpEnd {
+        status: PlanStatus::NoUsableSail,
+        solver: String::new(),
+    };
     if n > 0 && area_to_mass > 0.0 {
         // Weighted least squares in its sparse form: variables (x, z) with z = W (G x - t),
         // objective 1/2 |z|² + rho sum(x); P = diag(0, I5) has rank 5, whatever the number of
@@ -857,50 +1198,83 @@ fn solve_fractions(
         bvec.extend(std::iter::repeat_n(0.0, n));
         bvec.extend_from_slice(capacity);
         let cones = [ZeroConeT(5), NonnegativeConeT(n + nb)];
-        // Interior-point solvers can stall on this badly scaled problem (targets of 1e-9
-        // rad next to metres of a); a second attempt without presolve, with more iterations
-        // and stronger regularisation, rescues those revolutions. If both fail, the sail stays
-        // off for the revolution and the status says why (the loop's feedback takes over at
-        // the next node).
-        for attempt in 0..2 {
-            let mut builder = DefaultSettingsBuilder::default();
-            // Tight tolerances, so that fractions at their bounds come out within 1e-6 of
-            // them and the snap below finds them.
-            builder
-                .verbose(false)
-                .max_iter(200)
-                .tol_gap_abs(1e-12)
-                .tol_gap_rel(1e-12)
-                .tol_feas(1e-12);
-            if attempt == 1 {
-                builder
-                    .max_iter(1000)
-                    .presolve_enable(false)
-                    .static_regularization_constant(1e-6);
+        match run_qp(&p_csc, &q_vec, &a_csc, &bvec, &cones, n)? {
+            Ok((xs, solved, text)) => {
+                x = xs;
+                status = QpEnd {
+                    status: solved,
+                    solver: text,
+                };
             }
-            let qp_settings = builder
-                .build()
-                .map_err(|e| PlanError::Solver(format!("{e:?}")))?;
-            let mut solver =
-                DefaultSolver::new(&p_csc, q_vec.as_slice(), &a_csc, &bvec, &cones, qp_settings)
-                    .map_err(|e| PlanError::Solver(format!("{e:?}")))?;
-            solver.solve();
-            status = format!("{:?}", solver.solution.status);
-            if matches!(
-                solver.solution.status,
-                SolverStatus::Solved | SolverStatus::AlmostSolved
-            ) {
-                // The polish in [`solve_polished`] finds the fractions at their bounds.
-                x = solver.solution.x[..n]
-                    .iter()
-                    .map(|v| v.clamp(0.0, 1.0))
-                    .collect();
-                return Ok((x, status));
+            Err(text) => {
+                status = QpEnd {
+                    status: PlanStatus::QpFailed,
+                    solver: text,
+                };
             }
         }
-        status = format!("{QP_FAILED} ({status}): the sail stays off this revolution");
     }
     Ok((x, status))
+}
+
+/// Solves the fractions' QP with Clarabel: `Ok(Ok((x, status, text)))` with the first `n`
+/// variables clamped to [0, 1], or `Ok(Err(text))` when both attempts fail (`text` is the
+/// solver's last status).
+///
+/// Interior-point solvers can stall on this badly scaled problem (targets of 1e-9 rad next
+/// to metres of a); a second attempt without presolve, with more iterations and stronger
+/// regularisation, rescues those revolutions. If both fail, the sail stays off for the
+/// revolution and the status says why (the loop's feedback takes over at the next node).
+fn run_qp(
+    p_csc: &CscMatrix<f64>,
+    q_vec: &[f64],
+    a_csc: &CscMatrix<f64>,
+    bvec: &[f64],
+    cones: &[SupportedConeT<f64>],
+    n: usize,
+) -> Result<QpOutcome, PlanError> {
+    let mut last = String::new();
+    for attempt in 0..2 {
+        let mut builder = DefaultSettingsBuilder::default();
+        // Tight tolerances, so that fractions at their bounds come out within 1e-6 of
+        // them and the snap below finds them.
+        builder
+            .verbose(false)
+            .max_iter(200)
+            .tol_gap_abs(1e-12)
+            .tol_gap_rel(1e-12)
+            .tol_feas(1e-12);
+        if attempt == 1 {
+            builder
+                .max_iter(1000)
+                .presolve_enable(false)
+                .static_regularization_constant(1e-6);
+        }
+        let qp_settings = builder
+            .build()
+            .map_err(|e| PlanError::Setup(format!("{e:?}")))?;
+        let mut solver = DefaultSolver::new(p_csc, q_vec, a_csc, bvec, cones, qp_settings)
+            .map_err(|e| PlanError::Setup(format!("{e:?}")))?;
+        solver.solve();
+        last = format!("{:?}", solver.solution.status);
+        if matches!(
+            solver.solution.status,
+            SolverStatus::Solved | SolverStatus::AlmostSolved
+        ) {
+            let solved = if solver.solution.status == SolverStatus::Solved {
+                PlanStatus::Solved
+            } else {
+                PlanStatus::AlmostSolved
+            };
+            // The polish in [`solve_polished`] finds the fractions at their bounds.
+            let x = solver.solution.x[..n]
+                .iter()
+                .map(|v| v.clamp(0.0, 1.0))
+                .collect();
+            return Ok(Ok((x, solved, last)));
+        }
+    }
+    Ok(Err(last))
 }
 
 /// The profile of fractions `x` over the columns `cols`: arcs centred in each bin's lit
@@ -984,6 +1358,10 @@ fn merge_arcs(arcs: Vec<Arc>) -> Vec<Arc> {
     out
 }
 
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the explanation reads every number of the plan"
+)]
 fn explain(
     el: &OrbitElements,
     sun_dir: &Vector3<f64>,
@@ -994,7 +1372,7 @@ fn explain(
     wts: &[f64; 5],
     duty: f64,
     shadow_fraction: f64,
-) -> Vec<String> {
+) -> Vec<PlanLimit> {
     let mut out = Vec::new();
     let total_target: f64 = (0..5)
         .map(|e| (wts[e] * target[e]).powi(2))
@@ -1006,27 +1384,21 @@ fn explain(
     }
     let g = SunGeometry::new(sun_dir, el.raan, el.inc);
     if duty > 0.95 {
-        out.push(format!(
-            "the sail is on {:.0}% of the revolution: A/m0 = {:.3} m^2/kg is too small for the target",
-            duty * 100.0,
-            sail.area_to_mass
-        ));
+        out.push(PlanLimit::SailTooSmall {
+            duty,
+            area_to_mass: sail.area_to_mass,
+        });
     }
     if sail.reflectivity == 0.0 && g.a.hypot(g.b) > 1e-3 {
-        out.push(format!(
-            "black sail with the Sun {:.2} deg off the orbit normal: its force is always -S, so \
-             moving the node (S . X2 = {:.3}) also moves p and pumps e through the in-plane \
-             components A = {:.3}, B = {:.3} of S (averaged Gauss equations)",
-            g.a.hypot(g.b).clamp(-1.0, 1.0).asin().to_degrees(),
-            g.d,
-            g.a,
-            g.b
-        ));
+        out.push(PlanLimit::BlackSailOffNormal {
+            sun_normal_angle: g.a.hypot(g.b).clamp(-1.0, 1.0).asin(),
+            d: g.d,
+            a: g.a,
+            b: g.b,
+        });
     }
     if g.d.abs() < 1e-3 {
-        out.push(
-            "the Sun is in the orbit plane: no normal force, the node and i cannot be moved".into(),
-        );
+        out.push(PlanLimit::SunInOrbitPlane);
     }
     if shadow_fraction > 0.0 {
         let normal = Vector3::new(
@@ -1034,23 +1406,19 @@ fn explain(
             -el.raan.cos() * el.inc.sin(),
             el.inc.cos(),
         );
-        out.push(format!(
-            "{:.0}% of the revolution is in shadow (the Sun {:.1} deg from the orbit normal), \
-             where the sail gives no force",
-            100.0 * shadow_fraction,
-            normal.dot(sun_dir).clamp(-1.0, 1.0).acos().to_degrees()
-        ));
+        out.push(PlanLimit::Shadow {
+            fraction: shadow_fraction,
+            sun_normal_angle: normal.dot(sun_dir).clamp(-1.0, 1.0).acos(),
+        });
     }
-    for e in 0..5 {
+    for (e, channel) in Channel::ALL.into_iter().enumerate() {
         if residual_m[e].abs() > 0.2 * total_res {
-            out.push(format!(
-                "{} misses its target by {:.3e} ({:.3} m): wanted {:.3e}, achieved {:.3e}",
-                CHANNELS[e],
-                achieved[e] - target[e],
-                residual_m[e],
-                target[e],
-                achieved[e]
-            ));
+            out.push(PlanLimit::Missed {
+                channel,
+                target: target[e],
+                achieved: achieved[e],
+                residual_m: residual_m[e],
+            });
         }
     }
     out

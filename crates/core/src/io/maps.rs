@@ -11,8 +11,9 @@ use crate::control::requirement::{
     NodeOnly, Requirement, RequirementError, RequirementInput, RequirementSettings,
     dawn_dusk_formation, requirement, sun_at_normal_angle, sun_on_day,
 };
+use crate::dynamics::batch::{PoolError, in_pool};
 use crate::environment::body::{ASTRONOMICAL_UNIT, Body};
-use crate::environment::limits::{LimitError, Limits, MAX_THREADS};
+use crate::environment::limits::{LimitError, Limits};
 use crate::environment::shadow::ShadowModel;
 use crate::environment::sun::{analytic_sun, direction_from_longitude};
 use crate::io::scenario::{Scenario, ScenarioError};
@@ -38,6 +39,9 @@ pub enum MapError {
     /// The caller's cancel flag was set.
     #[error("interrupted")]
     Interrupted,
+    /// The thread pool could not be started.
+    #[error(transparent)]
+    Pool(#[from] PoolError),
 }
 
 /// The requirement for a scenario at its t = 0, for a sail of reflectivity `reflectivity`
@@ -203,23 +207,14 @@ pub fn map_cancellable(spec: &MapSpec, cancel: &AtomicBool) -> Result<MapTable, 
             return Err(invalid("reflectivities", e, "must be in [0, 1]"));
         }
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(spec.threads.min(MAX_THREADS))
-        .build()
-        .map_err(|_| {
-            invalid(
-                "threads",
-                spec.threads as f64,
-                "could not start the thread pool",
-            )
-        })?;
+    let threads = spec.threads;
     let (nr, ni, ne) = (
         spec.radii.len(),
         spec.dincs.len(),
         spec.reflectivities.len(),
     );
     let n = spec.days.len() * nr * ni * ne;
-    let rows: Result<Vec<[f64; 17]>, MapError> = pool.install(|| {
+    let rows: Result<Result<Vec<[f64; 17]>, MapError>, PoolError> = in_pool(threads, || {
         (0..n)
             .into_par_iter()
             .map(|idx| {
@@ -254,7 +249,7 @@ pub fn map_cancellable(spec: &MapSpec, cancel: &AtomicBool) -> Result<MapTable, 
             })
             .collect()
     });
-    let rows = rows?;
+    let rows = rows??;
     Ok(MapTable {
         n_rows: rows.len(),
         values: rows.into_iter().flatten().collect(),
@@ -320,13 +315,9 @@ pub fn sun_angle_curve_cancellable(
             return Err(invalid("reflectivities", e, "must be in [0, 1]"));
         }
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.min(MAX_THREADS))
-        .build()
-        .map_err(|_| invalid("threads", threads as f64, "could not start the thread pool"))?;
     let ne = reflectivities.len();
     let d = &base.deputy;
-    let rows: Result<Vec<[f64; 17]>, MapError> = pool.install(|| {
+    let rows: Result<Result<Vec<[f64; 17]>, MapError>, PoolError> = in_pool(threads, || {
         (0..angles.len() * ne)
             .into_par_iter()
             .map(|idx| {
@@ -346,7 +337,7 @@ pub fn sun_angle_curve_cancellable(
             })
             .collect()
     });
-    let rows = rows?;
+    let rows = rows??;
     Ok(MapTable {
         n_rows: rows.len(),
         values: rows.into_iter().flatten().collect(),
@@ -423,12 +414,8 @@ pub fn grid_cancellable(
         }
     }
     let scenarios = grid.scenarios()?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.min(MAX_THREADS))
-        .build()
-        .map_err(|_| invalid("threads", threads as f64, "could not start the thread pool"))?;
     let ne = reflectivities.len();
-    let rows: Result<Vec<[f64; 17]>, MapError> = pool.install(|| {
+    let rows: Result<Result<Vec<[f64; 17]>, MapError>, PoolError> = in_pool(threads, || {
         (0..scenarios.len() * ne)
             .into_par_iter()
             .map(|idx| {
@@ -442,7 +429,7 @@ pub fn grid_cancellable(
             })
             .collect()
     });
-    let rows = rows?;
+    let rows = rows??;
     Ok(MapTable {
         n_rows: rows.len(),
         values: rows.into_iter().flatten().collect(),

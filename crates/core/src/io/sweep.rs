@@ -15,6 +15,7 @@ use serde_json::Value;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
+use crate::dynamics::batch::{PoolError, in_pool};
 use crate::io::scenario::{Scenario, ScenarioError};
 use crate::simulation::formation::{Run, Strategy, compare, simulate_all};
 
@@ -76,6 +77,10 @@ fn get_path(v: &Value, path: &str) -> Option<f64> {
         .and_then(Value::as_f64)
 }
 
+/// The axis fields that set the Sun's longitude, and so clear `sun.from_13a` in
+/// [`Grid::scenarios`].
+pub const SUN_LONGITUDES: [&str; 2] = ["sun.longitude_deg", "sun.longitude0_deg"];
+
 impl Grid {
     /// Number of scenarios.
     pub fn len(&self) -> usize {
@@ -98,8 +103,18 @@ impl Grid {
     pub fn scenarios(&self) -> Result<Vec<Scenario>, ScenarioError> {
         let sizes: Vec<usize> = self.axes.iter().map(|a| a.values.len()).collect();
         self.base.limits.check_points("axes", &sizes)?;
-        let base =
+        let mut base =
             serde_json::to_value(&self.base).map_err(|e| ScenarioError::Parse(e.to_string()))?;
+        // A Sun longitude and (13a) are exclusive in a scenario, and the paper's base takes th
+        // from (13a): an axis over the longitude means "this longitude, not (13a)'s".
+        if self
+            .axes
+            .iter()
+            .any(|a| SUN_LONGITUDES.contains(&a.field.as_str()))
+            && let Some(sun) = base.get_mut("sun").and_then(Value::as_object_mut)
+        {
+            sun.insert("from_13a".into(), Value::Null);
+        }
         let n = self.len();
         let mut out = Vec::with_capacity(n);
         for idx in 0..n {
@@ -364,13 +379,8 @@ pub struct SweepResult {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SweepError {
     /// The thread pool could not be built.
-    #[error("could not start {threads} sweep threads: {message}")]
-    ThreadPool {
-        /// Requested threads.
-        threads: usize,
-        /// The reason.
-        message: String,
-    },
+    #[error(transparent)]
+    Pool(#[from] PoolError),
     /// The time limit is not a finite positive number of seconds.
     #[error("sweep time_limit = {value} is invalid: must be finite and > 0 s")]
     TimeLimit {
@@ -384,38 +394,29 @@ pub enum SweepError {
 /// the rows finished so far are returned.
 ///
 /// # Errors
-/// [`SweepError::ThreadPool`] if the pool cannot be created. Scenario failures are rows.
+/// [`SweepError::Pool`] if the pool cannot be created. Scenario failures are rows.
 pub fn sweep(
     scenarios: &[Scenario],
     opts: &SweepOptions,
     done: &AtomicUsize,
     cancel: &AtomicBool,
 ) -> Result<SweepResult, SweepError> {
-    // More threads than scenarios or than MAX_THREADS only cost memory.
+    // More threads than scenarios only cost memory (in_pool caps them at MAX_THREADS).
     let threads = match opts.threads {
         0 => 0,
-        n => n
-            .min(crate::environment::limits::MAX_THREADS)
-            .min(scenarios.len().max(1)),
+        n => n.min(scenarios.len().max(1)),
     };
     if let Some(limit) = opts.time_limit
         && !(limit.is_finite() && limit > 0.0)
     {
         return Err(SweepError::TimeLimit { value: limit });
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| SweepError::ThreadPool {
-            threads: opts.threads,
-            message: e.to_string(),
-        })?;
     let labels: Vec<String> = opts
         .strategies
         .iter()
         .map(|s| s.label().to_string())
         .collect();
-    let rows: Vec<Option<SweepRow>> = pool.install(|| {
+    let rows: Vec<Option<SweepRow>> = in_pool(threads, || {
         scenarios
             .par_iter()
             .enumerate()
@@ -457,7 +458,7 @@ pub fn sweep(
                 Some(row)
             })
             .collect()
-    });
+    })?;
     let cancelled = rows.iter().any(Option::is_none);
     Ok(SweepResult {
         columns: SweepRow::column_names(&labels),
