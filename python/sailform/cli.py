@@ -73,15 +73,37 @@ def _reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _check_oem_epoch(scenario: Scenario, epoch: str | None) -> None:
+    """Refuse, before any work, an OEM without an absolute epoch (exit 2)."""
+    from .oem import parse_epoch
+
+    if epoch is not None:
+        try:
+            parse_epoch(epoch)
+        except ValueError as e:
+            raise ScenarioError(f"--epoch: {e}") from None
+    elif scenario.resolve()["formation"]["env"]["sun"].get("kind") != "analytic":
+        raise ScenarioError(
+            "--oem needs an absolute epoch: the scenario's Sun model has no date; give "
+            "--epoch YYYY-MM-DDTHH:MM:SS (TT) for t = 0"
+        )
+
+
 def _simulate(args: argparse.Namespace) -> int:
     from .plotting import save_figures
 
     scenario = Scenario.load(args.scenario)
+    if args.oem:
+        _check_oem_epoch(scenario, args.epoch)
     result = simulate(scenario, progress=not args.quiet)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     files = [write_json(out / "result.json", scenario, result)]
     files += [write_csv(out / f"{label}.csv", run) for label, run in result.runs.items()]
+    if args.oem:
+        from .oem import write_oem
+
+        files += write_oem(result, out, epoch=args.epoch)
     if not args.no_plots:
         files += save_figures(result, out)
     days = result.formation["duration"] / 86400.0
@@ -403,6 +425,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scenario", help="scenario file (see scenarios/paper-2009.toml)")
     p.add_argument("--out", default="out", help="output folder (default: %(default)s)")
     p.add_argument("--no-plots", action="store_true", help="write JSON and CSV only")
+    p.add_argument(
+        "--oem",
+        action="store_true",
+        help=(
+            "also write CCSDS OEM 2.0 ephemerides (KVN, EME2000, TT, km and km/s): chief.oem "
+            "and one <strategy>-deputy.oem per run"
+        ),
+    )
+    p.add_argument(
+        "--epoch",
+        default=None,
+        help=(
+            "epoch of t = 0 for the OEM, YYYY-MM-DDTHH:MM:SS (TT); needed when the scenario's "
+            "Sun has no date (the paper's fixed Sun)"
+        ),
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_simulate)
 

@@ -203,7 +203,10 @@ class Run:
     d_elements : numpy.ndarray
         Deputy minus chief osculating (Omega [rad], i [rad], p [m], q, k) at equal u, (n, 5).
     data : numpy.ndarray
-        All 21 columns (:data:`COLUMNS`, units :data:`COLUMN_UNITS`), shape (n, 21), float64.
+        All columns (:data:`COLUMNS`, units :data:`COLUMN_UNITS`), shape (n, len(COLUMNS)),
+        float64. Beside the paper's axes it holds, at equal time, the absolute epoch
+        (``jd_tt``), both satellites' ECI states and the deputy's RTN state: see
+        :attr:`chief_state`, :attr:`deputy_state`, :attr:`rel_rtn`, :attr:`rel_rtn_velocity`.
     metrics : Mapping
         Drift metrics per view (``equal_time``, ``equal_u``: node-passage positions [m], mean
         change per period [m/rev], range [m], largest separation and deviation [m]), node drift
@@ -245,7 +248,8 @@ class Run:
 
     @classmethod
     def from_native(cls, run: Mapping[str, Any], data: _F64 | None) -> Run:
-        """From the core's JSON object of a run and its (n, 21) array (None: not kept)."""
+        """From the core's JSON object of a run and its (n, len(COLUMNS)) array (None: not
+        kept)."""
         if data is None:
             data = np.empty((0, len(COLUMNS)), dtype=np.float64)
         data.flags.writeable = False
@@ -270,6 +274,40 @@ class Run:
             wall_time=float(run["wall_time"]),
             plan_events=tuple(MappingProxyType(dict(e)) for e in run.get("plan_events", [])),
         )
+
+    @property
+    def jd_tt(self) -> _F64:
+        """Julian date (TT) of each sample, shape (n,); NaN when the scenario's Sun model has
+        no absolute date (the paper's fixed Sun). See :attr:`SimulationResult.epoch_jd`."""
+        return _col(self.data, "jd_tt")
+
+    @property
+    def chief_state(self) -> _F64:
+        """The chief's inertial (ECI) state, x, y, z [m], vx, vy, vz [m/s], shape (n, 6).
+
+        The frame is sailform's ECI (z along the J2 axis; with the analytic Sun, EME2000: see
+        :mod:`sailform.oem`)."""
+        return _col(self.data, "chief_x", 6)
+
+    @property
+    def deputy_state(self) -> _F64:
+        """The deputy's ECI state at the chief's time (equal time) [m, m/s], shape (n, 6)."""
+        return _col(self.data, "deputy_x", 6)
+
+    @property
+    def rel_rtn(self) -> _F64:
+        """The deputy's position relative to the chief in the chief's RTN frame [m], (n, 3).
+
+        R radial, T transverse, N orbit normal (CCSDS's RTN; Vallado's RSW/RIC). It is the
+        equal-time view in the paper's axes reordered: R = X3, T = X1, N = X2."""
+        return _col(self.data, "rel_rtn_r", 3)
+
+    @property
+    def rel_rtn_velocity(self) -> _F64:
+        """The deputy's velocity relative to the chief in RTN [m/s], shape (n, 3): the time
+        derivative of :attr:`rel_rtn` in the rotating frame, C (v_d - v_c) - omega x rho with
+        omega = |h| / |r|^2 about N (Vallado, sec. 6.8)."""
+        return _col(self.data, "rel_rtn_vr", 3)
 
     def rel(self, view: View) -> _F64:
         """Relative position (X1, X2, X3) [m] in the given view, shape (n, 3)."""
@@ -351,6 +389,13 @@ class SimulationResult:
     formation: Mapping[str, Any] = field(repr=False)
     samples_per_rev: int
     period: float
+
+    @property
+    def epoch_jd(self) -> float | None:
+        """Julian date (TT) of t = 0 when the scenario's Sun is the analytic (dated) model,
+        else None (the paper's fixed Sun has no date)."""
+        sun = self.formation["env"]["sun"]
+        return float(sun["epoch_jd"]) if sun.get("kind") == "analytic" else None
 
     @classmethod
     def from_native(cls, text: str, arrays: list[_F64]) -> SimulationResult:

@@ -109,8 +109,10 @@ pub struct Formation {
     pub integrator: Settings,
 }
 
-/// Names of the columns of [`Trajectory::data`], in order, with units.
-pub const COLUMNS: [&str; 21] = [
+/// Names of the columns of [`Trajectory::data`], in order, with units. The last 19 are
+/// [`crate::states::STATE_COLUMNS`]: the absolute epoch, both satellites' ECI states and the
+/// deputy's RTN state relative to the chief, at equal time.
+pub const COLUMNS: [&str; 40] = [
     "t",
     "u_chief",
     "rel_equal_time_x1",
@@ -132,12 +134,32 @@ pub const COLUMNS: [&str; 21] = [
     "d_p",
     "d_q",
     "d_k",
+    "jd_tt",
+    "chief_x",
+    "chief_y",
+    "chief_z",
+    "chief_vx",
+    "chief_vy",
+    "chief_vz",
+    "deputy_x",
+    "deputy_y",
+    "deputy_z",
+    "deputy_vx",
+    "deputy_vy",
+    "deputy_vz",
+    "rel_rtn_r",
+    "rel_rtn_t",
+    "rel_rtn_n",
+    "rel_rtn_vr",
+    "rel_rtn_vt",
+    "rel_rtn_vn",
 ];
 
 /// Units of [`COLUMNS`].
-pub const COLUMN_UNITS: [&str; 21] = [
+pub const COLUMN_UNITS: [&str; 40] = [
     "s", "rad", "m", "m", "m", "m", "m", "m", "s", "m/s^2", "m/s^2", "m/s^2", "m/s^2", "m/s^2",
-    "-", "rad", "rad", "rad", "m", "-", "-",
+    "-", "rad", "rad", "rad", "m", "-", "-", "d", "m", "m", "m", "m/s", "m/s", "m/s", "m", "m",
+    "m", "m/s", "m/s", "m/s", "m", "m", "m", "m/s", "m/s", "m/s",
 ];
 
 /// Column indices of [`COLUMNS`].
@@ -154,6 +176,12 @@ pub mod col {
     pub const ILLUM: usize = 14;
     pub const SUN_NORMAL: usize = 15;
     pub const D_EL: usize = 16;
+    /// The first of [`crate::states::STATE_COLUMNS`].
+    pub const STATES: usize = 21;
+    pub const JD_TT: usize = 21;
+    pub const CHIEF_STATE: usize = 22;
+    pub const DEPUTY_STATE: usize = 28;
+    pub const REL_RTN: usize = 34;
 }
 
 /// The sampled time series, row-major: `data[row * COLUMNS.len() + col]`.
@@ -163,7 +191,10 @@ pub mod col {
 /// at equal u; the sail acceleration (deputy OSC components at equal time, its magnitude, and
 /// its component along S, negative = away from the Sun, as in the paper's Fig. 7); the
 /// deputy's illumination factor; the angle between S and the deputy's orbit normal; the
-/// deputy-minus-chief osculating elements at equal u (Omega, i, p, q, k).
+/// deputy-minus-chief osculating elements at equal u (Omega, i, p, q, k); then, at equal
+/// time, the Julian date (TT) of the sample (NaN when the scenario has no absolute epoch), the
+/// chief's and the deputy's ECI states (x, y, z [m], vx, vy, vz [m/s]) and the deputy's RTN
+/// position and rotating-frame velocity relative to the chief ([`crate::states`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Trajectory {
     /// Number of rows.
@@ -736,6 +767,7 @@ fn simulate_with_chief(
     let t_last = chief.y.last().map_or(0.0, |y| y[5]);
     let mut rev_start = (el.u / TAU).floor() * TAU;
     let chief_state = |j: usize| chief.state[j];
+    let epoch = crate::states::epoch_jd(&f.env.sun);
 
     'revs: loop {
         let rev_end = rev_start + TAU;
@@ -880,6 +912,7 @@ fn simulate_with_chief(
                         let cs = chief_state(jt);
                         let rel = relative_position(&cs, &ds);
                         row[col::REL_ET..col::REL_ET + 3].copy_from_slice(rel.as_slice());
+                        crate::states::write_states(&mut row[col::STATES..], epoch, tc, &cs, &ds);
                         let (acc_osc, along, illum, angle) = if keep_trajectory {
                             sail_sample(f, &dynamics, &sail_force, has_sail, &seg, tc, &dep, &ds)
                         } else {

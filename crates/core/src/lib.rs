@@ -38,6 +38,7 @@ pub mod planner;
 pub mod requirement;
 pub mod scenario;
 pub mod shadow;
+pub mod states;
 pub mod sun;
 pub mod sweep;
 

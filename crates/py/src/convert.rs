@@ -82,7 +82,7 @@ pub fn kepler_to_py(k: &KeplerElements) -> (f64, f64, f64, f64, f64, f64) {
     (k.a, k.e, k.inc, k.raan, k.argp, k.true_anomaly)
 }
 
-/// A trajectory as an (n_rows, 21) float64 array; the buffer is moved, not copied.
+/// A trajectory as an (n_rows, COLUMNS.len()) float64 array; the buffer is moved, not copied.
 pub fn trajectory_to_py<'py>(
     py: Python<'py>,
     traj: Trajectory,

@@ -162,7 +162,7 @@ mod _native {
     /// Simulates every strategy of a scenario.
     ///
     /// Returns the JSON text of `{"name", "formation", "runs", "comparison"}` (runs without
-    /// their trajectories) and, in the order of `runs`, one (n_rows, 21) float64 array per
+    /// their trajectories) and, in the order of `runs`, one (n_rows, len(columns())) float64 array per
     /// run (columns as in `columns()`), or an empty list when `keep_trajectory` is false.
     ///
     /// The GIL is released while integrating. About once per revolution the loop re-attaches
