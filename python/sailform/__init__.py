@@ -54,6 +54,7 @@ from .elements import (
     state_to_elements,
     state_to_kepler,
 )
+from .initial import scenario_from_states, scenario_from_tle, teme_to_eme2000
 from .maintain import MaintainResult, SailHistory, StrategyOutcome, maintain
 from .maps import (
     REASONS,
@@ -66,6 +67,7 @@ from .maps import (
     required_area_to_mass,
     required_area_vs_sun_angle,
 )
+from .oem import oem_text, write_oem
 from .results import COLUMN_UNITS, COLUMNS, DesignReport, DesignWarning, Run, SimulationResult
 from .scenario import Scenario, load_scenario, paper_scenario
 from .simulation import design, simulate
@@ -85,6 +87,12 @@ __all__ = [
     "DesignWarning",
     "Run",
     "SimulationResult",
+    # exchange: CCSDS OEM, starts from Cartesian states and TLEs
+    "oem_text",
+    "write_oem",
+    "scenario_from_states",
+    "scenario_from_tle",
+    "teme_to_eme2000",
     # keeping a formation for months
     "maintain",
     "MaintainResult",

@@ -114,6 +114,20 @@ def _simulate(args: argparse.Namespace) -> int:
     for label, t in worse.items():
         when = "never" if t is None else f"from t = {t / 3600:.2f} h"
         print(f"  {label} deviates more than no sail (equal time): {when}")
+    if "no_sail" in result.runs:
+        from .linear import linear_baselines
+
+        base = linear_baselines(result)
+        path = out / "linear_baselines.json"
+        path.write_text(
+            json.dumps({k: p.to_dict() for k, p in base.items()}, indent=2) + "\n",
+            encoding="utf-8",
+        )
+        files.append(path)
+        print("linear models from the same initial RTN state, max |error| vs no_sail (R, T, N):")
+        for p in base.values():
+            r, t, n = p.max_error_rtn
+            print(f"  {p.model}: {p.max_error:.1f} m ({r:.1f}, {t:.1f}, {n:.1f} m)")
     print("wrote:")
     for f in files:
         print(f"  {f}")
