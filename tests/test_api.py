@@ -20,7 +20,7 @@ def test_runs_have_the_documented_arrays(paper_result: sailform.SimulationResult
         n = len(run.t)
         # 5 periods sampled every 2 pi / spr of the chief's u, both ends included.
         assert n == 5 * spr + 1
-        assert run.data.shape == (n, len(sailform.COLUMNS)) == (n, 21)
+        assert run.data.shape == (n, len(sailform.COLUMNS)) == (n, 40)
         for name in ("rel_equal_time", "rel_equal_u", "sail_accel"):
             arr = getattr(run, name)
             assert arr.shape == (n, 3), name
@@ -38,7 +38,10 @@ def test_runs_have_the_documented_arrays(paper_result: sailform.SimulationResult
             arr = getattr(run, name)
             assert arr.shape == (n,), name
             assert arr.dtype == np.float64
-        assert np.all(np.isfinite(run.data))
+        # Every column is filled but the Julian date: the paper's fixed Sun has no date.
+        jd = sailform.COLUMNS.index("jd_tt")
+        assert np.all(np.isfinite(np.delete(run.data, jd, axis=1)))
+        assert np.all(np.isnan(run.data[:, jd]))
         assert np.all(np.diff(run.t) > 0)
         assert not run.data.flags.writeable
         with pytest.raises(ValueError):
@@ -46,7 +49,7 @@ def test_runs_have_the_documented_arrays(paper_result: sailform.SimulationResult
 
 
 def test_columns_and_units_match() -> None:
-    assert len(sailform.COLUMNS) == len(sailform.COLUMN_UNITS) == 21
+    assert len(sailform.COLUMNS) == len(sailform.COLUMN_UNITS) == 40
     assert sailform.COLUMNS[0] == "t" and sailform.COLUMN_UNITS[0] == "s"
 
 
@@ -95,7 +98,7 @@ def test_deviation_is_zero_over_the_first_revolution(
 def test_without_trajectory(paper: sailform.Scenario) -> None:
     result = sailform.simulate(paper, keep_trajectory=False)
     for run in result.runs.values():
-        assert run.data.shape == (0, 21)
+        assert run.data.shape == (0, 40)
         assert run.rel_equal_u.shape == (0, 3)
         assert np.isfinite(run.drift_per_period("equal_u")).all()
 

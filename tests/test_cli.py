@@ -119,9 +119,9 @@ def test_simulate_writes_json_csv_and_plots(
         csv = out / f"{label}.csv"
         header = csv.read_text().splitlines()[0].split(",")
         assert header[0] == "t [s]" and header[2] == "rel_equal_time_x1 [m]"
-        assert len(header) == 21
+        assert len(header) == len(sailform.COLUMNS) == 40
         data = np.loadtxt(csv, delimiter=",", skiprows=1)
-        assert data.shape[1] == 21 and data.shape[0] > 100
+        assert data.shape[1] == 40 and data.shape[0] > 100
         check_png(out / f"relative_motion_{label}.png")
         check_png(out / f"trajectory_3d_{label}.png")
     check_png(out / "sail_acceleration_kept.png")
