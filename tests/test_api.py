@@ -177,3 +177,88 @@ def test_progress_bar_draws_on_a_stream() -> None:
     lines = out.getvalue().splitlines()
     assert lines[0].startswith("simulating   0.0%")
     assert "100.0%" in lines[-1]
+
+
+def test_results_explain_themselves(paper_result: sailform.SimulationResult) -> None:
+    run = paper_result.runs["kept"]
+    for obj in (paper_result, run, run.design, sailform.paper_scenario()):
+        text = repr(obj)
+        assert len(text) < 400 and "\n" not in text, text
+    assert repr(run).startswith("Run('kept': 361 samples")
+    assert "9.303 m^2/kg" in repr(run.design) and "[0, 180] deg" in repr(run.design)
+    assert "<table>" in run._repr_html_()
+    # The typed metrics carry the same numbers as the core's JSON object they are read from.
+    m = run.metrics
+    assert m.equal_time.max_deviation == m["equal_time"]["max_deviation"]
+    assert m.equal_u.node_positions.shape == (m.revolutions + 1, 3)
+    assert list(m.equal_time.mean_change_per_period) == m["equal_time"]["mean_change_per_period"]
+    assert m.deputy_stats is not None and m.deputy_stats.n_evals > 0
+    assert set(dict(m)) >= {"equal_time", "equal_u", "revolutions"}
+
+
+def test_scenario_replace_changes_fields_and_checks_them() -> None:
+    s = sailform.paper_scenario()
+    t = s.replace(duration_days=2.0, area_to_mass=12.0, **{"deputy.inc_deg": -69.85})
+    assert t.data["simulation"]["duration_days"] == 2.0
+    assert t.data["simulation"]["duration_periods"] is None  # one duration at a time
+    assert t.data["sail"]["area_to_mass"] == 12.0 and t.data["deputy"]["inc_deg"] == -69.85
+    assert s.data["sail"]["area_to_mass"] is None  # the original is unchanged
+    with pytest.raises(sailform.ScenarioError, match="`inc_deg` is ambiguous.*chief, deputy"):
+        s.replace(inc_deg=-69.0)
+    with pytest.raises(sailform.ScenarioError, match="chief.inc_deg"):
+        s.replace(**{"chief.inc_deg": 0.0})
+
+
+def test_run_to_pandas_names_columns_with_units(paper_result: sailform.SimulationResult) -> None:
+    run = paper_result.runs["kept"]
+    try:
+        import pandas  # noqa: F401
+    except ImportError:
+        with pytest.raises(ImportError, match="pip install pandas"):
+            run.to_pandas()
+        return
+    df = run.to_pandas()
+    assert list(df.columns)[:3] == ["t [s]", "u_chief [rad]", "rel_equal_time_x1 [m]"]
+    assert df.shape == run.data.shape
+
+
+def test_every_public_return_type_is_importable_from_sailform() -> None:
+    for name in ("Requirement", "RunMetrics", "ViewMetrics", "SailHistory", "GridFile"):
+        assert hasattr(sailform, name), name
+    assert isinstance(sailform.required_area_to_mass(), sailform.Requirement)
+
+
+def test_progress_follows_the_expected_cost_not_the_simulated_time() -> None:
+    from sailform._progress import run_cost, weighted_runs
+
+    # Two runs of one day: no sail, and the closed loop with a reflective sail, whose
+    # per-revolution re-plans make it far dearer (the rates of docs/benchmarks.md).
+    resolved = {
+        "formation": {"duration": 86400.0},
+        "runs": [
+            {"label": "no_sail", "strategy": "no_sail", "sail": {"reflectivity": 0.0}},
+            {"label": "m", "strategy": {"maintain": {}}, "sail": {"reflectivity": 1.0}},
+        ],
+    }
+    seen: list[float] = []
+    callback, total = weighted_runs(resolved, seen.append)
+    cheap, dear = run_cost("no_sail", 0.0, 1.0), run_cost("maintain", 1.0, 1.0)
+    assert dear > 100 * cheap and total > cheap + dear
+    # The core's fractions: the chief in [0, 0.15], run 1 in [0.15, 0.5], run 2 in [0.65, 1].
+    for x in (0.0, 0.15, 0.5, 0.65, 0.8, 1.0):
+        callback(x)
+    assert seen == sorted(seen) and seen[-1] == pytest.approx(1.0)
+    # Done with the chief and the cheap run: still under 1 % of the cost.
+    assert seen[2] == pytest.approx((total - dear) / total) and seen[2] < 0.01
+
+
+def test_the_built_in_bar_ends_at_100_percent() -> None:
+    import io
+
+    out = io.StringIO()  # not a terminal: one line per tenth
+    bar = sailform.ProgressBar(label="working", stream=out, delay=0.0, use_tqdm=False)
+    for x in (0.05, 0.31, 0.97):
+        bar(x)
+    bar.finish()
+    lines = out.getvalue().splitlines()
+    assert lines[0].startswith("working   5.0%") and lines[-1].startswith("working 100.0%")

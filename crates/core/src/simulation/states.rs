@@ -4,7 +4,7 @@
 //! **RTN** (CCSDS's name; also RIC or RSW in Vallado, the Hill frame in Schaub & Junkins) is the
 //! chief's orbital frame with R radial (r / |r|), N along the orbit normal (h / |h|, h = r x v)
 //! and T = N x R transverse. It is the paper's OSC frame with its axes renamed:
-//! R = X3, T = X1, N = X2 (see [`crate::frames`]).
+//! R = X3, T = X1, N = X2 (see [`crate::orbit::frames`]).
 //!
 //! The relative velocity is the time derivative of the RTN relative position seen in the
 //! rotating frame, the quantity the Clohessy-Wiltshire equations and Orekit's, GMAT's and
@@ -20,8 +20,8 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use crate::elements::State;
-use crate::sun::SunModel;
+use crate::environment::sun::SunModel;
+use crate::orbit::state::State;
 
 /// The Julian date (TT) of the scenario's t = 0, when its Sun model is anchored to one (the
 /// analytic ephemeris); the fixed and mean-motion models have no absolute epoch.
@@ -107,8 +107,8 @@ pub fn write_states(out: &mut [f64], epoch_jd: Option<f64>, t: f64, chief: &Stat
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::elements::OrbitElements;
-    use crate::frames::osc_matrix_of_state;
+    use crate::orbit::elements::OrbitElements;
+    use crate::orbit::frames::osc_matrix_of_state;
     use approx::assert_relative_eq;
 
     const MU: f64 = 3.986_004_418e14;
@@ -157,7 +157,7 @@ mod tests {
 
     #[test]
     fn formation_columns_end_with_the_state_columns() {
-        use crate::formation::{COLUMN_UNITS, COLUMNS, col};
+        use crate::simulation::formation::{COLUMN_UNITS, COLUMNS, col};
         assert_eq!(&COLUMNS[col::STATES..], &STATE_COLUMNS[..]);
         assert_eq!(&COLUMN_UNITS[col::STATES..], &STATE_COLUMN_UNITS[..]);
         assert_eq!(COLUMNS[col::JD_TT], "jd_tt");
