@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import importlib
 import json
 import math
 import os
@@ -336,14 +337,38 @@ def _sweep(args: argparse.Namespace) -> int:
             out / "sweep.csv",
             Path(args.json) if args.json else out / "sweep.json",
         )
+    client: Any = None
+    if args.scheduler is not None:
+        try:
+            distributed = importlib.import_module("distributed")
+        except ImportError:
+            raise ScenarioError(
+                "--scheduler needs Dask's distributed: pip install 'sailform[dask]'"
+            ) from None
+        try:
+            client = distributed.Client(args.scheduler, timeout=args.scheduler_timeout)
+        except OSError as e:
+            raise ScenarioError(
+                f"--scheduler {args.scheduler!r}: cannot reach the Dask scheduler ({e})"
+            ) from None
     started = time.perf_counter()
-    result = sweep(
-        grid=spec.axes,
-        base=spec.base,
-        threads=args.threads,
-        strategies=strategies,
-        progress=not args.quiet,
-    )
+    try:
+        result = sweep(
+            grid=spec.axes,
+            base=spec.base,
+            threads=args.threads,
+            strategies=strategies,
+            progress=not args.quiet,
+            executor=client,
+        )
+    except RuntimeError as e:
+        if client is None:
+            raise
+        print(f"sailform: error: {e}", file=sys.stderr)
+        return 1
+    finally:
+        if client is not None:
+            client.close()
     elapsed = time.perf_counter() - started
     for path in (csv_path, json_path):
         if path is not None:
@@ -789,6 +814,21 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="NAME",
         help="strategies to run, from " + ", ".join(STRATEGIES) + " (default: the grid "
         "file's, else no_sail kept)",
+    )
+    p.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="run the scenarios in chunks on this Dask scheduler's workers, e.g. "
+        "tcp://10.0.0.5:8786 (needs sailform[dask]; every worker must run the same sailform "
+        "version, which is checked first); --threads is then the threads per chunk",
+    )
+    p.add_argument(
+        "--scheduler-timeout",
+        type=float,
+        default=10.0,
+        metavar="S",
+        help="seconds to wait for the scheduler (default: %(default)s)",
     )
     _quiet(p)
     p.set_defaults(func=_sweep)

@@ -27,6 +27,7 @@ Units: SI and radians in and out (A/m0 in m^2/kg); the days count from January 1
 from __future__ import annotations
 
 import csv
+import importlib
 import json
 import math
 import os
@@ -338,6 +339,39 @@ class RequirementMap:
     def __getitem__(self, name: str) -> _F64:
         """The column ``name``, shaped (n_days, n_radii, n_dincs, n_sails)."""
         return self.columns[name]
+
+    def to_xarray(self) -> Any:
+        """The map as an ``xarray.Dataset`` with dimensions ``day``, ``radius``, ``dinc``,
+        ``reflectivity`` (their coordinates: days of :attr:`year`, metres, radians, -) and one
+        variable per other column, each with its unit in ``attrs["units"]``.
+
+        xarray is optional (``pip install xarray``): it is imported here, and an
+        ``ImportError`` says how to install it.
+        """
+        try:
+            xr = importlib.import_module("xarray")
+        except ImportError as e:
+            raise ImportError(
+                "RequirementMap.to_xarray() needs xarray, which sailform does not install: "
+                "pip install xarray"
+            ) from e
+        dims = ("day", "radius", "dinc", "reflectivity")
+        coords = {
+            "day": ("day", self.days, {"units": self.units.get("day", "d")}),
+            "radius": ("radius", self.radii, {"units": "m"}),
+            "dinc": ("dinc", self.dincs, {"units": "rad"}),
+            "reflectivity": ("reflectivity", self.reflectivities, {"units": "-"}),
+        }
+        data = {
+            name: (dims, values, {"units": self.units.get(name, "-")})
+            for name, values in self.columns.items()
+            if name not in dims
+        }
+        return xr.Dataset(
+            data,
+            coords=coords,
+            attrs={"year": self.year, "sailform_version": _native.version()},
+        )
 
     def write_csv(self, path: str | os.PathLike[str]) -> Path:
         """Write one line per point (a comment line, then the header with units)."""

@@ -56,7 +56,15 @@ from ._native import ScenarioError
 from ._progress import ProgressBar
 from .scenario import Scenario, ScenarioLike, as_scenario
 
-__all__ = ["sweep", "SweepResult", "GridFile", "load_grid", "STRATEGIES", "column_unit"]
+__all__ = [
+    "sweep",
+    "SweepResult",
+    "GridFile",
+    "load_grid",
+    "STRATEGIES",
+    "column_unit",
+    "check_worker_versions",
+]
 
 STRATEGIES: tuple[str, ...] = ("no_sail", "kept", "retargeted")
 """The strategies a sweep can run."""
@@ -268,6 +276,84 @@ class SweepResult:
         p.write_text(json.dumps(doc) + "\n", encoding="utf-8")
         return p
 
+    def to_parquet(self, path: str | os.PathLike[str]) -> Path:
+        """Write the rows as an Apache Parquet file: one column per column, then ``error``
+        (null when the row succeeded); each field's unit in its metadata (``unit``).
+
+        pyarrow is optional (``pip install pyarrow``): it is imported here, and an
+        ``ImportError`` says how to install it.
+        """
+        try:
+            pa = importlib.import_module("pyarrow")
+            pq = importlib.import_module("pyarrow.parquet")
+        except ImportError as e:
+            raise ImportError(
+                "SweepResult.to_parquet() needs pyarrow, which sailform does not install: "
+                "pip install pyarrow"
+            ) from e
+        fields = [
+            pa.field(name, pa.from_numpy_dtype(col.dtype), metadata={"unit": column_unit(name)})
+            for name, col in self.columns.items()
+        ]
+        fields.append(pa.field("error", pa.string(), metadata={"unit": "-"}))
+        schema = pa.schema(
+            fields,
+            metadata={
+                "sailform_version": _native.version(),
+                "n_scenarios": str(self.n_scenarios),
+                "cancelled": str(self.cancelled).lower(),
+            },
+        )
+        arrays = [pa.array(col) for col in self.columns.values()]
+        arrays.append(pa.array(self.errors, type=pa.string()))
+        p = Path(path)
+        pq.write_table(pa.Table.from_arrays(arrays, schema=schema), p)
+        return p
+
+
+def _worker_version() -> str:
+    """The sailform version a worker imports (run on each Dask worker)."""
+    return _native.version()
+
+
+def check_worker_versions(client: Any, expected: str | None = None) -> dict[str, str]:
+    """Check that every worker of a Dask ``client`` runs this sailform version.
+
+    Rows from a worker with another core would not be comparable (or would fail to
+    unpickle), so :func:`sweep` refuses to start on a mixed cluster.
+
+    Parameters
+    ----------
+    client : distributed.Client
+        The cluster's client.
+    expected : str, optional
+        The version to require (default: this process's, ``sailform.__version__``).
+
+    Returns
+    -------
+    dict
+        Worker address to version.
+
+    Raises
+    ------
+    RuntimeError
+        Naming the workers that differ and their versions, or if a worker cannot import
+        sailform.
+    """
+    want = expected if expected is not None else _native.version()
+    try:
+        versions: dict[str, str] = dict(client.run(_worker_version))
+    except Exception as e:  # a worker without sailform fails to unpickle the function
+        raise RuntimeError(f"a Dask worker cannot run sailform: {type(e).__name__}: {e}") from e
+    wrong = {w: v for w, v in versions.items() if v != want}
+    if wrong:
+        listed = ", ".join(f"{w} has {v}" for w, v in sorted(wrong.items()))
+        raise RuntimeError(
+            f"Dask workers run another sailform version than {want}: {listed}; install the "
+            "same version on every worker"
+        )
+    return versions
+
 
 class _DaskClient(Protocol):
     """What :func:`sweep` uses of a ``distributed.Client``."""
@@ -365,6 +451,8 @@ def _run_executor(
 ) -> list[tuple[int, _Native]]:
     """Chunks of ``texts`` run on ``executor``; (chunk start, raw result) in input order."""
     is_dask = callable(getattr(executor, "gather", None))
+    if is_dask and callable(getattr(executor, "run", None)):
+        check_worker_versions(executor)
     n = len(texts)
     size = chunk_size or max(1, math.ceil(n / (4 * _workers(executor, is_dask))))
     starts = list(range(0, n, size))
