@@ -1,4 +1,4 @@
-//! The closed loop's pieces (issue 6): one revolution's plan (the QP over 24 bins x 25
+//! The closed loop's pieces (docs/method.md, sec. 8.2): one revolution's plan (the QP over 24 bins x 25
 //! normals of a reflective sail, with its polish and its exact-arc corrections), one
 //! requirement LP (the smallest A/m0, black and reflective), and one day of the paper's
 //! formation under the closed loop (about 14 plans and the propagation).
@@ -7,10 +7,11 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use sailform_core::formation::{Strategy, simulate};
+use sailform_core::io::maps::requirement_for_scenario;
 use sailform_core::maintain::{MaintainSettings, j2_mean_drift};
 use sailform_core::mean::{MeanRates, osculating_to_mean};
 use sailform_core::planner::{OrbitPath, PlannerSettings, SailLimits, SunPath, plan_on};
-use sailform_core::requirement::{RequirementSettings, requirement_for_scenario};
+use sailform_core::requirement::RequirementSettings;
 use sailform_core::scenario::{ObliquityChoice, Scenario, SunFile};
 use sailform_core::shadow::ShadowModel;
 use std::hint::black_box;

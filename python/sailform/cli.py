@@ -21,7 +21,14 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from ._native import BodyError, DesignError, ElementsError, IntegrationError, ScenarioError
+from ._native import (
+    BodyError,
+    ControlError,
+    DesignError,
+    ElementsError,
+    IntegrationError,
+    ScenarioError,
+)
 from ._native import version as _version
 from ._progress import FIGURE_SECONDS, ProgressBar, weighted_runs
 from .maintain import maintain
@@ -78,12 +85,6 @@ class _Progress:
     def close(self) -> None:
         if self.bar is not None:
             self.bar.close()
-
-
-def _figure_count(result: SimulationResult, paper_names: bool) -> int:
-    if paper_names:
-        return 5
-    return sum(2 if r.strategy == "no_sail" else 3 for r in result.runs.values())
 
 
 def _print_drifts(result: SimulationResult) -> None:
@@ -922,6 +923,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except IntegrationError as e:
         print(f"sailform: error: integration failed: {e}", file=sys.stderr)
+        return 1
+    except ControlError as e:
+        print(f"sailform: error: the sail controller failed: {e}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print("\nsailform: interrupted", file=sys.stderr)

@@ -3,7 +3,7 @@
 Everything is in SI units and radians. Relative positions are the deputy's position relative
 to the chief, resolved in the chief's orbital frame (OSC): component 0 is X1 (transverse,
 "along-track"), 1 is X2 (orbit normal, "cross-track"), 2 is X3 (radial), in metres. Two views
-are kept side by side (see docs/method.md):
+are kept side by side (docs/method.md, sec. 6.5):
 
 - **equal time** (``rel_equal_time``): the deputy at the chief's time, the physical separation;
 - **equal u** (``rel_equal_u``): the deputy when its own argument of latitude equals the
@@ -412,8 +412,9 @@ class Run:
         The closed loop's re-plans, one per revolution of the deputy (empty for the other
         strategies): t [s], error, target, achieved, residual_m [m] (per element Omega, i, a,
         q, k), duty [-], mean_effective_area_to_mass [m^2/kg], shadow_fraction [-],
-        sun_normal_angle [rad], limits (texts) and arcs (the flown profile: u_start, u_end
-        [rad] in the deputy's u, area_to_mass [m^2/kg], attitude). See :func:`sailform.maintain`
+        sun_normal_angle [rad], limits (each a ``code``, its numbers and its ``message``)
+        and arcs (the flown profile: u_start, u_end [rad] in the deputy's u, area_to_mass
+        [m^2/kg], attitude). See :func:`sailform.maintain`
         for these as arrays.
     """
 

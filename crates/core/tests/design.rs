@@ -1,11 +1,11 @@
-//! The controller's sign rule and orbit conditions under the symmetries METHOD.md points 2-3
+//! The controller's sign rule and orbit conditions under the symmetries docs/method.md, secs. 6.3-6.4,
 //! describe: (13a-b) are unchanged under th -> th + pi and (13b) under i2 -> i2 + pi, each
 //! flipping S . X2; and the negative-inclination representation shifts u by pi.
 
 use sailform_core::OrbitElements;
 use sailform_core::body::{Body, OBLIQUITY_PAPER, SOLAR_PRESSURE};
 use sailform_core::design::{
-    DesignInput, design, inc_from_13b, longitudes_from_13a, raan_from_13a,
+    DesignInput, WarningCode, design, inc_from_13b, longitudes_from_13a, raan_from_13a,
 };
 use sailform_core::sun::direction_from_longitude;
 use std::f64::consts::PI;
@@ -51,7 +51,7 @@ fn the_sun_half_a_year_later_moves_the_arc_by_pi() {
 #[test]
 fn the_canonical_representation_shifts_the_arc_by_pi() {
     // The paper's deputy is the ordinary orbit Omega = 147.8 deg, i = 69.8 deg, with u + pi
-    // (METHOD.md, point 3): the design must give the same physical arc, i.e. u in [pi, 2 pi]
+    // (docs/method.md, sec. 6.4): the design must give the same physical arc, i.e. u in [pi, 2 pi]
     // in that representation.
     let (c, d) = paper_pair();
     let th = longitudes_from_13a(d.raan, OBLIQUITY_PAPER)[0];
@@ -103,7 +103,7 @@ fn infeasible_designs_say_why() {
     let r = design(&inp).unwrap();
     assert!(!r.feasible);
     assert!(
-        r.warnings[0].code == "sun_in_orbit_plane",
+        r.warnings[0].code == WarningCode::SunInOrbitPlane,
         "{:?}",
         r.warnings
     );
@@ -123,5 +123,5 @@ fn infeasible_designs_say_why() {
     let c0 = OrbitElements::circular(0.0, 0.5 * DEG, 7.4e6, 0.0).unwrap();
     let d0 = OrbitElements::circular(0.0, 0.6 * DEG, 7.4e6, 0.0).unwrap();
     let r = design(&input(c0, d0, th)).unwrap();
-    assert!(!r.feasible && r.warnings[0].code == "near_equatorial");
+    assert!(!r.feasible && r.warnings[0].code == WarningCode::NearEquatorial);
 }

@@ -1,14 +1,15 @@
 //! The Python exceptions of `sailform._native` and the one mapping from core errors to them.
 //!
-//! Each core error family becomes one exception subclassing the nearest built-in (STYLE.md,
-//! sec. 3): bad input is a `ValueError`, a failed integration a `RuntimeError`. The message is
+//! Each core error family becomes one exception subclassing the nearest built-in: bad input is a `ValueError`, a failed integration a `RuntimeError`. The message is
 //! the core's, which names the field and the value.
 
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
 use pyo3::{PyErr, create_exception};
 use sailform_core::body::BodyError as CoreBodyError;
+use sailform_core::control::ControlError as CoreControlError;
 use sailform_core::design::DesignError as CoreDesignError;
 use sailform_core::dynamics::PropagationError;
+use sailform_core::dynamics::batch::BatchError;
 use sailform_core::elements::ElementsError as CoreElementsError;
 use sailform_core::formation::FormationError;
 use sailform_core::integrators::IntegrationError as CoreIntegrationError;
@@ -45,6 +46,13 @@ create_exception!(
 );
 create_exception!(
     sailform,
+    ControlError,
+    PyRuntimeError,
+    "A sail controller could not decide: the closed loop's mean-element estimate or its \
+     planner failed."
+);
+create_exception!(
+    sailform,
     IntegrationError,
     PyRuntimeError,
     "The numerical integration failed (step budget exhausted, step size too small, \
@@ -71,6 +79,8 @@ pub enum CoreError {
     Requirement(RequirementError),
     /// A map with a bad scenario, or a failed requirement.
     Map(MapError),
+    /// A batch propagation.
+    Batch(BatchError),
 }
 
 impl From<CoreScenarioError> for CoreError {
@@ -113,6 +123,11 @@ impl From<MapError> for CoreError {
         CoreError::Map(e)
     }
 }
+impl From<BatchError> for CoreError {
+    fn from(e: BatchError) -> Self {
+        CoreError::Batch(e)
+    }
+}
 impl From<SweepError> for CoreError {
     fn from(e: SweepError) -> Self {
         CoreError::Sweep(e)
@@ -129,8 +144,10 @@ pub fn to_py_err(err: impl Into<CoreError>) -> PyErr {
     use CoreError as C;
     use FormationError as F;
     let err = err.into();
-    if let C::Map(MapError::Requirement(e)) = err {
-        return to_py_err(e);
+    match err {
+        C::Map(MapError::Requirement(e)) => return to_py_err(e),
+        C::Batch(BatchError::Propagation(e)) => return to_py_err(e),
+        _ => {}
     }
     let msg = match &err {
         C::Scenario(e) => e.to_string(),
@@ -142,6 +159,7 @@ pub fn to_py_err(err: impl Into<CoreError>) -> PyErr {
         C::Sweep(e) => e.to_string(),
         C::Requirement(e) => e.to_string(),
         C::Map(e) => e.to_string(),
+        C::Batch(e) => e.to_string(),
     };
     match err {
         C::Scenario(_) => ScenarioError::new_err(msg),
@@ -151,9 +169,14 @@ pub fn to_py_err(err: impl Into<CoreError>) -> PyErr {
         | C::Formation(F::Design(CoreDesignError::Elements(_)))
         | C::Formation(F::Propagation(PropagationError::Elements(_)))
         | C::Propagation(PropagationError::Elements(_)) => ElementsError::new_err(msg),
-        C::Design(_) | C::Formation(F::Design(_)) | C::Formation(F::Infeasible { .. }) => {
-            DesignError::new_err(msg)
+        C::Formation(F::Control(CoreControlError::Design(CoreDesignError::Elements(_)))) => {
+            ElementsError::new_err(msg)
         }
+        C::Design(_)
+        | C::Formation(F::Design(_))
+        | C::Formation(F::Control(
+            CoreControlError::Design(_) | CoreControlError::Infeasible { .. },
+        )) => DesignError::new_err(msg),
         C::Body(_) => BodyError::new_err(msg),
         C::Formation(F::Integration(CoreIntegrationError::InvalidSettings { .. }))
         | C::Propagation(PropagationError::Integration(CoreIntegrationError::InvalidSettings {
@@ -164,13 +187,17 @@ pub fn to_py_err(err: impl Into<CoreError>) -> PyErr {
             PropagationError::Integration(_) | PropagationError::EventNotFound { .. },
         )) => IntegrationError::new_err(msg),
         C::Formation(F::Invalid { .. }) => ScenarioError::new_err(msg),
-        C::Formation(F::Controller(_)) => IntegrationError::new_err(msg),
+        C::Formation(F::Control(CoreControlError::Invalid { .. })) => ScenarioError::new_err(msg),
+        C::Formation(F::Control(CoreControlError::Mean(_) | CoreControlError::Plan(_))) => {
+            ControlError::new_err(msg)
+        }
         C::Formation(F::Interrupted { .. }) => PyKeyboardInterrupt::new_err(msg),
         C::Propagation(_) => IntegrationError::new_err(msg),
         C::Sweep(_) => PyRuntimeError::new_err(msg),
         C::Requirement(RequirementError::Invalid { .. }) => PyValueError::new_err(msg),
         C::Requirement(RequirementError::Elements { .. }) => ElementsError::new_err(msg),
         C::Map(_) => ScenarioError::new_err(msg),
+        C::Batch(_) => PyValueError::new_err(msg),
         C::Requirement(RequirementError::Solver { .. }) => PyRuntimeError::new_err(msg),
     }
 }

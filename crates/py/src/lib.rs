@@ -1,6 +1,6 @@
 //! Python bindings of `sailform-core`: the private module `sailform._native`.
 //!
-//! The layer is thin (STYLE.md, sec. 4): each function converts its inputs, calls the core
+//! The layer is thin: each function converts its inputs, calls the core
 //! (with the GIL released around every integration) and converts the result. Scenarios travel
 //! as JSON text validated by the core's serde types; results come back as JSON text plus
 //! float64 arrays moved out of the core's buffers. The pure-Python package `sailform` wraps
@@ -23,6 +23,7 @@ mod _native {
     use sailform_core::averaged;
     use sailform_core::body::ASTRONOMICAL_UNIT;
     use sailform_core::design::{inc_from_13b, longitudes_from_13a, raan_from_13a};
+    use sailform_core::dynamics::batch::{Batch, Form, FormError, HalfOrbitSail, propagate_many};
     use sailform_core::elements::{KeplerElements, OrbitElements};
     use sailform_core::formation::{self, COLUMN_UNITS, COLUMNS, FormationError};
     use sailform_core::io::maps::{self, MAP_COLUMNS, MAP_UNITS, MapSpec, MapTable};
@@ -39,12 +40,12 @@ mod _native {
         state_from_py, to_json, trajectory_to_py, vector3_from_py,
     };
     use crate::error::to_py_err;
-    use crate::sweep::{
-        Form, HalfOrbitSail, propagate_batch, run_sweep, scenarios_from_py, strategies_from_py,
-    };
+    use crate::sweep::{run_sweep, scenarios_from_py, strategies_from_py};
 
     #[pymodule_export]
-    use crate::error::{BodyError, DesignError, ElementsError, IntegrationError, ScenarioError};
+    use crate::error::{
+        BodyError, ControlError, DesignError, ElementsError, IntegrationError, ScenarioError,
+    };
 
     type Tuple5 = (f64, f64, f64, f64, f64);
     /// What `sweep` returns: columns, values, index, errors, wall times, cancelled.
@@ -95,14 +96,11 @@ mod _native {
     }
 
     fn shadow_from_py(shadow: &str) -> PyResult<ShadowModel> {
-        match shadow {
-            "none" => Ok(ShadowModel::None),
-            "cylindrical" => Ok(ShadowModel::Cylindrical),
-            "conical" => Ok(ShadowModel::Conical),
-            other => Err(PyValueError::new_err(format!(
-                "shadow = {other:?} is unknown: use \"none\", \"cylindrical\" or \"conical\""
-            ))),
-        }
+        shadow
+            .parse()
+            .map_err(|e: sailform_core::shadow::ShadowModelError| {
+                PyValueError::new_err(e.to_string())
+            })
     }
 
     fn drift_to_py(d: &averaged::ElementDrift) -> Tuple5 {
@@ -495,6 +493,10 @@ mod _native {
     /// evaluations and the accepted steps.
     #[pyfunction]
     #[pyo3(signature = (elements, end, form, rtol, atol, mu, radius, j2, sail = None, threads = 1))]
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the Python function's keyword arguments, each documented in the stub"
+    )]
     fn propagate<'py>(
         py: Python<'py>,
         elements: Vec<Vec<f64>>,
@@ -508,7 +510,9 @@ mod _native {
         sail: Option<Tuple5>,
         threads: usize,
     ) -> PyResult<PropagateOut<'py>> {
-        let form = Form::from_py(form)?;
+        let form: Form = form
+            .parse()
+            .map_err(|e: FormError| PyValueError::new_err(e.to_string()))?;
         let body = body_from_py(mu, radius, j2)?;
         let els = elements
             .iter()
@@ -536,7 +540,17 @@ mod _native {
                     pressure,
                 },
             );
-        let ends = propagate_batch(py, &els, end, form, &settings, body, sail, threads)?;
+        let batch = Batch {
+            form,
+            end,
+            settings,
+            body,
+            sail,
+            threads: threads.max(1),
+        };
+        let ends = py
+            .detach(|| propagate_many(&els, &batch))
+            .map_err(to_py_err)?;
         let n = ends.len();
         let mut states = Vec::with_capacity(6 * n);
         let (mut t, mut evals, mut steps) = (
@@ -544,11 +558,11 @@ mod _native {
             Vec::with_capacity(n),
             Vec::with_capacity(n),
         );
-        for (state, t_end, n_evals, n_accepted) in ends {
-            states.extend_from_slice(&state);
-            t.push(t_end);
-            evals.push(n_evals as i64);
-            steps.push(n_accepted as i64);
+        for e in ends {
+            states.extend_from_slice(&e.state);
+            t.push(e.t);
+            evals.push(e.n_evals as i64);
+            steps.push(e.n_accepted as i64);
         }
         let states =
             Array2::from_shape_vec((n, 6), states).expect("every end state has 6 components");
@@ -575,6 +589,10 @@ mod _native {
     /// planner's: tilts of max_tilt k / tilts from S, k = 1..tilts, in `azimuths` directions).
     #[pyfunction(name = "requirement")]
     #[pyo3(signature = (scenario_json, reflectivity, tolerance = 0.01, bins = 24, tilts = 3, azimuths = 8, max_tilt = std::f64::consts::FRAC_PI_3))]
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the Python function's keyword arguments, each documented in the stub"
+    )]
     fn requirement_py(
         py: Python<'_>,
         scenario_json: &str,
@@ -603,6 +621,10 @@ mod _native {
     /// array, one row per (day, radius, dinc, reflectivity), the last varying fastest.
     #[pyfunction]
     #[pyo3(signature = (days, radii, dincs, reflectivities, year = 2026, shadow = "cylindrical", pressure = SOLAR_PRESSURE, tolerance = 0.01, bins = 24, tilts = 3, azimuths = 8, max_tilt = std::f64::consts::FRAC_PI_3, threads = 0))]
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the Python function's keyword arguments, each documented in the stub"
+    )]
     fn requirement_map<'py>(
         py: Python<'py>,
         days: Vec<f64>,
@@ -647,6 +669,10 @@ mod _native {
     /// values)` as `requirement_map`, angle slowest.
     #[pyfunction]
     #[pyo3(signature = (scenario_json, angles, azimuth, reflectivities, tolerance = 0.01, bins = 24, tilts = 3, azimuths = 8, max_tilt = std::f64::consts::FRAC_PI_3, threads = 0))]
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the Python function's keyword arguments, each documented in the stub"
+    )]
     fn requirement_curve<'py>(
         py: Python<'py>,
         scenario_json: &str,
@@ -675,6 +701,10 @@ mod _native {
     /// each reflectivity: `(columns, values)` as `requirement_map`, scenario slowest.
     #[pyfunction]
     #[pyo3(signature = (grid_json, reflectivities, tolerance = 0.01, bins = 24, tilts = 3, azimuths = 8, max_tilt = std::f64::consts::FRAC_PI_3, threads = 0))]
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the Python function's keyword arguments, each documented in the stub"
+    )]
     fn requirement_grid<'py>(
         py: Python<'py>,
         grid_json: &str,

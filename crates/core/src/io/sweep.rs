@@ -15,6 +15,7 @@ use serde_json::Value;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
+use crate::dynamics::batch::{PoolError, in_pool};
 use crate::io::scenario::{Scenario, ScenarioError};
 use crate::simulation::formation::{Run, Strategy, compare, simulate_all};
 
@@ -70,6 +71,10 @@ fn get_path(v: &Value, path: &str) -> Option<f64> {
         .and_then(Value::as_f64)
 }
 
+/// The axis fields that set the Sun's longitude, and so clear `sun.from_13a` in
+/// [`Grid::scenarios`].
+pub const SUN_LONGITUDES: [&str; 2] = ["sun.longitude_deg", "sun.longitude0_deg"];
+
 impl Grid {
     /// Number of scenarios.
     pub fn len(&self) -> usize {
@@ -87,7 +92,17 @@ impl Grid {
     /// # Errors
     /// [`ScenarioError`] for an axis that is not a scenario field.
     pub fn scenarios(&self) -> Result<Vec<Scenario>, ScenarioError> {
-        let base = serde_json::to_value(&self.base).expect("a scenario serialises");
+        let mut base = serde_json::to_value(&self.base).expect("a scenario serialises");
+        // A Sun longitude and (13a) are exclusive in a scenario, and the paper's base takes th
+        // from (13a): an axis over the longitude means "this longitude, not (13a)'s".
+        if self
+            .axes
+            .iter()
+            .any(|a| SUN_LONGITUDES.contains(&a.field.as_str()))
+            && let Some(sun) = base.get_mut("sun").and_then(Value::as_object_mut)
+        {
+            sun.insert("from_13a".into(), Value::Null);
+        }
         let n = self.len();
         let mut out = Vec::with_capacity(n);
         for idx in 0..n {
@@ -324,13 +339,8 @@ pub struct SweepResult {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SweepError {
     /// The thread pool could not be built.
-    #[error("could not start {threads} sweep threads: {message}")]
-    ThreadPool {
-        /// Requested threads.
-        threads: usize,
-        /// The reason.
-        message: String,
-    },
+    #[error(transparent)]
+    Pool(#[from] PoolError),
 }
 
 /// Runs `scenarios` in parallel. `done` counts finished scenarios (for progress bars);
@@ -338,26 +348,19 @@ pub enum SweepError {
 /// the rows finished so far are returned.
 ///
 /// # Errors
-/// [`SweepError::ThreadPool`] if the pool cannot be created. Scenario failures are rows.
+/// [`SweepError::Pool`] if the pool cannot be created. Scenario failures are rows.
 pub fn sweep(
     scenarios: &[Scenario],
     opts: &SweepOptions,
     done: &AtomicUsize,
     cancel: &AtomicBool,
 ) -> Result<SweepResult, SweepError> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.threads)
-        .build()
-        .map_err(|e| SweepError::ThreadPool {
-            threads: opts.threads,
-            message: e.to_string(),
-        })?;
     let labels: Vec<String> = opts
         .strategies
         .iter()
         .map(|s| s.label().to_string())
         .collect();
-    let rows: Vec<Option<SweepRow>> = pool.install(|| {
+    let rows: Vec<Option<SweepRow>> = in_pool(opts.threads, || {
         scenarios
             .par_iter()
             .enumerate()
@@ -378,7 +381,7 @@ pub fn sweep(
                 Some(row)
             })
             .collect()
-    });
+    })?;
     let cancelled = rows.iter().any(Option::is_none);
     Ok(SweepResult {
         columns: SweepRow::column_names(&labels),
