@@ -81,6 +81,7 @@ from .elements import (
     state_to_elements,
     state_to_kepler,
 )
+from .initial import scenario_from_states, scenario_from_tle, teme_to_eme2000
 from .maintain import MaintainResult, SailHistory, StrategyOutcome, maintain
 from .maps import (
     REASONS,
@@ -94,6 +95,7 @@ from .maps import (
     required_area_to_mass,
     required_area_vs_sun_angle,
 )
+from .oem import oem_text, write_oem
 from .report import PaperRow
 from .results import (
     COLUMN_UNITS,
@@ -123,6 +125,12 @@ __all__ = [
     "DesignReport",
     "SimulationResult",
     "Run",
+    # exchange: CCSDS OEM, starts from Cartesian states and TLEs
+    "oem_text",
+    "write_oem",
+    "scenario_from_states",
+    "scenario_from_tle",
+    "teme_to_eme2000",
     # keeping a formation for months
     "maintain",
     "MaintainResult",

@@ -3,3 +3,4 @@
 //! names no design, planner or observer.
 
 pub mod formation;
+pub mod states;
