@@ -147,9 +147,9 @@ def test_simulate_writes_json_csv_and_plots(
         csv = out / f"{label}.csv"
         header = csv.read_text().splitlines()[0].split(",")
         assert header[0] == "t [s]" and header[2] == "rel_equal_time_x1 [m]"
-        assert len(header) == 21
+        assert len(header) == len(sailform.COLUMNS) == 40
         data = np.loadtxt(csv, delimiter=",", skiprows=1)
-        assert data.shape[1] == 21 and data.shape[0] > 100
+        assert data.shape[1] == 40 and data.shape[0] > 100
         check_png(out / f"relative_motion_{label}.png")
         check_png(out / f"trajectory_3d_{label}.png")
     check_png(out / "sail_acceleration_kept.png")
@@ -234,7 +234,11 @@ def test_simulate_reports_an_infeasible_kept_design_not_run(
     text = capsys.readouterr().out
     assert "kept: NOT RUN: the paper's design at t = 0 is infeasible" in text
     assert "[fatal] sail_too_small" in text
-    assert sorted(p.name for p in out.iterdir()) == ["no_sail.csv", "result.json"]
+    assert sorted(p.name for p in out.iterdir()) == [
+        "linear_baselines.json",
+        "no_sail.csv",
+        "result.json",
+    ]
     doc = json.loads((out / "result.json").read_text())
     assert doc["formation"]["duration"] == pytest.approx(0.1 * 86400.0)
     # Only the kept design asked for: nothing can run.

@@ -11,10 +11,14 @@ from __future__ import annotations
 
 import argparse
 import csv
+import errno
+import importlib
 import json
 import math
 import os
+import signal
 import sys
+import threading
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -25,6 +29,7 @@ from ._native import (
     ControlError,
     DesignError,
     ElementsError,
+    InfeasibleError,
     IntegrationError,
     ScenarioError,
 )
@@ -86,12 +91,6 @@ class _Progress:
             self.bar.close()
 
 
-def _figure_count(result: SimulationResult, paper_names: bool) -> int:
-    if paper_names:
-        return 5
-    return sum(2 if r.strategy == "no_sail" else 3 for r in result.runs.values())
-
-
 def _print_drifts(result: SimulationResult) -> None:
     width = max((len(label) for label in result.runs), default=8)
     for r in result.runs.values():
@@ -146,6 +145,22 @@ def _reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _check_oem_epoch(scenario: Scenario, epoch: str | None) -> None:
+    """Refuse, before any work, an OEM without an absolute epoch (exit 2)."""
+    from .oem import parse_epoch
+
+    if epoch is not None:
+        try:
+            parse_epoch(epoch)
+        except ValueError as e:
+            raise ScenarioError(f"--epoch: {e}") from None
+    elif scenario.resolve()["formation"]["env"]["sun"].get("kind") != "analytic":
+        raise ScenarioError(
+            "--oem needs an absolute epoch: the scenario's Sun model has no date; give "
+            "--epoch YYYY-MM-DDTHH:MM:SS (TT) for t = 0"
+        )
+
+
 def _print_written(files: Sequence[Path]) -> None:
     print("wrote:")
     for f in files:
@@ -172,6 +187,8 @@ def _simulate(args: argparse.Namespace) -> int:
     from .plotting import save_figures
 
     scenario = _with_overrides(Scenario.load(args.scenario), args)
+    if args.oem:
+        _check_oem_epoch(scenario, args.epoch)
     data = scenario.to_dict()
     listed = list(data["simulation"]["strategies"])
     not_run = ""
@@ -184,11 +201,12 @@ def _simulate(args: argparse.Namespace) -> int:
             warnings = warning_lines(report)
             listed.remove("kept")
             if not listed:
+                # The warnings on stdout, the one error line on stderr.
+                print("\n".join(warnings))
                 print(
                     f"sailform: error: the design at t = 0 is infeasible: {not_run}",
                     file=sys.stderr,
                 )
-                print("\n".join(warnings), file=sys.stderr)
                 return 1
             data["simulation"]["strategies"] = listed
             scenario = Scenario.from_dict(data)
@@ -206,6 +224,10 @@ def _simulate(args: argparse.Namespace) -> int:
         out.mkdir(parents=True, exist_ok=True)
         files = [write_json(out / "result.json", scenario, result)]
         files += [write_csv(out / f"{label}.csv", run) for label, run in result.runs.items()]
+        if args.oem:
+            from .oem import write_oem
+
+            files += write_oem(result, out, epoch=args.epoch)
         if not args.no_plots:
             files += save_figures(
                 result, out, dpi=args.dpi, fmt=args.format, progress=progress.counted(1)
@@ -226,6 +248,20 @@ def _simulate(args: argparse.Namespace) -> int:
     for label, t in worse.items():
         when = "never" if t is None else f"from t = {t / 3600:.2f} h"
         print(f"  {label:<{width}}  deviates more than no sail (equal time): {when}")
+    if "no_sail" in result.runs:
+        from .linear import linear_baselines
+
+        base = linear_baselines(result)
+        path = out / "linear_baselines.json"
+        path.write_text(
+            json.dumps({k: p.to_dict() for k, p in base.items()}, indent=2) + "\n",
+            encoding="utf-8",
+        )
+        files.append(path)
+        print("linear models from the same initial RTN state, max |error| vs no_sail (R, T, N):")
+        for p in base.values():
+            r, t, n = p.max_error_rtn
+            print(f"  {p.model}: {p.max_error:.1f} m ({r:.1f}, {t:.1f}, {n:.1f} m)")
     _print_written(files)
     return 0
 
@@ -307,14 +343,38 @@ def _sweep(args: argparse.Namespace) -> int:
             out / "sweep.csv",
             Path(args.json) if args.json else out / "sweep.json",
         )
+    client: Any = None
+    if args.scheduler is not None:
+        try:
+            distributed = importlib.import_module("distributed")
+        except ImportError:
+            raise ScenarioError(
+                "--scheduler needs Dask's distributed: pip install 'sailform[dask]'"
+            ) from None
+        try:
+            client = distributed.Client(args.scheduler, timeout=args.scheduler_timeout)
+        except OSError as e:
+            raise ScenarioError(
+                f"--scheduler {args.scheduler!r}: cannot reach the Dask scheduler ({e})"
+            ) from None
     started = time.perf_counter()
-    result = sweep(
-        grid=spec.axes,
-        base=spec.base,
-        threads=args.threads,
-        strategies=strategies,
-        progress=not args.quiet,
-    )
+    try:
+        result = sweep(
+            grid=spec.axes,
+            base=spec.base,
+            threads=args.threads,
+            strategies=strategies,
+            progress=not args.quiet,
+            executor=client,
+        )
+    except RuntimeError as e:
+        if client is None:
+            raise
+        print(f"sailform: error: {e}", file=sys.stderr)
+        return 1
+    finally:
+        if client is not None:
+            client.close()
     elapsed = time.perf_counter() - started
     for path in (csv_path, json_path):
         if path is not None:
@@ -660,6 +720,22 @@ def build_parser() -> argparse.ArgumentParser:
     _add_out(p, "simulate")
     _add_run_options(p, "duration [days] (default: the scenario's)")
     _add_figures(p)
+    p.add_argument(
+        "--oem",
+        action="store_true",
+        help=(
+            "also write CCSDS OEM 2.0 ephemerides (KVN, EME2000, TT, km and km/s): chief.oem "
+            "and one <strategy>-deputy.oem per run"
+        ),
+    )
+    p.add_argument(
+        "--epoch",
+        default=None,
+        help=(
+            "epoch of t = 0 for the OEM, YYYY-MM-DDTHH:MM:SS (TT); needed when the scenario's "
+            "Sun has no date (the paper's fixed Sun)"
+        ),
+    )
     _quiet(p)
     p.set_defaults(func=_simulate)
 
@@ -745,6 +821,21 @@ def build_parser() -> argparse.ArgumentParser:
         help="strategies to run, from " + ", ".join(STRATEGIES) + " (default: the grid "
         "file's, else no_sail kept)",
     )
+    p.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="run the scenarios in chunks on this Dask scheduler's workers, e.g. "
+        "tcp://10.0.0.5:8786 (needs sailform[dask]; every worker must run the same sailform "
+        "version, which is checked first); --threads is then the threads per chunk",
+    )
+    p.add_argument(
+        "--scheduler-timeout",
+        type=float,
+        default=10.0,
+        metavar="S",
+        help="seconds to wait for the scheduler (default: %(default)s)",
+    )
     _quiet(p)
     p.set_defaults(func=_sweep)
 
@@ -817,33 +908,113 @@ def _parse(argv: Sequence[str] | None) -> argparse.Namespace:
     return args
 
 
+MAX_THREADS = 256
+"""Largest ``--threads`` accepted (the core's bound on worker threads)."""
+
+
+def _check_args(args: argparse.Namespace) -> None:
+    """Refuse bad ``--threads`` and unusable ``--out`` paths before any work starts."""
+    threads = getattr(args, "threads", None)
+    if isinstance(threads, int) and not 0 <= threads <= MAX_THREADS:
+        raise ValueError(
+            f"--threads: `threads` = {threads} is invalid: must be in [0, {MAX_THREADS}] "
+            "(0: one per core)"
+        )
+    command = getattr(args, "command", None)
+    for option in ("out", "json"):
+        value = getattr(args, option, None)
+        if not isinstance(value, (str, os.PathLike)):
+            continue
+        path = Path(value)
+        is_file = option == "json" or path.suffix.lower() == ".csv"
+        if command == "sweep" and is_file:  # a file to write
+            if path.is_dir():
+                raise ValueError(f"--{option} {path} is a folder: give a file name")
+            parent = path.parent
+            if not parent.is_dir():
+                raise ValueError(f"--{option} {path}: the folder {parent} does not exist")
+            if not os.access(parent, os.W_OK):
+                raise ValueError(f"--{option} {path}: the folder {parent} is not writable")
+        elif option == "out":  # a folder to fill
+            if path.exists() and not path.is_dir():
+                raise ValueError(f"--out {path} exists and is not a folder")
+            path.mkdir(parents=True, exist_ok=True)
+            if not os.access(path, os.W_OK):
+                raise ValueError(f"--out {path} is not writable")
+
+
+def _os_error(e: OSError) -> tuple[str, int]:
+    """One line and the exit code for an OSError: 1 for a full disk or an I/O failure, 2 for a
+    path the user gave that cannot be used."""
+    what = e.strerror or str(e) or type(e).__name__
+    where = f": {e.filename}" if e.filename else ""
+    code = 1 if e.errno in (errno.ENOSPC, errno.EDQUOT, errno.EIO, errno.ENOMEM) else 2
+    return f"{what}{where}", code
+
+
+def _on_sigterm(signum: int, frame: Any) -> None:
+    """SIGTERM stops like Ctrl-C: a sweep keeps its finished rows."""
+    raise KeyboardInterrupt
+
+
+def _error(message: str) -> None:
+    """One line on stderr (newlines in the message folded)."""
+    line = " ".join(str(message).split())
+    print(f"sailform: error: {line}", file=sys.stderr)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit code."""
+    """Run the command line; returns the exit code.
+
+    Every failure is one line on stderr and an exit code: 2 bad input (a bad file, value,
+    option or path), 1 the work cannot be done or failed (an infeasible design, a failed
+    integration, a full disk, an internal error), 130 interrupted (Ctrl-C or SIGTERM).
+    """
     args = _parse(argv)
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
+        _check_args(args)
         code: int = args.func(args)
         sys.stdout.flush()
         return code
-    except BrokenPipeError:
-        # The reader went away (e.g. `sailform ... | head`): stop quietly.
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
-        return 1
-    except _BAD_INPUT as e:
-        print(f"sailform: error: {e}", file=sys.stderr)
-        return 2
-    except OSError as e:
-        print(f"sailform: error: {e.strerror or e}: {e.filename}", file=sys.stderr)
-        return 2
-    except IntegrationError as e:
-        print(f"sailform: error: integration failed: {e}", file=sys.stderr)
-        return 1
-    except ControlError as e:
-        print(f"sailform: error: the sail controller failed: {e}", file=sys.stderr)
-        return 1
     except KeyboardInterrupt:
         print("\nsailform: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # The reader went away (`sailform ... | head`): stop quietly.
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+        except (OSError, ValueError):
+            pass
+        return 1
+    except InfeasibleError as e:
+        _error(f"the design cannot work: {e}")
+        return 1
+    except (*_BAD_INPUT, ValueError, RecursionError) as e:
+        _error(str(e) if not isinstance(e, RecursionError) else "input nested too deeply")
+        return 2
+    except OSError as e:
+        line, code = _os_error(e)
+        _error(line)
+        return code
+    except IntegrationError as e:
+        _error(f"integration failed: {e}")
+        return 1
+    except ControlError as e:
+        _error(f"the sail controller failed: {e}")
+        return 1
+    except MemoryError:
+        _error("out of memory: lower the sizes, or raise the [limits] a scenario sets")
+        return 1
+    except Exception as e:  # the last line of defence: one line, never a traceback
+        _error(f"{type(e).__name__}: {e}")
+        return 1
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

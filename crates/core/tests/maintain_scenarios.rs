@@ -235,7 +235,12 @@ fn simulate_runs_labels_each_sail_and_shares_the_chief() {
         &mut progress,
     )
     .unwrap();
-    assert_eq!(all[0].trajectory, runs[0].trajectory);
+    // Bit for bit (the Julian-date column is NaN without a dated Sun, and NaN != NaN).
+    let bits = |run: &sailform_core::formation::Run| -> Vec<u64> {
+        let t = run.trajectory.as_ref().expect("kept");
+        t.data.iter().map(|x| x.to_bits()).collect()
+    };
+    assert_eq!(bits(&all[0]), bits(&runs[0]));
     assert!(!runs[1].plan_events.is_empty());
-    assert_ne!(runs[1].trajectory, runs[2].trajectory);
+    assert_ne!(bits(&runs[1]), bits(&runs[2]));
 }

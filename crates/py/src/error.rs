@@ -40,6 +40,13 @@ create_exception!(
 );
 create_exception!(
     sailform,
+    InfeasibleError,
+    DesignError,
+    "The design at t = 0 cannot work (the Sun in the orbit plane, a sail too small, ...) and a \
+     strategy would fly it: the input is valid, the formation cannot be held this way."
+);
+create_exception!(
+    sailform,
     BodyError,
     PyValueError,
     "The central body's constants are out of range; the message names the constant."
@@ -57,6 +64,14 @@ create_exception!(
     PyRuntimeError,
     "The numerical integration failed (step budget exhausted, step size too small, \
      non-finite state)."
+);
+
+create_exception!(
+    sailform,
+    InternalError,
+    PyRuntimeError,
+    "A bug in sailform-core was caught at the binding boundary (a Rust panic); the message \
+     names what was being done. Please report the input."
 );
 
 /// Every core error the bindings can meet.
@@ -172,11 +187,12 @@ pub fn to_py_err(err: impl Into<CoreError>) -> PyErr {
         C::Formation(F::Control(CoreControlError::Design(CoreDesignError::Elements(_)))) => {
             ElementsError::new_err(msg)
         }
+        C::Formation(F::Control(CoreControlError::Infeasible { .. })) => {
+            InfeasibleError::new_err(msg)
+        }
         C::Design(_)
         | C::Formation(F::Design(_))
-        | C::Formation(F::Control(
-            CoreControlError::Design(_) | CoreControlError::Infeasible { .. },
-        )) => DesignError::new_err(msg),
+        | C::Formation(F::Control(CoreControlError::Design(_))) => DesignError::new_err(msg),
         C::Body(_) => BodyError::new_err(msg),
         C::Formation(F::Integration(CoreIntegrationError::InvalidSettings { .. }))
         | C::Propagation(PropagationError::Integration(CoreIntegrationError::InvalidSettings {
@@ -193,9 +209,11 @@ pub fn to_py_err(err: impl Into<CoreError>) -> PyErr {
         }
         C::Formation(F::Interrupted { .. }) => PyKeyboardInterrupt::new_err(msg),
         C::Propagation(_) => IntegrationError::new_err(msg),
+        C::Sweep(SweepError::TimeLimit { .. }) => PyValueError::new_err(msg),
         C::Sweep(_) => PyRuntimeError::new_err(msg),
         C::Requirement(RequirementError::Invalid { .. }) => PyValueError::new_err(msg),
         C::Requirement(RequirementError::Elements { .. }) => ElementsError::new_err(msg),
+        C::Map(MapError::Interrupted) => PyKeyboardInterrupt::new_err(msg),
         C::Map(_) => ScenarioError::new_err(msg),
         C::Batch(_) => PyValueError::new_err(msg),
         C::Requirement(RequirementError::Solver { .. }) => PyRuntimeError::new_err(msg),

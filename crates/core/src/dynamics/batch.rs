@@ -26,7 +26,7 @@ use crate::orbit::elements::OrbitElements;
 /// [`PoolError`] if the pool cannot be started.
 pub fn in_pool<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> Result<R, PoolError> {
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
+        .num_threads(threads.min(crate::environment::limits::MAX_THREADS))
         .build()
         .map_err(|_| PoolError { threads })?;
     Ok(pool.install(f))

@@ -4,6 +4,7 @@
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::control::planner::SunPath;
 use crate::control::requirement::{
@@ -12,6 +13,7 @@ use crate::control::requirement::{
 };
 use crate::dynamics::batch::{PoolError, in_pool};
 use crate::environment::body::{ASTRONOMICAL_UNIT, Body};
+use crate::environment::limits::{LimitError, Limits};
 use crate::environment::shadow::ShadowModel;
 use crate::environment::sun::{analytic_sun, direction_from_longitude};
 use crate::io::scenario::{Scenario, ScenarioError};
@@ -31,6 +33,12 @@ pub enum MapError {
     /// A bad scenario or grid.
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
+    /// A bound of [`crate::environment::limits`] is exceeded (too many points).
+    #[error("map {0}")]
+    Limit(#[from] LimitError),
+    /// The caller's cancel flag was set.
+    #[error("interrupted")]
+    Interrupted,
     /// The thread pool could not be started.
     #[error(transparent)]
     Pool(#[from] PoolError),
@@ -157,6 +165,24 @@ fn row(
 /// # Errors
 /// [`RequirementError::Invalid`] naming the first bad axis value, or a solver failure.
 pub fn map(spec: &MapSpec) -> Result<MapTable, MapError> {
+    map_cancellable(spec, &AtomicBool::new(false))
+}
+
+/// [`map`], stopping with [`MapError::Interrupted`] soon after `cancel` is set (it is read
+/// before each point).
+///
+/// # Errors
+/// As [`map`], and [`MapError::Limit`] for more points than `limits.max_grid_points`.
+pub fn map_cancellable(spec: &MapSpec, cancel: &AtomicBool) -> Result<MapTable, MapError> {
+    Limits::default().check_points(
+        "days x radii x dincs x reflectivities",
+        &[
+            spec.days.len(),
+            spec.radii.len(),
+            spec.dincs.len(),
+            spec.reflectivities.len(),
+        ],
+    )?;
     for &d in &spec.days {
         if !d.is_finite() {
             return Err(invalid("days", d, "must be finite [day of year]"));
@@ -192,6 +218,9 @@ pub fn map(spec: &MapSpec) -> Result<MapTable, MapError> {
         (0..n)
             .into_par_iter()
             .map(|idx| {
+                if cancel.load(Ordering::Relaxed) {
+                    return Err(MapError::Interrupted);
+                }
                 let refl = spec.reflectivities[idx % ne];
                 let dinc = spec.dincs[(idx / ne) % ni];
                 let radius = spec.radii[(idx / (ne * ni)) % nr];
@@ -245,6 +274,34 @@ pub fn sun_angle_curve(
     settings: &RequirementSettings,
     threads: usize,
 ) -> Result<MapTable, MapError> {
+    sun_angle_curve_cancellable(
+        base,
+        angles,
+        azimuth,
+        reflectivities,
+        settings,
+        threads,
+        &AtomicBool::new(false),
+    )
+}
+
+/// [`sun_angle_curve`], stopping with [`MapError::Interrupted`] soon after `cancel` is set.
+///
+/// # Errors
+/// As [`sun_angle_curve`].
+pub fn sun_angle_curve_cancellable(
+    base: &RequirementInput,
+    angles: &[f64],
+    azimuth: f64,
+    reflectivities: &[f64],
+    settings: &RequirementSettings,
+    threads: usize,
+    cancel: &AtomicBool,
+) -> Result<MapTable, MapError> {
+    Limits::default().check_points(
+        "angles x reflectivities",
+        &[angles.len(), reflectivities.len()],
+    )?;
     for &a in angles {
         if !a.is_finite() {
             return Err(invalid("angles", a, "must be finite [rad]"));
@@ -264,6 +321,9 @@ pub fn sun_angle_curve(
         (0..angles.len() * ne)
             .into_par_iter()
             .map(|idx| {
+                if cancel.load(Ordering::Relaxed) {
+                    return Err(MapError::Interrupted);
+                }
                 let refl = reflectivities[idx % ne];
                 let s = sun_at_normal_angle(d.raan, d.inc, angles[idx / ne], azimuth);
                 let inp = RequirementInput {
@@ -325,6 +385,29 @@ pub fn grid(
     settings: &RequirementSettings,
     threads: usize,
 ) -> Result<MapTable, MapError> {
+    grid_cancellable(
+        grid,
+        reflectivities,
+        settings,
+        threads,
+        &AtomicBool::new(false),
+    )
+}
+
+/// [`grid`], stopping with [`MapError::Interrupted`] soon after `cancel` is set.
+///
+/// # Errors
+/// As [`grid`].
+pub fn grid_cancellable(
+    grid: &Grid,
+    reflectivities: &[f64],
+    settings: &RequirementSettings,
+    threads: usize,
+    cancel: &AtomicBool,
+) -> Result<MapTable, MapError> {
+    grid.base
+        .limits
+        .check_points("axes x reflectivities", &[grid.len(), reflectivities.len()])?;
     for &e in reflectivities {
         if !(0.0..=1.0).contains(&e) {
             return Err(invalid("reflectivities", e, "must be in [0, 1]"));
@@ -336,6 +419,9 @@ pub fn grid(
         (0..scenarios.len() * ne)
             .into_par_iter()
             .map(|idx| {
+                if cancel.load(Ordering::Relaxed) {
+                    return Err(MapError::Interrupted);
+                }
                 let inp = scenario_input(&scenarios[idx / ne], reflectivities[idx % ne])?;
                 let r = requirement(&inp, settings)?;
                 let (c, d) = (&inp.chief, &inp.deputy);

@@ -54,7 +54,13 @@ fn set_path(v: &mut Value, path: &str, x: f64) -> Result<(), ScenarioError> {
             .as_object_mut()
             .ok_or_else(|| bad("is not a field of the scenario"))?;
         if j + 1 == parts.len() {
-            let num = serde_json::Number::from_f64(x).ok_or_else(|| bad("must be finite"))?;
+            // Whole numbers go in as integers, so that integer fields (samples_per_rev,
+            // maintain.bins) can be swept too; float fields read integers as well.
+            let num = if x.fract() == 0.0 && x.abs() < 9.0e15 {
+                serde_json::Number::from(x as i64)
+            } else {
+                serde_json::Number::from_f64(x).ok_or_else(|| bad("must be finite"))?
+            };
             obj.insert((*p).to_string(), Value::Number(num));
             return Ok(());
         }
@@ -78,7 +84,10 @@ pub const SUN_LONGITUDES: [&str; 2] = ["sun.longitude_deg", "sun.longitude0_deg"
 impl Grid {
     /// Number of scenarios.
     pub fn len(&self) -> usize {
-        self.axes.iter().map(|a| a.values.len()).product()
+        self.axes
+            .iter()
+            .try_fold(1usize, |n, a| n.checked_mul(a.values.len()))
+            .unwrap_or(usize::MAX)
     }
 
     /// Whether the grid is empty.
@@ -92,7 +101,10 @@ impl Grid {
     /// # Errors
     /// [`ScenarioError`] for an axis that is not a scenario field.
     pub fn scenarios(&self) -> Result<Vec<Scenario>, ScenarioError> {
-        let mut base = serde_json::to_value(&self.base).expect("a scenario serialises");
+        let sizes: Vec<usize> = self.axes.iter().map(|a| a.values.len()).collect();
+        self.base.limits.check_points("axes", &sizes)?;
+        let mut base =
+            serde_json::to_value(&self.base).map_err(|e| ScenarioError::Parse(e.to_string()))?;
         // A Sun longitude and (13a) are exclusive in a scenario, and the paper's base takes th
         // from (13a): an axis over the longitude means "this longitude, not (13a)'s".
         if self
@@ -129,8 +141,13 @@ impl Grid {
                 let ci = get_path(&v, "chief.inc_deg").unwrap_or(0.0);
                 set_path(&mut v, "deputy.inc_deg", ci + d)?;
             }
-            let s: Scenario =
-                serde_json::from_value(v).map_err(|e| ScenarioError::Parse(e.to_string()))?;
+            let s: Scenario = serde_path_to_error::deserialize(v).map_err(|e| {
+                ScenarioError::Parse(format!(
+                    "grid point {idx}: field `{}`: {}",
+                    e.path(),
+                    e.inner()
+                ))
+            })?;
             out.push(s);
         }
         Ok(out)
@@ -145,6 +162,10 @@ pub struct SweepOptions {
     /// Strategies to run for every scenario (the scenarios' own `simulation.strategies` are
     /// not used by sweeps).
     pub strategies: Vec<Strategy>,
+    /// Wall-clock limit of one scenario [s] (None: no limit); a scenario that takes longer
+    /// stops within a few milliseconds of it and is a row with the error.
+    #[serde(default)]
+    pub time_limit: Option<f64>,
 }
 
 impl Default for SweepOptions {
@@ -152,6 +173,7 @@ impl Default for SweepOptions {
         SweepOptions {
             threads: 0,
             strategies: vec![Strategy::NoSail, Strategy::Kept],
+            time_limit: None,
         }
     }
 }
@@ -270,13 +292,31 @@ fn run_one(
         design.along_track_equal_time_per_rev,
         design.along_track_equal_u_no_sail_per_rev,
     ]);
-    let mut progress = |_: f64| !cancel.load(Ordering::Relaxed);
+    let mut timed_out = false;
+    let mut progress = |_: f64| {
+        if cancel.load(Ordering::Relaxed) {
+            return false;
+        }
+        match opts.time_limit {
+            Some(limit) if started.elapsed().as_secs_f64() > limit => {
+                timed_out = true;
+                false
+            }
+            _ => true,
+        }
+    };
     // Trajectories are needed only for the "worse than no sail" comparison, and only while
     // this scenario runs.
     let runs: Vec<Run> = match simulate_all(f, &opts.strategies, true, &mut progress) {
         Ok(r) => r,
         Err(e) => {
-            let mut row = fail(e.to_string());
+            let msg = match opts.time_limit {
+                Some(limit) if timed_out => {
+                    format!("time limit of {limit} s per scenario exceeded ({e})")
+                }
+                _ => e.to_string(),
+            };
+            let mut row = fail(msg);
             row.values[..DESIGN_COLUMNS.len()].copy_from_slice(&values);
             return row;
         }
@@ -341,6 +381,12 @@ pub enum SweepError {
     /// The thread pool could not be built.
     #[error(transparent)]
     Pool(#[from] PoolError),
+    /// The time limit is not a finite positive number of seconds.
+    #[error("sweep time_limit = {value} is invalid: must be finite and > 0 s")]
+    TimeLimit {
+        /// The value [s].
+        value: f64,
+    },
 }
 
 /// Runs `scenarios` in parallel. `done` counts finished scenarios (for progress bars);
@@ -355,12 +401,22 @@ pub fn sweep(
     done: &AtomicUsize,
     cancel: &AtomicBool,
 ) -> Result<SweepResult, SweepError> {
+    // More threads than scenarios only cost memory (in_pool caps them at MAX_THREADS).
+    let threads = match opts.threads {
+        0 => 0,
+        n => n.min(scenarios.len().max(1)),
+    };
+    if let Some(limit) = opts.time_limit
+        && !(limit.is_finite() && limit > 0.0)
+    {
+        return Err(SweepError::TimeLimit { value: limit });
+    }
     let labels: Vec<String> = opts
         .strategies
         .iter()
         .map(|s| s.label().to_string())
         .collect();
-    let rows: Vec<Option<SweepRow>> = in_pool(opts.threads, || {
+    let rows: Vec<Option<SweepRow>> = in_pool(threads, || {
         scenarios
             .par_iter()
             .enumerate()
@@ -368,7 +424,28 @@ pub fn sweep(
                 if cancel.load(Ordering::Relaxed) {
                     return None;
                 }
-                let row = run_one(i, s, opts, cancel);
+                // A panic is a bug; as a last defence it becomes this row's error and the
+                // other rows are kept.
+                let row = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    run_one(i, s, opts, cancel)
+                }))
+                .unwrap_or_else(|payload| {
+                    let msg = payload
+                        .downcast_ref::<&str>()
+                        .map(|m| (*m).to_string())
+                        .or_else(|| payload.downcast_ref::<String>().cloned())
+                        .unwrap_or_default();
+                    SweepRow {
+                        index: i,
+                        error: Some(format!(
+                            "internal error in sailform-core (a bug: please report this \
+                             scenario): {msg}"
+                        )),
+                        strategies: labels.clone(),
+                        values: vec![f64::NAN; SweepRow::column_names(&labels).len()],
+                        wall_time: 0.0,
+                    }
+                });
                 if cancel.load(Ordering::Relaxed)
                     && row
                         .error

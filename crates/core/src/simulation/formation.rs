@@ -60,8 +60,10 @@ pub struct Formation {
     pub integrator: Settings,
 }
 
-/// Names of the columns of [`Trajectory::data`], in order, with units.
-pub const COLUMNS: [&str; 21] = [
+/// Names of the columns of [`Trajectory::data`], in order, with units. The last 19 are
+/// [`crate::simulation::states::STATE_COLUMNS`]: the absolute epoch, both satellites' ECI states and the
+/// deputy's RTN state relative to the chief, at equal time.
+pub const COLUMNS: [&str; 40] = [
     "t",
     "u_chief",
     "rel_equal_time_x1",
@@ -83,12 +85,32 @@ pub const COLUMNS: [&str; 21] = [
     "d_p",
     "d_q",
     "d_k",
+    "jd_tt",
+    "chief_x",
+    "chief_y",
+    "chief_z",
+    "chief_vx",
+    "chief_vy",
+    "chief_vz",
+    "deputy_x",
+    "deputy_y",
+    "deputy_z",
+    "deputy_vx",
+    "deputy_vy",
+    "deputy_vz",
+    "rel_rtn_r",
+    "rel_rtn_t",
+    "rel_rtn_n",
+    "rel_rtn_vr",
+    "rel_rtn_vt",
+    "rel_rtn_vn",
 ];
 
 /// Units of [`COLUMNS`].
-pub const COLUMN_UNITS: [&str; 21] = [
+pub const COLUMN_UNITS: [&str; 40] = [
     "s", "rad", "m", "m", "m", "m", "m", "m", "s", "m/s^2", "m/s^2", "m/s^2", "m/s^2", "m/s^2",
-    "-", "rad", "rad", "rad", "m", "-", "-",
+    "-", "rad", "rad", "rad", "m", "-", "-", "d", "m", "m", "m", "m/s", "m/s", "m/s", "m", "m",
+    "m", "m/s", "m/s", "m/s", "m", "m", "m", "m/s", "m/s", "m/s",
 ];
 
 /// Column indices of [`COLUMNS`].
@@ -105,6 +127,12 @@ pub mod col {
     pub const ILLUM: usize = 14;
     pub const SUN_NORMAL: usize = 15;
     pub const D_EL: usize = 16;
+    /// The first of [`crate::simulation::states::STATE_COLUMNS`].
+    pub const STATES: usize = 21;
+    pub const JD_TT: usize = 21;
+    pub const CHIEF_STATE: usize = 22;
+    pub const DEPUTY_STATE: usize = 28;
+    pub const REL_RTN: usize = 34;
 }
 
 /// The sampled time series, row-major: `data[row * COLUMNS.len() + col]`.
@@ -114,7 +142,10 @@ pub mod col {
 /// at equal u; the sail acceleration (deputy OSC components at equal time, its magnitude, and
 /// its component along S, negative = away from the Sun, as in the paper's Fig. 7); the
 /// deputy's illumination factor; the angle between S and the deputy's orbit normal; the
-/// deputy-minus-chief osculating elements at equal u (Omega, i, p, q, k).
+/// deputy-minus-chief osculating elements at equal u (Omega, i, p, q, k); then, at equal
+/// time, the Julian date (TT) of the sample (NaN when the scenario has no absolute epoch), the
+/// chief's and the deputy's ECI states (x, y, z [m], vx, vy, vz [m/s]) and the deputy's RTN
+/// position and rotating-frame velocity relative to the chief ([`crate::simulation::states`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Trajectory {
     /// Number of rows.
@@ -248,8 +279,17 @@ pub enum FormationError {
     },
 }
 
-/// Progress callback: receives the fraction done in [0, 1]; returns false to stop.
+/// Progress callback: receives the fraction done in [0, 1]; returns false to stop. It is
+/// called at every node passage and every [`WORK_PER_CHECK`] integration steps or samples.
 pub type Progress<'a> = &'a mut dyn FnMut(f64) -> bool;
+
+/// Integration steps plus samples served between two calls of the progress callback (a few
+/// milliseconds of work), so that a stop request is honoured promptly however long a
+/// revolution takes.
+pub const WORK_PER_CHECK: usize = 2048;
+
+/// Hard ceiling on a run's sampled rows, whatever the limits.
+const MAX_ROWS: f64 = 4_294_967_296.0;
 
 impl Formation {
     /// Checks the settings.
@@ -275,6 +315,17 @@ impl Formation {
         };
         if !(self.duration.is_finite() && self.duration > 0.0) {
             return bad("duration", self.duration, "must be finite and > 0 s");
+        }
+        // A hard ceiling on the rows a run could push (the documented, user-settable bounds
+        // are checked where scenarios are resolved, see crate::environment::limits).
+        let rows =
+            self.duration / self.env.body.period(self.chief.a()) * self.samples_per_rev as f64;
+        if !(rows.is_finite() && rows <= MAX_ROWS) {
+            return bad(
+                "duration",
+                self.duration,
+                "asks for more than 2^32 samples (duration / period x samples_per_rev)",
+            );
         }
         if self.samples_per_rev < 4 || self.samples_per_rev > 100_000 {
             return bad(
@@ -372,7 +423,7 @@ fn sample_chief(
     let y0 = Vector6::new(el.raan, el.inc, el.p, el.q, el.k, 0.0);
     let mut solver = Solver::new(settings, el.u, y0)?;
     let period = f.env.body.period(el.a());
-    let cap = ((f.duration / period * 1.1 + 2.0) * f.samples_per_rev as f64) as usize;
+    let cap = crate::environment::limits::reserve_rows(f.duration, period, f.samples_per_rev);
     let mut out = ChiefSamples {
         u: Vec::with_capacity(cap),
         y: Vec::with_capacity(cap),
@@ -391,8 +442,16 @@ fn sample_chief(
         out.y.push(y0);
         j = 1;
     }
+    let mut work = 0usize;
     loop {
         let step: DenseStep<6> = solver.step(&mut rhs, rev_end)?;
+        work += 1;
+        if work >= WORK_PER_CHECK {
+            work = 0;
+            if !progress((step.y1[5] / f.duration).clamp(0.0, 1.0) * 0.3) {
+                return Err(FormationError::Interrupted { t: step.y1[5] });
+            }
+        }
         loop {
             let uj = u_first + j as f64 * du;
             if uj > step.x1 + 1e-12 * uj.abs().max(1.0) {
@@ -411,6 +470,7 @@ fn sample_chief(
                 return Ok(out);
             }
             out.u.push(uj);
+            work += 1;
             out.y.push(y);
             j += 1;
         }
@@ -615,6 +675,14 @@ impl DeputyPass<'_> {
                 let ds = dep.to_state(mu);
                 let rel = relative_position(&chief.state[jt], &ds);
                 row[col::REL_ET..col::REL_ET + 3].copy_from_slice(rel.as_slice());
+                let epoch = super::states::epoch_jd(&self.f.env.sun);
+                super::states::write_states(
+                    &mut row[col::STATES..],
+                    epoch,
+                    tc,
+                    &chief.state[jt],
+                    &ds,
+                );
                 let (acc_osc, along, illum, angle) = if self.keep_trajectory {
                     let sample = SailSample {
                         f: self.f,
@@ -645,12 +713,23 @@ struct DeputyFlight<'a> {
     shadow: ShadowStops,
     t_end: f64,
     pass: DeputyPass<'a>,
+    /// Steps and samples since the last progress call.
+    work: usize,
 }
 
 impl DeputyFlight<'_> {
     /// Integrates up to `rev_end` [rad of u] with the sail flying `control`, serving both views
     /// on the way; returns whether every sample is served (or the run is over).
-    fn revolution(&mut self, control: &ArcSchedule, rev_end: f64) -> Result<bool, FormationError> {
+    ///
+    /// Every [`WORK_PER_CHECK`] steps or samples served it calls `progress` with the fraction
+    /// of `duration` [s] done, and stops with [`FormationError::Interrupted`] when it says so.
+    fn revolution(
+        &mut self,
+        control: &ArcSchedule,
+        rev_end: f64,
+        duration: f64,
+        progress: &mut dyn FnMut(f64) -> bool,
+    ) -> Result<bool, FormationError> {
         let mu = self.env.body.mu;
         let shadow_pos = |u: f64, y: &Vector6| gauss_u_position(mu, u, y);
         let dynamics = Dynamics {
@@ -670,8 +749,19 @@ impl DeputyFlight<'_> {
                 if self.shadow.check(&mut self.solver, &step, shadow_pos) {
                     continue;
                 }
+                let served = self.pass.ju + self.pass.jt;
                 self.pass.serve_equal_u(&step);
                 self.pass.serve_equal_time(&step, &dynamics, &seg);
+                // Interruptions are checked every few milliseconds of work (steps and
+                // samples served), not only at node passages.
+                self.work += 1 + (self.pass.ju + self.pass.jt - served);
+                if self.work >= WORK_PER_CHECK {
+                    self.work = 0;
+                    let t = step.y1[5];
+                    if !progress(0.3 + 0.7 * (t / duration).clamp(0.0, 1.0)) {
+                        return Err(FormationError::Interrupted { t });
+                    }
+                }
                 if self.shadow.stop() == Some(self.solver.x()) {
                     self.shadow.reached(&mut self.solver, shadow_pos);
                 }
@@ -755,12 +845,13 @@ fn simulate_with_chief(
         shadow: ShadowStops::new(&env, has_sail, &r0, 0.0),
         t_end: t_last + f.duration + 1e6,
         pass,
+        work: 0,
     };
     let mut rev_start = (el.u / TAU).floor() * TAU;
     loop {
         let node = flight.node_state(rev_start);
         let schedule = policy.at_node(&node)?;
-        if flight.revolution(schedule, rev_start + TAU)? {
+        if flight.revolution(schedule, rev_start + TAU, f.duration, progress)? {
             break;
         }
         rev_start += TAU;
