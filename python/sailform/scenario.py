@@ -111,11 +111,19 @@ class Scenario:
             ``sail``, ``simulation``, ``integrator``, ``name``, ``description``; angles in
             degrees (``*_deg``), lengths in metres (``p_m``), as in the file format.
         """
-        data = _plain(data)
-        _check_finite(data, "")
         try:
+            _check_finite(data, "")
             text = json.dumps(data)
-        except (TypeError, ValueError) as e:
+        except TypeError:  # numpy scalars (float32, int64, ...): as Python numbers
+            data = _plain(data)
+            _check_finite(data, "")
+            try:
+                text = json.dumps(data)
+            except (TypeError, ValueError) as e:
+                raise ScenarioError(f"scenario cannot be serialised: {e}") from None
+        except ScenarioError:
+            raise
+        except ValueError as e:  # e.g. a circular reference
             raise ScenarioError(f"scenario cannot be serialised: {e}") from None
         return cls._from_text(text, "json")
 
