@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import csv
 import errno
+import importlib
 import json
 import math
 import os
@@ -144,6 +145,22 @@ def _reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _check_oem_epoch(scenario: Scenario, epoch: str | None) -> None:
+    """Refuse, before any work, an OEM without an absolute epoch (exit 2)."""
+    from .oem import parse_epoch
+
+    if epoch is not None:
+        try:
+            parse_epoch(epoch)
+        except ValueError as e:
+            raise ScenarioError(f"--epoch: {e}") from None
+    elif scenario.resolve()["formation"]["env"]["sun"].get("kind") != "analytic":
+        raise ScenarioError(
+            "--oem needs an absolute epoch: the scenario's Sun model has no date; give "
+            "--epoch YYYY-MM-DDTHH:MM:SS (TT) for t = 0"
+        )
+
+
 def _print_written(files: Sequence[Path]) -> None:
     print("wrote:")
     for f in files:
@@ -170,6 +187,8 @@ def _simulate(args: argparse.Namespace) -> int:
     from .plotting import save_figures
 
     scenario = _with_overrides(Scenario.load(args.scenario), args)
+    if args.oem:
+        _check_oem_epoch(scenario, args.epoch)
     data = scenario.to_dict()
     listed = list(data["simulation"]["strategies"])
     not_run = ""
@@ -205,6 +224,10 @@ def _simulate(args: argparse.Namespace) -> int:
         out.mkdir(parents=True, exist_ok=True)
         files = [write_json(out / "result.json", scenario, result)]
         files += [write_csv(out / f"{label}.csv", run) for label, run in result.runs.items()]
+        if args.oem:
+            from .oem import write_oem
+
+            files += write_oem(result, out, epoch=args.epoch)
         if not args.no_plots:
             files += save_figures(
                 result, out, dpi=args.dpi, fmt=args.format, progress=progress.counted(1)
@@ -225,6 +248,20 @@ def _simulate(args: argparse.Namespace) -> int:
     for label, t in worse.items():
         when = "never" if t is None else f"from t = {t / 3600:.2f} h"
         print(f"  {label:<{width}}  deviates more than no sail (equal time): {when}")
+    if "no_sail" in result.runs:
+        from .linear import linear_baselines
+
+        base = linear_baselines(result)
+        path = out / "linear_baselines.json"
+        path.write_text(
+            json.dumps({k: p.to_dict() for k, p in base.items()}, indent=2) + "\n",
+            encoding="utf-8",
+        )
+        files.append(path)
+        print("linear models from the same initial RTN state, max |error| vs no_sail (R, T, N):")
+        for p in base.values():
+            r, t, n = p.max_error_rtn
+            print(f"  {p.model}: {p.max_error:.1f} m ({r:.1f}, {t:.1f}, {n:.1f} m)")
     _print_written(files)
     return 0
 
@@ -306,14 +343,38 @@ def _sweep(args: argparse.Namespace) -> int:
             out / "sweep.csv",
             Path(args.json) if args.json else out / "sweep.json",
         )
+    client: Any = None
+    if args.scheduler is not None:
+        try:
+            distributed = importlib.import_module("distributed")
+        except ImportError:
+            raise ScenarioError(
+                "--scheduler needs Dask's distributed: pip install 'sailform[dask]'"
+            ) from None
+        try:
+            client = distributed.Client(args.scheduler, timeout=args.scheduler_timeout)
+        except OSError as e:
+            raise ScenarioError(
+                f"--scheduler {args.scheduler!r}: cannot reach the Dask scheduler ({e})"
+            ) from None
     started = time.perf_counter()
-    result = sweep(
-        grid=spec.axes,
-        base=spec.base,
-        threads=args.threads,
-        strategies=strategies,
-        progress=not args.quiet,
-    )
+    try:
+        result = sweep(
+            grid=spec.axes,
+            base=spec.base,
+            threads=args.threads,
+            strategies=strategies,
+            progress=not args.quiet,
+            executor=client,
+        )
+    except RuntimeError as e:
+        if client is None:
+            raise
+        print(f"sailform: error: {e}", file=sys.stderr)
+        return 1
+    finally:
+        if client is not None:
+            client.close()
     elapsed = time.perf_counter() - started
     for path in (csv_path, json_path):
         if path is not None:
@@ -659,6 +720,22 @@ def build_parser() -> argparse.ArgumentParser:
     _add_out(p, "simulate")
     _add_run_options(p, "duration [days] (default: the scenario's)")
     _add_figures(p)
+    p.add_argument(
+        "--oem",
+        action="store_true",
+        help=(
+            "also write CCSDS OEM 2.0 ephemerides (KVN, EME2000, TT, km and km/s): chief.oem "
+            "and one <strategy>-deputy.oem per run"
+        ),
+    )
+    p.add_argument(
+        "--epoch",
+        default=None,
+        help=(
+            "epoch of t = 0 for the OEM, YYYY-MM-DDTHH:MM:SS (TT); needed when the scenario's "
+            "Sun has no date (the paper's fixed Sun)"
+        ),
+    )
     _quiet(p)
     p.set_defaults(func=_simulate)
 
@@ -743,6 +820,21 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="NAME",
         help="strategies to run, from " + ", ".join(STRATEGIES) + " (default: the grid "
         "file's, else no_sail kept)",
+    )
+    p.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="run the scenarios in chunks on this Dask scheduler's workers, e.g. "
+        "tcp://10.0.0.5:8786 (needs sailform[dask]; every worker must run the same sailform "
+        "version, which is checked first); --threads is then the threads per chunk",
+    )
+    p.add_argument(
+        "--scheduler-timeout",
+        type=float,
+        default=10.0,
+        metavar="S",
+        help="seconds to wait for the scheduler (default: %(default)s)",
     )
     _quiet(p)
     p.set_defaults(func=_sweep)
