@@ -935,12 +935,14 @@ def _check_args(args: argparse.Namespace) -> None:
                 raise ValueError(f"--{option} {path}: the folder {parent} does not exist")
             if not os.access(parent, os.W_OK):
                 raise ValueError(f"--{option} {path}: the folder {parent} is not writable")
-        elif option == "out":  # a folder to fill
+        elif option == "out":  # a folder to fill, created by the command once it has work
             if path.exists() and not path.is_dir():
                 raise ValueError(f"--out {path} exists and is not a folder")
-            path.mkdir(parents=True, exist_ok=True)
-            if not os.access(path, os.W_OK):
-                raise ValueError(f"--out {path} is not writable")
+            existing = path
+            while not existing.exists() and existing != existing.parent:
+                existing = existing.parent
+            if not existing.is_dir() or not os.access(existing, os.W_OK):
+                raise ValueError(f"--out {path} cannot be created: {existing} is not writable")
 
 
 def _os_error(e: OSError) -> tuple[str, int]:
