@@ -20,6 +20,7 @@ __all__ = [
     "canonical_elements",
     "column_units",
     "columns",
+    "default_limits",
     "constants",
     "default_limits",
     "design",
