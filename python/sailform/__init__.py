@@ -43,7 +43,9 @@ from ._native import (
     ControlError,
     DesignError,
     ElementsError,
+    InfeasibleError,
     IntegrationError,
+    InternalError,
     ScenarioError,
 )
 from ._native import version as _version
@@ -152,6 +154,8 @@ __all__ = [
     "BodyError",
     "IntegrationError",
     "ControlError",
+    "InfeasibleError",
+    "InternalError",
     "__version__",
 ]
 

@@ -179,6 +179,12 @@ def _segments(points: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndar
     return np.stack([points[start], points[start + 1]], axis=1), start
 
 
+def _plain_text(text: str) -> str:
+    """``text`` (a scenario name) with ``$`` escaped, so that matplotlib shows it as typed
+    instead of parsing it as mathtext."""
+    return text.replace("$", r"\$")
+
+
 def _stride_note(k: int) -> str:
     return "" if k == 1 else f", every {k}th revolution"
 
@@ -991,7 +997,7 @@ def save_figures(
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     runs = list(result.runs.values())
-    name = result.name or "scenario"
+    name = _plain_text(result.name or "scenario")
     jobs: list[tuple[str, Callable[[], Figure]]] = []
 
     def periods(r: Run) -> str:
@@ -1352,7 +1358,9 @@ def figure_maintain_comparison(result: MaintainResult, *, title: str | None = No
     ax.set_title("equal-time separation: deviation from revolution 1")
     ax.grid(True, which="both", alpha=0.3)
     fig.legend(loc="outside right upper")
-    default = f"{result.name or 'scenario'}: strategies over {result.duration_days:.1f} days"
+    default = (
+        f"{_plain_text(result.name or 'scenario')}: strategies over {result.duration_days:.1f} days"
+    )
     fig.suptitle(default if title is None else title)
     return fig
 
@@ -1398,7 +1406,7 @@ def save_maintain_figures(
     ran = [(label, o) for label, o in result.outcomes.items() if o.ran]
     total = len(ran) + 1
     written: list[Path] = []
-    name = result.name or "scenario"
+    name = _plain_text(result.name or "scenario")
     for label, o in ran:
         fig = figure_maintain_outcome(o, title=f"{name}, {label}")
         written.append(save_figure(fig, out / f"{label}.{ext}", dpi=dpi))

@@ -53,7 +53,7 @@ pub mod theory;
 // The flat module paths of earlier releases, kept so that `sailform_core::body::Body`,
 // `sailform_core::formation::simulate` and the like still resolve.
 pub use control::{design, maintain, planner, requirement};
-pub use environment::{body, shadow, sun};
+pub use environment::{body, limits, shadow, sun};
 pub use forces as perturbations;
 pub use io::{scenario, sweep};
 pub use orbit::{elements, frames, mean};

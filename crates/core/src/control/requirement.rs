@@ -358,6 +358,17 @@ fn validate(
     if p.azimuths > 72 {
         return Err(invalid("azimuths", p.azimuths as f64, "must be at most 72"));
     }
+    if crate::environment::limits::Limits::default()
+        .check_planner("bins", p.bins, p.tilts, p.azimuths)
+        .is_err()
+    {
+        return Err(invalid(
+            "bins",
+            p.bins as f64,
+            "bins x (1 + tilts x azimuths) LP columns must be at most limits.max_planner_columns \
+             = 20000",
+        ));
+    }
     Ok(())
 }
 
