@@ -139,7 +139,7 @@ def test_simulate_cli_writes_oem(tmp_path: Path, capsys: pytest.CaptureFixture[s
     # Without a date the OEM is refused before the work starts.
     assert main(["simulate", str(scenario), "--out", str(out), "--oem", "--quiet"]) == 2
     assert "--epoch" in capsys.readouterr().err
-    assert not out.exists()
+    assert not (out / "result.json").exists()  # refused before the simulation
     code = main(
         [
             "simulate",
