@@ -471,7 +471,9 @@ def _interrupt_after(args: list[str], cwd: Path, delay: float, sig: int) -> tupl
     while folder and not out.exists() and time.monotonic() - started < TIMEOUT and p.poll() is None:
         time.sleep(0.05)
     time.sleep(delay)
-    assert p.poll() is None, "the command ended before the signal"
+    if p.poll() is not None:
+        p.communicate()  # read and close the pipes, so no unclosed file outlives the test
+        pytest.fail("the command ended before the signal")
     sent = time.monotonic()
     p.send_signal(sig)
     try:
@@ -516,14 +518,14 @@ def test_interrupted_maps_exits_130_without_a_panic(tmp_path: Path) -> None:
 def test_terminated_sweep_keeps_its_finished_rows(tmp_path: Path) -> None:
     grid = _grid(
         tmp_path,
-        "strategies = ['no_sail']\n[set]\nsimulation.duration_periods = 40\n"
+        "strategies = ['no_sail']\n[set]\nsimulation.duration_periods = 400\n"
         "[axes]\ndinc_deg = {start = 0.01, stop = 0.2, num = 400}\n",
     )
     out = tmp_path / "o.csv"
     code, err, _ = _interrupt_after(
         ["sweep", grid, "--out", str(out), "--threads", "1", "--quiet"],
         tmp_path,
-        4.0,
+        2.0,
         signal.SIGTERM,
     )
     assert code == 130, err
