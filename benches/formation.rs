@@ -7,7 +7,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use sailform_core::formation::{Strategy, simulate};
 use sailform_core::scenario::Scenario;
-use sailform_core::sweep::{Axis, Grid, SweepOptions, sweep};
+use sailform_core::sweep::{Axis, Grid, SweepOptions, SweepStrategy, sweep};
 use std::hint::black_box;
 use std::sync::atomic::{AtomicBool, AtomicUsize};
 use std::time::Duration;
@@ -78,8 +78,8 @@ fn bench_sweep(c: &mut Criterion) {
     for threads in [1, 2] {
         let opts = SweepOptions {
             threads,
-            strategies: vec![Strategy::Kept],
-            time_limit: None,
+            strategies: vec![SweepStrategy::Kept],
+            ..SweepOptions::default()
         };
         group.bench_function(format!("threads_{threads}"), |b| {
             b.iter(|| {

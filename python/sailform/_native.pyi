@@ -50,6 +50,7 @@ __all__ = [
     "state_to_kepler",
     "sun_direction",
     "sweep",
+    "sweep_columns",
     "version",
 ]
 
@@ -111,7 +112,18 @@ def sweep(
     strategies: list[str],
     progress: Callable[[int, int], object] | None = None,
     time_limit: float | None = None,
-) -> tuple[list[str], _F64Array, _I64Array, list[str | None], _F64Array, bool]: ...
+    limit_m: float | None = None,
+) -> tuple[
+    list[str],
+    _F64Array,
+    _I64Array,
+    list[str | None],
+    _F64Array,
+    bool,
+    list[str],
+    list[list[str]],
+]: ...
+def sweep_columns(strategies: list[str]) -> list[tuple[str, str]]: ...
 def default_limits() -> str: ...
 def expand_grid(grid_json: str) -> list[str]: ...
 def propagate(

@@ -26,6 +26,18 @@ Keplerian period of the chief, "0/1" a flag stored as 0.0 or 1.0, NaN where not 
   differential p drift ``p_drift_per_rev`` [m/rev], ``raan_ratio`` (integrated / averaged,
   -), ``first_eclipse`` [s], ``first_worse_than_no_sail`` [s] and ``n_evals`` (right-hand-side
   evaluations of both satellites, -).
+- For a closed loop (``maintain``, ``maintain_black``, ``maintain_reflective``), also: the
+  days it held, ``held_days`` [days] (until a component of the equal-time deviation from the
+  first revolution first exceeds ``limit_m``, or the duration if it never does), the largest
+  such component ``max_deviation_m`` [m], ``first_exceeded_days`` [days] (NaN: never), the sail
+  it used, ``mean_area_to_mass`` (revolution-averaged effective A cos(beta)/m0, averaged over
+  the run) and ``max_area_to_mass`` (largest on any arc) [m^2/kg], ``duty`` (fraction of the
+  run with the sail on, -), ``plans`` (revolutions planned, -), and the text column
+  ``reason_code``: ``held``, or the planner limit reported in the most revolutions up to the
+  first exceedance (``missed:a``, ``sail_too_small``, ``shadow``, ...), or
+  ``no_limit_reported``; empty for a failed row.
+
+The names and units are the core's (:func:`column_unit`).
 """
 
 from __future__ import annotations
@@ -66,44 +78,40 @@ __all__ = [
     "check_worker_versions",
 ]
 
-STRATEGIES: tuple[str, ...] = ("no_sail", "kept", "retargeted")
-"""The strategies a sweep can run."""
+STRATEGIES: tuple[str, ...] = (
+    "no_sail",
+    "kept",
+    "retargeted",
+    "maintain",
+    "maintain_black",
+    "maintain_reflective",
+)
+"""The strategies a sweep can run: ``maintain`` is the closed loop with each scenario's own
+``[maintain]`` settings and sail, ``maintain_black`` and ``maintain_reflective`` the same with a
+black or a reflective sail (as the scenario's ``maintain.sails``)."""
 
-_DESIGN_UNITS: dict[str, str] = {
-    "feasible": "0/1",
-    "required_area_to_mass": "m^2/kg",
-    "sail_acceleration": "m/s^2",
-    "on_arc_start": "rad",
-    "sun_normal_angle": "rad",
-    "shadow_free": "0/1",
-    "sail_suffices": "0/1",
-    "pred_no_sail_raan_per_rev": "rad/rev",
-    "pred_with_sail_raan_per_rev": "rad/rev",
-    "pred_sail_p_per_rev": "m/rev",
-    "pred_sail_q_per_rev": "1/rev",
-    "pred_sail_k_per_rev": "1/rev",
-    "pred_et_along_per_rev": "m/rev",
-    "pred_eu_along_no_sail_per_rev": "m/rev",
-}
-_STRATEGY_UNITS: dict[str, str] = {
-    "et_along_per_rev": "m/period",
-    "et_cross_per_rev": "m/period",
-    "et_radial_per_rev": "m/period",
-    "eu_along_per_rev": "m/period",
-    "eu_cross_per_rev": "m/period",
-    "eu_radial_per_rev": "m/period",
-    "et_max_deviation": "m",
-    "eu_max_deviation": "m",
-    "raan_drift_per_rev": "rad/rev",
-    "p_drift_per_rev": "m/rev",
-    "raan_ratio": "-",
-    "first_eclipse": "s",
-    "first_worse_than_no_sail": "s",
-    "n_evals": "-",
-}
+_UNITS: dict[str, str] = {}
+
+
+def _units() -> dict[str, str]:
+    """Every sweep column's unit, as the core declares them (built once)."""
+    if not _UNITS:
+        _UNITS.update(_native.sweep_columns(list(STRATEGIES)))
+        _UNITS["wall_time"] = "s"
+    return _UNITS
+
 
 _F64 = npt.NDArray[np.float64]
-_Native = tuple[list[str], _F64, npt.NDArray[np.int64], list[str | None], _F64, bool]
+_Native = tuple[
+    list[str],
+    _F64,
+    npt.NDArray[np.int64],
+    list[str | None],
+    _F64,
+    bool,
+    list[str],
+    list[list[str]],
+]
 ProgressCallback = Callable[[int, int], object]
 """``progress(done, total)``: scenarios finished so far and in all."""
 
@@ -116,13 +124,9 @@ def column_unit(name: str) -> str:
     name : str
         A column name, e.g. ``"kept.et_along_per_rev"`` (gives ``"m/period"``).
     """
-    if name in _DESIGN_UNITS:
-        return _DESIGN_UNITS[name]
-    if name == "wall_time":
-        return "s"
-    strategy, _, column = name.partition(".")
-    if strategy in STRATEGIES and column in _STRATEGY_UNITS:
-        return _STRATEGY_UNITS[column]
+    units = _units()
+    if name in units:
+        return units[name]
     return _axis_unit(name)
 
 
@@ -232,7 +236,12 @@ class SweepResult:
         )
         body = []
         for j in range(min(len(self), 10)):
-            cells = "".join(f"<td>{col[j]:.6g}</td>" for col in self.columns.values())
+            cells = "".join(
+                f"<td>{html.escape(str(col[j]))}</td>"
+                if col.dtype.kind == "U"
+                else f"<td>{col[j]:.6g}</td>"
+                for col in self.columns.values()
+            )
             body.append(f"<tr>{cells}</tr>")
         more = f"<p>... {len(self) - 10} more rows</p>" if len(self) > 10 else ""
         return (
@@ -453,10 +462,14 @@ def _expand(axes: Mapping[str, _F64], base: Scenario) -> list[str]:
 
 
 def _sweep_chunk(
-    texts: list[str], threads: int, strategies: list[str], time_limit: float | None = None
+    texts: list[str],
+    threads: int,
+    strategies: list[str],
+    time_limit: float | None = None,
+    limit_m: float = 50.0,
 ) -> _Native:
     """Run one chunk natively (on an executor's worker): the raw result of ``_native.sweep``."""
-    return _native.sweep(texts, threads, strategies, None, time_limit)
+    return _native.sweep(texts, threads, strategies, None, time_limit, limit_m)
 
 
 def _workers(executor: Any, is_dask: bool) -> int:
@@ -471,7 +484,7 @@ def _workers(executor: Any, is_dask: bool) -> int:
     return os.cpu_count() or 1
 
 
-def _failed_chunk(n: int, n_columns: int, error: BaseException) -> _Native:
+def _failed_chunk(n: int, n_columns: int, error: BaseException, n_texts: int = 0) -> _Native:
     """A chunk of ``n`` error rows (values NaN) for a chunk whose run raised ``error``."""
     text = " ".join(f"{type(error).__name__}: {error}".split())
     message = f"chunk failed on its worker: {text}"
@@ -482,6 +495,8 @@ def _failed_chunk(n: int, n_columns: int, error: BaseException) -> _Native:
         [message] * n,
         np.zeros(n),
         False,
+        [],
+        [[""] * n_texts for _ in range(n)],
     )
 
 
@@ -495,6 +510,8 @@ def _run_executor(
     n_columns: int,
     retries: int = 0,
     time_limit: float | None = None,
+    limit_m: float = 50.0,
+    n_texts: int = 0,
 ) -> list[tuple[int, _Native]]:
     """Chunks of ``texts`` run on ``executor``; (chunk start, raw result) in input order.
 
@@ -519,7 +536,9 @@ def _run_executor(
 
     def submit(k: int) -> Any:
         chunk = texts[starts[k] : starts[k] + size]
-        return executor.submit(_sweep_chunk, chunk, per_chunk, strategies, time_limit, **extra)
+        return executor.submit(
+            _sweep_chunk, chunk, per_chunk, strategies, time_limit, limit_m, **extra
+        )
 
     futures = {k: submit(k) for k in range(len(starts))}
     attempts = dict.fromkeys(futures, 0)
@@ -540,7 +559,7 @@ def _run_executor(
                         futures[k] = submit(k)
                         continue
                     count = min(size, n - starts[k])
-                    value = _failed_chunk(count, n_columns, e)
+                    value = _failed_chunk(count, n_columns, e, n_texts)
                 results[k] = value
                 done += len(value[3])
                 if report is not None:
@@ -563,7 +582,7 @@ def _run_executor(
 def _interrupted() -> _Native:
     """A marker chunk with no rows that says the sweep was cancelled."""
     empty = np.zeros((0, 0))
-    return [], empty, np.zeros(0, dtype=np.int64), [], np.zeros(0), True
+    return [], empty, np.zeros(0, dtype=np.int64), [], np.zeros(0), True, [], []
 
 
 def sweep(
@@ -578,6 +597,7 @@ def sweep(
     chunk_size: int | None = None,
     retries: int = 0,
     time_limit: float | None = None,
+    limit_m: float = 50.0,
 ) -> SweepResult:
     """Run many scenarios natively, in parallel, one row of metrics each.
 
@@ -606,7 +626,10 @@ def sweep(
         Threads on this machine (0: one per core). With an ``executor``: threads per chunk
         on its worker (0: 1).
     strategies : sequence of str
-        From ``"no_sail"``, ``"kept"`` and ``"retargeted"``, each at most once.
+        From ``"no_sail"``, ``"kept"``, ``"retargeted"`` and the closed loop, ``"maintain"``
+        (each scenario's ``[maintain]`` settings and sail; it needs ``sail.area_to_mass``),
+        ``"maintain_black"`` and ``"maintain_reflective"`` (the same with a black or a
+        reflective sail), each at most once.
     progress : bool or callable
         ``True`` draws a progress bar on stderr (for sweeps longer than a second); a callable
         is called as ``progress(done, total)`` [scenarios] about every 50 ms (per finished
@@ -624,6 +647,10 @@ def sweep(
     time_limit : float, optional
         Wall-clock limit of one scenario [s]: a scenario that takes longer stops within a
         few milliseconds of it and is a row with the error (default: no limit).
+    limit_m : float
+        The limit on each component of the equal-time deviation from the first revolution
+        that a closed loop's ``held_days`` is judged against [m] (default 50, as
+        :func:`sailform.maintain`).
 
     Returns
     -------
@@ -636,6 +663,9 @@ def sweep(
     ScenarioError
         A ``ValueError`` for an unknown or repeated strategy, a bad grid axis (not a
         scenario field, not finite) or a bad base scenario.
+    ValueError
+        ``threads``, ``retries``, ``time_limit``, ``chunk_size`` or ``limit_m`` out of range,
+        naming the argument and the value.
     """
     if (scenarios is None) == (grid is None):
         raise ValueError("sweep() needs either scenarios or grid=, not both")
@@ -653,9 +683,18 @@ def sweep(
         raise ValueError(f"time_limit = {time_limit!r} must be finite and > 0 s (or None)")
     if chunk_size is not None and not (isinstance(chunk_size, int) and chunk_size > 0):
         raise ValueError(f"chunk_size = {chunk_size!r} must be a positive integer")
+    if not (
+        isinstance(limit_m, (int, float))
+        and not isinstance(limit_m, bool)
+        and math.isfinite(limit_m)
+        and limit_m > 0
+    ):
+        raise ValueError(f"limit_m = {limit_m!r} must be finite and > 0 m")
+    limit = float(limit_m)
     labels = [str(s) for s in strategies]
     # Checks the strategies natively and gives the column names.
-    names = _native.sweep([], 1, labels, None)[0]
+    empty = _native.sweep([], 1, labels, None)
+    names, text_names = empty[0], empty[6]
 
     axes: dict[str, _F64] = {}
     pre_errors: dict[int, str] = {}
@@ -681,7 +720,7 @@ def sweep(
     callback = report if (bar is not None or user is not None) else None
     try:
         if executor is None:
-            chunks = [(0, _native.sweep(texts, threads, labels, callback, time_limit))]
+            chunks = [(0, _native.sweep(texts, threads, labels, callback, time_limit, limit))]
         else:
             chunks = _run_executor(
                 executor,
@@ -693,6 +732,8 @@ def sweep(
                 len(names),
                 retries,
                 time_limit,
+                limit,
+                len(text_names),
             )
     finally:
         if bar is not None:
@@ -706,6 +747,7 @@ def sweep(
     index = np.concatenate([c[2] + start for start, c in parts] or [np.zeros(0, np.int64)])
     wall = np.concatenate([c[4] for _, c in parts] or [np.zeros(0)])
     errors: list[str | None] = [e for _, c in parts for e in c[3]]
+    texts_rows: list[list[str]] = [t for _, c in parts for t in c[7]]
     if pre_errors:
         # Native rows are numbered among the valid scenarios: map them to input positions.
         valid = np.array([i for i in range(n_total) if i not in pre_errors], dtype=np.int64)
@@ -715,9 +757,11 @@ def sweep(
         values = np.concatenate([values, np.full((bad.size, len(names)), np.nan)])
         wall = np.concatenate([wall, np.zeros(bad.size)])
         errors += [pre_errors[int(i)] for i in bad]
+        texts_rows += [[""] * len(text_names) for _ in bad]
         order = np.argsort(index, kind="stable")
         index, values, wall = index[order], values[order], wall[order]
         errors = [errors[int(k)] for k in order]
+        texts_rows = [texts_rows[int(k)] for k in order]
 
     columns: dict[str, npt.NDArray[Any]] = {"index": index.astype(np.int64)}
     if axes:
@@ -726,6 +770,8 @@ def sweep(
             columns[name] = arr[pick]
     for j, name in enumerate(names):
         columns[name] = np.ascontiguousarray(values[:, j])
+    for j, name in enumerate(text_names):
+        columns[name] = np.array([t[j] for t in texts_rows], dtype=np.str_)
     columns["wall_time"] = wall.astype(np.float64)
     for col in columns.values():
         col.flags.writeable = False

@@ -144,3 +144,157 @@ fn an_axis_over_the_sun_longitude_replaces_the_base_s_13a_longitude() {
         assert!(s.resolve().is_ok());
     }
 }
+
+/// The shipped paper-orbit maintain scenario, shortened to `days`.
+fn maintain_paper(days: f64) -> Scenario {
+    let mut s =
+        Scenario::from_toml_str(include_str!("../../../scenarios/maintain-paper.toml")).unwrap();
+    s.simulation.duration_periods = None;
+    s.simulation.duration_days = Some(days);
+    s
+}
+
+#[test]
+fn closed_loop_rows_equal_single_runs_bit_for_bit() {
+    use sailform_core::formation::{RunSpec, Strategy, col, simulate_runs};
+    use sailform_core::sweep::{LOOP_COLUMNS, STRATEGY_COLUMNS, SweepStrategy};
+    // A 2 x 2 grid of closed-loop runs: sail size x inclination difference, 1.5 days each,
+    // judged against a 10 m limit so that some rows hold and some do not.
+    let scenarios = Grid {
+        base: maintain_paper(1.5),
+        axes: vec![
+            Axis {
+                field: "sail.area_to_mass".into(),
+                values: vec![4.0, 15.0],
+            },
+            Axis {
+                field: "dinc_deg".into(),
+                values: vec![0.1, 0.2],
+            },
+        ],
+    }
+    .scenarios()
+    .unwrap();
+    let opts = SweepOptions {
+        threads: 2,
+        strategies: vec![SweepStrategy::NoSail, SweepStrategy::MaintainReflective],
+        time_limit: None,
+        limit_m: 10.0,
+    };
+    let res = sweep(
+        &scenarios,
+        &opts,
+        &AtomicUsize::new(0),
+        &AtomicBool::new(false),
+    )
+    .unwrap();
+    assert_eq!(res.rows.len(), 4);
+    assert_eq!(
+        res.text_columns,
+        vec!["maintain_reflective.reason_code".to_string()]
+    );
+    let at = |name: &str| res.columns.iter().position(|c| c == name).unwrap();
+    let block = at("maintain_reflective.et_along_per_rev");
+    assert_eq!(
+        res.columns.len(),
+        block + STRATEGY_COLUMNS.len() + LOOP_COLUMNS.len()
+    );
+    let mut held = 0;
+    for (k, (row, s)) in res.rows.iter().zip(&scenarios).enumerate() {
+        assert!(row.error.is_none(), "{:?}", row.error);
+        // The same scenario run alone: the closed loop with the scenario's [maintain]
+        // settings and the reflective sail (reflectivity 1, as `maintain.sails`).
+        let r = s.resolve().unwrap();
+        let f = &r.formation;
+        let spec = |label: &str, strategy, reflectivity| RunSpec {
+            label: label.into(),
+            strategy,
+            sail: sailform_core::formation::SailSpec {
+                reflectivity,
+                ..f.sail
+            },
+        };
+        let specs = [
+            spec("no_sail", Strategy::NoSail, f.sail.reflectivity),
+            spec(
+                "maintain_reflective",
+                Strategy::Maintain(s.maintain.settings().unwrap()),
+                1.0,
+            ),
+        ];
+        let runs = simulate_runs(f, &specs, true, &mut |_| true).unwrap();
+        let lp = &runs[1];
+        let m = &lp.metrics;
+        let v = |name: &str| row.values[at(name)];
+        let same = |a: f64, b: f64| a.to_bits() == b.to_bits();
+        assert!(same(
+            v("maintain_reflective.et_max_deviation"),
+            m.equal_time.max_deviation
+        ));
+        assert!(same(
+            v("maintain_reflective.et_along_per_rev"),
+            m.equal_time.mean_change_per_period[0]
+        ));
+        assert!(same(
+            v("maintain_reflective.n_evals"),
+            (m.chief_stats.n_evals + m.deputy_stats.n_evals) as f64
+        ));
+        // The hold, from the single run's samples: the first sample at which a component of
+        // the equal-time position minus the same sample of the first revolution exceeds 10 m.
+        let traj = lp.trajectory.as_ref().unwrap();
+        let spr = f.samples_per_rev;
+        let mut first = None;
+        let mut max_dev = 0.0_f64;
+        for row_j in spr..traj.n_rows {
+            for c in 0..3 {
+                let d = (traj.get(row_j, col::REL_ET + c) - traj.get(row_j % spr, col::REL_ET + c))
+                    .abs();
+                if d.is_finite() {
+                    max_dev = max_dev.max(d);
+                }
+                if d > 10.0 && first.is_none() {
+                    first = Some(traj.get(row_j, col::T));
+                }
+            }
+        }
+        let day = 86_400.0;
+        match first {
+            Some(t) => {
+                assert!(same(v("maintain_reflective.first_exceeded_days"), t / day));
+                assert!(same(v("maintain_reflective.held_days"), t / day));
+                assert_ne!(row.reason_codes[0], "held");
+            }
+            None => {
+                held += 1;
+                assert!(v("maintain_reflective.first_exceeded_days").is_nan());
+                assert!(same(v("maintain_reflective.held_days"), f.duration / day));
+                assert_eq!(row.reason_codes[0], "held");
+            }
+        }
+        assert!(
+            same(v("maintain_reflective.max_deviation_m"), max_dev),
+            "row {k}"
+        );
+        // The sail's use, from the single run's plans.
+        let ev = &lp.plan_events;
+        assert!(!ev.is_empty());
+        let duty = ev.iter().map(|e| e.duty).sum::<f64>() / ev.len() as f64;
+        assert!(same(v("maintain_reflective.duty"), duty));
+        assert!(same(v("maintain_reflective.plans"), ev.len() as f64));
+        let mean_am = ev
+            .iter()
+            .map(|e| e.mean_effective_area_to_mass)
+            .sum::<f64>()
+            / ev.len() as f64;
+        assert!(same(v("maintain_reflective.mean_area_to_mass"), mean_am));
+        // The largest effective A cos(beta) / m0 cannot exceed the sail's A/m0.
+        let peak = v("maintain_reflective.max_area_to_mass");
+        assert!(peak > 0.0 && peak <= f.sail.area_to_mass.unwrap(), "{peak}");
+        assert!(duty > 0.0 && duty <= 1.0);
+    }
+    // The 4 m^2/kg sail cannot hold 0.2 deg against J2 within 10 m while 15 m^2/kg at
+    // 0.1 deg does better: not all rows hold, and the larger sail holds longer.
+    let hd = |k: usize| res.rows[k].values[at("maintain_reflective.held_days")];
+    assert!(held < 4, "every row held");
+    assert!(hd(2) >= hd(1), "{} {}", hd(2), hd(1));
+}

@@ -209,7 +209,9 @@ pub fn to_py_err(err: impl Into<CoreError>) -> PyErr {
         }
         C::Formation(F::Interrupted { .. }) => PyKeyboardInterrupt::new_err(msg),
         C::Propagation(_) => IntegrationError::new_err(msg),
-        C::Sweep(SweepError::TimeLimit { .. }) => PyValueError::new_err(msg),
+        C::Sweep(SweepError::TimeLimit { .. } | SweepError::Limit { .. }) => {
+            PyValueError::new_err(msg)
+        }
         C::Sweep(_) => PyRuntimeError::new_err(msg),
         C::Requirement(RequirementError::Invalid { .. }) => PyValueError::new_err(msg),
         C::Requirement(RequirementError::Elements { .. }) => ElementsError::new_err(msg),

@@ -33,7 +33,7 @@ mod _native {
     use sailform_core::scenario::{PAPER_2009_TOML, Resolved, Scenario};
     use sailform_core::shadow::ShadowModel;
     use sailform_core::sun::direction_from_longitude;
-    use sailform_core::sweep::{Grid, SweepOptions};
+    use sailform_core::sweep::{DEFAULT_LIMIT_M, Grid, SweepOptions, SweepRow};
     use sailform_core::{Body, OBLIQUITY_J2000, OBLIQUITY_PAPER, SOLAR_PRESSURE};
 
     use crate::convert::{
@@ -60,7 +60,8 @@ mod _native {
     }
 
     type Tuple5 = (f64, f64, f64, f64, f64);
-    /// What `sweep` returns: columns, values, index, errors, wall times, cancelled.
+    /// What `sweep` returns: columns, values, index, errors, wall times, cancelled, text
+    /// columns, texts.
     type SweepOut<'py> = (
         Vec<String>,
         Bound<'py, PyArray2<f64>>,
@@ -68,6 +69,8 @@ mod _native {
         Vec<Option<String>>,
         Bound<'py, PyArray1<f64>>,
         bool,
+        Vec<String>,
+        Vec<Vec<String>>,
     );
     /// What `propagate` returns: final states, times, evaluations, accepted steps.
     type PropagateOut<'py> = (
@@ -460,14 +463,16 @@ mod _native {
     /// Runs many scenarios (JSON texts) in parallel on `threads` threads (0: one per core),
     /// each with every strategy of `strategies`, with the GIL released.
     ///
-    /// Returns `(columns, values, index, errors, wall_time, cancelled)`: the column names,
-    /// an (n_rows, n_columns) float64 array, the input position of each row (int64), each
-    /// row's error (None if it succeeded; its values are then NaN where not computed), each
-    /// row's wall time [s], and whether the sweep stopped early. Rows are in input order
-    /// and bit-identical for any thread count.
+    /// Returns `(columns, values, index, errors, wall_time, cancelled, text_columns,
+    /// texts)`: the column names, an (n_rows, n_columns) float64 array, the input position of
+    /// each row (int64), each row's error (None if it succeeded; its values are then NaN where
+    /// not computed), each row's wall time [s], whether the sweep stopped early, the names of
+    /// the text columns (a closed loop's `reason_code`) and each row's texts. Rows are in
+    /// input order and bit-identical for any thread count.
     ///
     /// `time_limit` [s] bounds each scenario's wall time: one that takes longer is a row with
-    /// the error.
+    /// the error. `limit_m` [m] is the limit a closed loop's `held_days` is judged against
+    /// (None: the core's default, 50 m).
     ///
     /// About every 50 ms the calling thread calls `progress(done, total)` (if given) and
     /// checks for signals. Ctrl-C, or a `KeyboardInterrupt` raised by `progress`, stops the
@@ -475,7 +480,7 @@ mod _native {
     /// finished so far with `cancelled = True`; any other exception raised by `progress`
     /// stops it too and is re-raised.
     #[pyfunction]
-    #[pyo3(signature = (scenarios_json, threads, strategies, progress = None, time_limit = None))]
+    #[pyo3(signature = (scenarios_json, threads, strategies, progress = None, time_limit = None, limit_m = None))]
     fn sweep<'py>(
         py: Python<'py>,
         scenarios_json: Vec<String>,
@@ -483,12 +488,14 @@ mod _native {
         strategies: Vec<String>,
         progress: Option<Py<PyAny>>,
         time_limit: Option<f64>,
+        limit_m: Option<f64>,
     ) -> PyResult<SweepOut<'py>> {
         let scenarios = scenarios_from_py(&scenarios_json)?;
         let opts = SweepOptions {
             threads,
             strategies: strategies_from_py(&strategies)?,
             time_limit,
+            limit_m: limit_m.unwrap_or(DEFAULT_LIMIT_M),
         };
         let result = guarded(
             || format!("sweeping {} scenarios", scenarios.len()),
@@ -500,11 +507,13 @@ mod _native {
         let mut index = Vec::with_capacity(n_rows);
         let mut errors = Vec::with_capacity(n_rows);
         let mut wall = Vec::with_capacity(n_rows);
+        let mut texts = Vec::with_capacity(n_rows);
         for row in result.rows {
             values.extend_from_slice(&row.values);
             index.push(row.index as i64);
             errors.push(row.error);
             wall.push(row.wall_time);
+            texts.push(row.reason_codes);
         }
         let values = Array2::from_shape_vec((n_rows, n_cols), values).map_err(|e| {
             pyo3::exceptions::PyRuntimeError::new_err(format!("sweep table shape: {e}"))
@@ -516,7 +525,23 @@ mod _native {
             errors,
             wall.into_pyarray(py),
             result.cancelled,
+            result.text_columns,
+            texts,
         ))
+    }
+
+    /// The columns of a sweep running `strategies`, as (name, unit) pairs: the numeric
+    /// columns in the order of `sweep`'s values, then the text columns (unit "-").
+    #[pyfunction]
+    fn sweep_columns(strategies: Vec<String>) -> PyResult<Vec<(String, &'static str)>> {
+        let s = strategies_from_py(&strategies)?;
+        let mut out = SweepRow::columns(&s);
+        out.extend(
+            SweepRow::text_column_names(&s)
+                .into_iter()
+                .map(|c| (c, "-")),
+        );
+        Ok(out)
     }
 
     /// The scenarios (JSON texts, last axis fastest) of a grid given as the JSON text of

@@ -15,30 +15,21 @@ use std::time::Duration;
 
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError};
 use pyo3::prelude::*;
-use sailform_core::formation::Strategy;
 use sailform_core::scenario::Scenario;
-use sailform_core::sweep::{SweepOptions, SweepResult, sweep};
+use sailform_core::sweep::{SweepOptions, SweepResult, SweepStrategy, UnknownStrategy, sweep};
 
 use crate::error::to_py_err;
 
 /// How often the calling thread reports progress and checks for signals during a sweep.
 pub const POLL: Duration = Duration::from_millis(50);
 
-/// Strategy labels as the core's strategies; each may appear once.
-pub fn strategies_from_py(labels: &[String]) -> PyResult<Vec<Strategy>> {
+/// Strategy labels as the core's sweep strategies; each may appear once.
+pub fn strategies_from_py(labels: &[String]) -> PyResult<Vec<SweepStrategy>> {
     let mut out = Vec::with_capacity(labels.len());
     for (k, label) in labels.iter().enumerate() {
-        let s = match label.as_str() {
-            "no_sail" => Strategy::NoSail,
-            "kept" => Strategy::Kept,
-            "retargeted" => Strategy::Retargeted,
-            other => {
-                return Err(crate::error::ScenarioError::new_err(format!(
-                    "sweep strategy {other:?} is unknown: use \"no_sail\", \"kept\" or \
-                     \"retargeted\""
-                )));
-            }
-        };
+        let s: SweepStrategy = label
+            .parse()
+            .map_err(|e: UnknownStrategy| crate::error::ScenarioError::new_err(e.to_string()))?;
         if labels[..k].contains(label) {
             return Err(crate::error::ScenarioError::new_err(format!(
                 "sweep strategy {label:?} is repeated: each strategy may appear once"
@@ -49,7 +40,7 @@ pub fn strategies_from_py(labels: &[String]) -> PyResult<Vec<Strategy>> {
     if out.is_empty() {
         return Err(crate::error::ScenarioError::new_err(
             "sweep strategies are empty: name at least one of \"no_sail\", \"kept\", \
-             \"retargeted\"",
+             \"retargeted\", \"maintain\", \"maintain_black\", \"maintain_reflective\"",
         ));
     }
     Ok(out)

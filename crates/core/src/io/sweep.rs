@@ -8,6 +8,9 @@
 //!   is computed independently and rows are collected by index.
 //! - A failing scenario gives a row with its error and does not stop the others.
 //! - Trajectories are not kept, so memory grows with the number of scenarios only.
+//! - The closed loop runs with each scenario's own `[maintain]` settings; its rows also say
+//!   how long the formation held within the limit ([`LOOP_COLUMNS`]) and why it stopped
+//!   holding ([`SweepRow::reason_codes`]).
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -16,8 +19,11 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
 use crate::dynamics::batch::{PoolError, in_pool};
-use crate::io::scenario::{Scenario, ScenarioError};
-use crate::simulation::formation::{Run, Strategy, compare, simulate_all};
+use crate::forces::attitude::Attitude;
+use crate::io::scenario::{MaintainFile, Scenario, ScenarioError};
+use crate::simulation::formation::{
+    Formation, Run, RunSpec, Strategy, Trajectory, col, compare, simulate_runs,
+};
 
 /// One axis of a grid: a scenario field (dotted path as in the file, e.g. `deputy.inc_deg`)
 /// and its values. Derived axes: `radius_m` sets both `chief.p_m` and `deputy.p_m`;
@@ -154,6 +160,140 @@ impl Grid {
     }
 }
 
+/// What a sweep runs for every scenario: a strategy and the sail it flies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SweepStrategy {
+    /// No sail.
+    NoSail,
+    /// The paper's design made at t = 0 and kept.
+    Kept,
+    /// The paper's design re-run at every node passage.
+    Retargeted,
+    /// The closed loop with the scenario's `[maintain]` settings and its sail as it is.
+    Maintain,
+    /// The closed loop with a black sail (reflectivity 0, eq. 7).
+    MaintainBlack,
+    /// The closed loop with a reflective sail: the scenario's `sail.reflectivity` if it is
+    /// > 0, else 1 (a perfect mirror, eq. 6), as the scenario's `maintain.sails`.
+    MaintainReflective,
+}
+
+impl SweepStrategy {
+    /// Every strategy, in the order of their documentation.
+    pub const ALL: [SweepStrategy; 6] = [
+        SweepStrategy::NoSail,
+        SweepStrategy::Kept,
+        SweepStrategy::Retargeted,
+        SweepStrategy::Maintain,
+        SweepStrategy::MaintainBlack,
+        SweepStrategy::MaintainReflective,
+    ];
+
+    /// The label: the prefix of the strategy's columns.
+    pub fn label(self) -> &'static str {
+        match self {
+            SweepStrategy::NoSail => "no_sail",
+            SweepStrategy::Kept => "kept",
+            SweepStrategy::Retargeted => "retargeted",
+            SweepStrategy::Maintain => "maintain",
+            SweepStrategy::MaintainBlack => "maintain_black",
+            SweepStrategy::MaintainReflective => "maintain_reflective",
+        }
+    }
+
+    /// Whether it is the closed loop (its rows carry [`LOOP_COLUMNS`] too).
+    pub fn is_loop(self) -> bool {
+        matches!(
+            self,
+            SweepStrategy::Maintain
+                | SweepStrategy::MaintainBlack
+                | SweepStrategy::MaintainReflective
+        )
+    }
+
+    /// The run this strategy flies on `scenario` (resolved as `f`).
+    ///
+    /// # Errors
+    /// [`ScenarioError`] for the scenario's `[maintain]` settings, or a closed loop without
+    /// `sail.area_to_mass`.
+    pub fn run_spec(self, scenario: &Scenario, f: &Formation) -> Result<RunSpec, ScenarioError> {
+        let spec = |strategy, sail| RunSpec {
+            label: self.label().to_string(),
+            strategy,
+            sail,
+        };
+        let lp = || -> Result<Strategy, ScenarioError> {
+            if f.sail.area_to_mass.is_none() {
+                return Err(ScenarioError::Invalid {
+                    field: "sail.area_to_mass".into(),
+                    value: "missing".into(),
+                    requirement: "the maintain strategy needs the sail's actual A/m0 [m^2/kg]"
+                        .into(),
+                });
+            }
+            Ok(Strategy::Maintain(scenario.maintain.settings()?))
+        };
+        // The reflective and black sails as the scenario's `maintain.sails` defines them.
+        let variant = |name: &str| -> Result<f64, ScenarioError> {
+            let file = MaintainFile {
+                sails: Some(vec![name.to_string()]),
+                ..MaintainFile::default()
+            };
+            Ok(file.sail_variants(f.sail.reflectivity)?[0].1)
+        };
+        Ok(match self {
+            SweepStrategy::NoSail => spec(Strategy::NoSail, f.sail),
+            SweepStrategy::Kept => spec(Strategy::Kept, f.sail),
+            SweepStrategy::Retargeted => spec(Strategy::Retargeted, f.sail),
+            SweepStrategy::Maintain => spec(lp()?, f.sail),
+            SweepStrategy::MaintainBlack | SweepStrategy::MaintainReflective => {
+                let name = if self == SweepStrategy::MaintainBlack {
+                    "black"
+                } else {
+                    "reflective"
+                };
+                let mut sail = f.sail;
+                sail.reflectivity = variant(name)?;
+                spec(lp()?, sail)
+            }
+        })
+    }
+}
+
+impl std::fmt::Display for SweepStrategy {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.label())
+    }
+}
+
+/// An unknown sweep strategy name.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "sweep strategy {0:?} is unknown: use \"no_sail\", \"kept\", \"retargeted\", \"maintain\", \
+     \"maintain_black\" or \"maintain_reflective\""
+)]
+pub struct UnknownStrategy(pub String);
+
+impl std::str::FromStr for SweepStrategy {
+    type Err = UnknownStrategy;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        SweepStrategy::ALL
+            .into_iter()
+            .find(|x| x.label() == s)
+            .ok_or_else(|| UnknownStrategy(s.to_string()))
+    }
+}
+
+/// The limit a closed loop's hold is judged against by default [m] (each component of the
+/// equal-time deviation from the first revolution).
+pub const DEFAULT_LIMIT_M: f64 = 50.0;
+
+fn default_limit() -> f64 {
+    DEFAULT_LIMIT_M
+}
+
 /// Sweep settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepOptions {
@@ -161,19 +301,24 @@ pub struct SweepOptions {
     pub threads: usize,
     /// Strategies to run for every scenario (the scenarios' own `simulation.strategies` are
     /// not used by sweeps).
-    pub strategies: Vec<Strategy>,
+    pub strategies: Vec<SweepStrategy>,
     /// Wall-clock limit of one scenario [s] (None: no limit); a scenario that takes longer
     /// stops within a few milliseconds of it and is a row with the error.
     #[serde(default)]
     pub time_limit: Option<f64>,
+    /// The limit on each component of the equal-time deviation from the first revolution
+    /// that the closed loop's `held_days` is judged against [m] (default 50).
+    #[serde(default = "default_limit")]
+    pub limit_m: f64,
 }
 
 impl Default for SweepOptions {
     fn default() -> Self {
         SweepOptions {
             threads: 0,
-            strategies: vec![Strategy::NoSail, Strategy::Kept],
+            strategies: vec![SweepStrategy::NoSail, SweepStrategy::Kept],
             time_limit: None,
+            limit_m: DEFAULT_LIMIT_M,
         }
     }
 }
@@ -198,6 +343,13 @@ pub const DESIGN_COLUMNS: [&str; 14] = [
     "pred_eu_along_no_sail_per_rev",
 ];
 
+/// Units of [`DESIGN_COLUMNS`] ("0/1": a flag stored as 0.0 or 1.0; "/rev" per orbital
+/// revolution).
+pub const DESIGN_UNITS: [&str; 14] = [
+    "0/1", "m^2/kg", "m/s^2", "rad", "rad", "0/1", "0/1", "rad/rev", "rad/rev", "m/rev", "1/rev",
+    "1/rev", "m/rev", "m/rev",
+];
+
 /// Per-strategy columns (prefixed by the strategy label).
 pub const STRATEGY_COLUMNS: [&str; 14] = [
     "et_along_per_rev",
@@ -216,6 +368,45 @@ pub const STRATEGY_COLUMNS: [&str; 14] = [
     "n_evals",
 ];
 
+/// Units of [`STRATEGY_COLUMNS`] ("/period": per Keplerian period of the chief).
+pub const STRATEGY_UNITS: [&str; 14] = [
+    "m/period", "m/period", "m/period", "m/period", "m/period", "m/period", "m", "m", "rad/rev",
+    "m/rev", "-", "s", "s", "-",
+];
+
+/// The closed loop's columns, after its [`STRATEGY_COLUMNS`] (prefixed by its label):
+/// - `held_days`: time until a component of the equal-time deviation from the first
+///   revolution first exceeds [`SweepOptions::limit_m`], or the duration if it never does;
+/// - `max_deviation_m`: the largest component of that deviation over the run;
+/// - `first_exceeded_days`: the first exceedance (NaN: never);
+/// - `mean_area_to_mass`: the revolution-averaged effective A cos(beta) / m0 flown, averaged
+///   over the run; `max_area_to_mass`: the largest effective A cos(beta) / m0 on any arc;
+/// - `duty`: the fraction of the run with the sail on (mean of the revolutions');
+/// - `plans`: the number of revolutions planned.
+pub const LOOP_COLUMNS: [&str; 7] = [
+    "held_days",
+    "max_deviation_m",
+    "first_exceeded_days",
+    "mean_area_to_mass",
+    "max_area_to_mass",
+    "duty",
+    "plans",
+];
+
+/// Units of [`LOOP_COLUMNS`].
+pub const LOOP_UNITS: [&str; 7] = ["days", "m", "days", "m^2/kg", "m^2/kg", "-", "-"];
+
+/// The closed loop's text column (after its numbers): `reason_code`, see
+/// [`SweepRow::reason_codes`].
+pub const REASON_CODE: &str = "reason_code";
+
+/// `reason_code` of a closed loop that held within the limit for the whole run.
+pub const HELD: &str = "held";
+
+/// `reason_code` of a closed loop that exceeded the limit while the planner reported no limit
+/// up to then.
+pub const NO_LIMIT_REPORTED: &str = "no_limit_reported";
+
 /// One row of a sweep.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepRow {
@@ -225,21 +416,173 @@ pub struct SweepRow {
     pub error: Option<String>,
     /// Strategy labels, in the order of `values`' strategy blocks.
     pub strategies: Vec<String>,
-    /// Numeric values: [`DESIGN_COLUMNS`], then [`STRATEGY_COLUMNS`] for each strategy.
+    /// Numeric values: [`DESIGN_COLUMNS`], then [`STRATEGY_COLUMNS`] for each strategy,
+    /// followed by [`LOOP_COLUMNS`] for a closed loop.
     pub values: Vec<f64>,
+    /// One machine-readable reason per closed-loop strategy, in order
+    /// ([`SweepRow::text_column_names`]): [`HELD`] when it held for the whole run; else the
+    /// planner limit's `code` reported in the most revolutions up to the first exceedance
+    /// (`missed:<element>` for a missed target, e.g. `missed:a`; `sail_too_small`, `shadow`,
+    /// ...), or [`NO_LIMIT_REPORTED`]; empty for a failed run.
+    pub reason_codes: Vec<String>,
     /// Wall time of the scenario [s].
     pub wall_time: f64,
 }
 
+fn strategy_block(s: SweepStrategy) -> impl Iterator<Item = (&'static str, &'static str)> {
+    let lp: &[&str] = if s.is_loop() { &LOOP_COLUMNS } else { &[] };
+    let lu: &[&str] = if s.is_loop() { &LOOP_UNITS } else { &[] };
+    STRATEGY_COLUMNS
+        .iter()
+        .zip(STRATEGY_UNITS.iter())
+        .chain(lp.iter().zip(lu.iter()))
+        .map(|(c, u)| (*c, *u))
+}
+
 impl SweepRow {
-    /// The column names for `strategies`.
-    pub fn column_names(strategies: &[String]) -> Vec<String> {
-        let mut names: Vec<String> = DESIGN_COLUMNS.iter().map(|s| s.to_string()).collect();
-        for s in strategies {
-            names.extend(STRATEGY_COLUMNS.iter().map(|c| format!("{s}.{c}")));
-        }
-        names
+    /// The numeric column names for `strategies`.
+    pub fn column_names(strategies: &[SweepStrategy]) -> Vec<String> {
+        Self::columns(strategies).into_iter().map(|c| c.0).collect()
     }
+
+    /// The numeric columns for `strategies` as (name, unit).
+    pub fn columns(strategies: &[SweepStrategy]) -> Vec<(String, &'static str)> {
+        let mut out: Vec<(String, &'static str)> = DESIGN_COLUMNS
+            .iter()
+            .zip(DESIGN_UNITS.iter())
+            .map(|(c, u)| ((*c).to_string(), *u))
+            .collect();
+        for &s in strategies {
+            out.extend(strategy_block(s).map(|(c, u)| (format!("{}.{c}", s.label()), u)));
+        }
+        out
+    }
+
+    /// The text column names for `strategies`: `<label>.reason_code` per closed loop.
+    pub fn text_column_names(strategies: &[SweepStrategy]) -> Vec<String> {
+        strategies
+            .iter()
+            .filter(|s| s.is_loop())
+            .map(|s| format!("{}.{REASON_CODE}", s.label()))
+            .collect()
+    }
+}
+
+/// What a closed-loop row reports beyond the strategy columns: [`LOOP_COLUMNS`] and the
+/// reason code, from the run (its trajectory kept) judged against `limit_m` [m].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Hold {
+    /// [`LOOP_COLUMNS`], in order.
+    pub values: [f64; 7],
+    /// The reason code ([`SweepRow::reason_codes`]).
+    pub reason_code: String,
+}
+
+/// The limit's code as the planner's serialisation names it, with the element of a missed
+/// target (`missed:a`).
+fn limit_code(limit: &crate::control::planner::PlanLimit) -> String {
+    let v = serde_json::to_value(limit).unwrap_or_default();
+    let code = v.get("code").and_then(Value::as_str).unwrap_or("unknown");
+    match v.get("channel").and_then(Value::as_str) {
+        Some(ch) => format!("{code}:{ch}"),
+        None => code.to_string(),
+    }
+}
+
+/// cos(beta) of an attitude fixed relative to the Sun (None for a normal fixed in the orbital
+/// frame, whose beta depends on the orbit).
+fn cos_beta(a: &Attitude) -> Option<f64> {
+    match *a {
+        Attitude::SunTilt { cos_beta } | Attitude::SunCone { cos_beta, .. } => Some(cos_beta),
+        #[allow(unreachable_patterns)]
+        _ => None,
+    }
+}
+
+impl Hold {
+    /// Judges `run` (a closed loop whose trajectory was kept; `spr` samples per revolution,
+    /// `duration` [s] the run's) against `limit_m` [m].
+    pub fn of(run: &Run, spr: usize, duration: f64, limit_m: f64) -> Hold {
+        const DAY: f64 = 86_400.0;
+        let first = run
+            .trajectory
+            .as_ref()
+            .and_then(|t| first_exceeded(t, spr, limit_m));
+        let max_dev = run
+            .metrics
+            .equal_time
+            .deviation_envelope
+            .iter()
+            .flatten()
+            .fold(f64::NAN, |m, &x| m.max(x));
+        let ev = &run.plan_events;
+        let n = ev.len() as f64;
+        let mean = |f: &dyn Fn(&crate::control::maintain::PlanEvent) -> f64| {
+            if ev.is_empty() {
+                0.0
+            } else {
+                ev.iter().map(f).sum::<f64>() / n
+            }
+        };
+        let peak = ev
+            .iter()
+            .flat_map(|e| e.arcs.iter())
+            .filter(|a| a.area_to_mass > 0.0)
+            .filter_map(|a| cos_beta(&a.attitude).map(|c| a.area_to_mass * c))
+            .fold(0.0, f64::max);
+        let reason_code = match first {
+            None => HELD.to_string(),
+            Some(t) => {
+                // The code reported in the most revolutions up to the first exceedance (each
+                // kind once per revolution; ties go to the first seen), and at least the
+                // first revolution's.
+                let upto = ev.partition_point(|e| e.t <= t).max(1).min(ev.len());
+                let mut counts: Vec<(String, usize)> = Vec::new();
+                for e in &ev[..upto] {
+                    let mut seen: Vec<String> = Vec::new();
+                    for code in e.limits.iter().map(limit_code) {
+                        if seen.contains(&code) {
+                            continue;
+                        }
+                        match counts.iter_mut().find(|c| c.0 == code) {
+                            Some(c) => c.1 += 1,
+                            None => counts.push((code.clone(), 1)),
+                        }
+                        seen.push(code);
+                    }
+                }
+                let best = counts.iter().map(|c| c.1).max().unwrap_or(0);
+                counts
+                    .into_iter()
+                    .find(|c| c.1 == best)
+                    .map_or_else(|| NO_LIMIT_REPORTED.to_string(), |c| c.0)
+            }
+        };
+        Hold {
+            values: [
+                first.unwrap_or(duration) / DAY,
+                max_dev,
+                first.map_or(f64::NAN, |t| t / DAY),
+                mean(&|e| e.mean_effective_area_to_mass),
+                peak,
+                mean(&|e| e.duty),
+                n,
+            ],
+            reason_code,
+        }
+    }
+}
+
+/// The first sampled time [s] at which a component of the equal-time relative position minus
+/// the same sample of the first revolution exceeds `limit_m` [m] in size (None: never).
+pub fn first_exceeded(traj: &Trajectory, spr: usize, limit_m: f64) -> Option<f64> {
+    (spr..traj.n_rows).find_map(|row| {
+        let over = (0..3).any(|k| {
+            let d = traj.get(row, col::REL_ET + k) - traj.get(row % spr, col::REL_ET + k);
+            d.abs() > limit_m
+        });
+        over.then(|| traj.get(row, col::T))
+    })
 }
 
 fn b2f(b: bool) -> f64 {
@@ -258,12 +601,14 @@ fn run_one(
         .iter()
         .map(|s| s.label().to_string())
         .collect();
-    let width = DESIGN_COLUMNS.len() + labels.len() * STRATEGY_COLUMNS.len();
+    let width = SweepRow::column_names(&opts.strategies).len();
+    let n_texts = SweepRow::text_column_names(&opts.strategies).len();
     let fail = |e: String| SweepRow {
         index,
         error: Some(e),
         strategies: labels.clone(),
         values: vec![f64::NAN; width],
+        reason_codes: vec![String::new(); n_texts],
         wall_time: started.elapsed().as_secs_f64(),
     };
     let resolved = match scenario.resolve() {
@@ -292,6 +637,19 @@ fn run_one(
         design.along_track_equal_time_per_rev,
         design.along_track_equal_u_no_sail_per_rev,
     ]);
+    let specs: Result<Vec<RunSpec>, ScenarioError> = opts
+        .strategies
+        .iter()
+        .map(|s| s.run_spec(scenario, f))
+        .collect();
+    let specs = match specs {
+        Ok(s) => s,
+        Err(e) => {
+            let mut row = fail(e.to_string());
+            row.values[..DESIGN_COLUMNS.len()].copy_from_slice(&values);
+            return row;
+        }
+    };
     let mut timed_out = false;
     let mut progress = |_: f64| {
         if cancel.load(Ordering::Relaxed) {
@@ -305,9 +663,9 @@ fn run_one(
             _ => true,
         }
     };
-    // Trajectories are needed only for the "worse than no sail" comparison, and only while
-    // this scenario runs.
-    let runs: Vec<Run> = match simulate_all(f, &opts.strategies, true, &mut progress) {
+    // Trajectories are needed only for the "worse than no sail" comparison and the closed
+    // loop's first exceedance, and only while this scenario runs.
+    let runs: Vec<Run> = match simulate_runs(f, &specs, true, &mut progress) {
         Ok(r) => r,
         Err(e) => {
             let msg = match opts.time_limit {
@@ -322,7 +680,8 @@ fn run_one(
         }
     };
     let cmp = compare(&runs, f.samples_per_rev);
-    for run in &runs {
+    let mut reason_codes = Vec::with_capacity(n_texts);
+    for (run, strategy) in runs.iter().zip(&opts.strategies) {
         let m = &run.metrics;
         let ratio = if run.strategy == "no_sail" {
             cmp.j2_raan_ratio
@@ -353,12 +712,18 @@ fn run_one(
             worse.unwrap_or(f64::NAN),
             (m.chief_stats.n_evals + m.deputy_stats.n_evals) as f64,
         ]);
+        if strategy.is_loop() {
+            let hold = Hold::of(run, f.samples_per_rev, f.duration, opts.limit_m);
+            values.extend(hold.values);
+            reason_codes.push(hold.reason_code);
+        }
     }
     SweepRow {
         index,
         error: None,
         strategies: labels,
         values,
+        reason_codes,
         wall_time: started.elapsed().as_secs_f64(),
     }
 }
@@ -369,6 +734,8 @@ fn run_one(
 pub struct SweepResult {
     /// Column names of `values`.
     pub columns: Vec<String>,
+    /// Column names of `reason_codes` ([`SweepRow::text_column_names`]).
+    pub text_columns: Vec<String>,
     /// The rows, in input order.
     pub rows: Vec<SweepRow>,
     /// Whether the sweep was cancelled before all rows finished.
@@ -385,6 +752,12 @@ pub enum SweepError {
     #[error("sweep time_limit = {value} is invalid: must be finite and > 0 s")]
     TimeLimit {
         /// The value [s].
+        value: f64,
+    },
+    /// The hold limit is not a finite positive length.
+    #[error("sweep limit_m = {value} is invalid: must be finite and > 0 m")]
+    Limit {
+        /// The value [m].
         value: f64,
     },
 }
@@ -411,6 +784,12 @@ pub fn sweep(
     {
         return Err(SweepError::TimeLimit { value: limit });
     }
+    if !(opts.limit_m.is_finite() && opts.limit_m > 0.0) {
+        return Err(SweepError::Limit {
+            value: opts.limit_m,
+        });
+    }
+    let n_texts = SweepRow::text_column_names(&opts.strategies).len();
     let labels: Vec<String> = opts
         .strategies
         .iter()
@@ -442,7 +821,8 @@ pub fn sweep(
                              scenario): {msg}"
                         )),
                         strategies: labels.clone(),
-                        values: vec![f64::NAN; SweepRow::column_names(&labels).len()],
+                        values: vec![f64::NAN; SweepRow::column_names(&opts.strategies).len()],
+                        reason_codes: vec![String::new(); n_texts],
                         wall_time: 0.0,
                     }
                 });
@@ -461,7 +841,8 @@ pub fn sweep(
     })?;
     let cancelled = rows.iter().any(Option::is_none);
     Ok(SweepResult {
-        columns: SweepRow::column_names(&labels),
+        columns: SweepRow::column_names(&opts.strategies),
+        text_columns: SweepRow::text_column_names(&opts.strategies),
         rows: rows.into_iter().flatten().collect(),
         cancelled,
     })
