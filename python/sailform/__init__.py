@@ -81,6 +81,7 @@ from .elements import (
     state_to_elements,
     state_to_kepler,
 )
+from .holdmaps import HoldMap, figure_hold_map, hold_map
 from .initial import scenario_from_states, scenario_from_tle, teme_to_eme2000
 from .maintain import MaintainResult, SailHistory, StrategyOutcome, maintain
 from .maps import (
@@ -135,6 +136,8 @@ __all__ = [
     "maintain",
     "MaintainResult",
     "StrategyOutcome",
+    "hold_map",
+    "HoldMap",
     # sweeps
     "sweep",
     "SweepResult",
@@ -168,6 +171,7 @@ _ALSO = (
     IntegratorStats,
     DesignWarning,
     SailHistory,
+    figure_hold_map,
     PaperRow,
     GridFile,
     load_grid,

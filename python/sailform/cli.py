@@ -1,5 +1,5 @@
 """The ``sailform`` command line: ``reproduce``, ``simulate``, ``design``, ``sweep``,
-``maintain`` and ``maps``.
+``maintain``, ``maps`` and ``hold-map``.
 
 Exit codes: 0 success; 1 the design cannot work or the integration failed; 2 bad input (a bad
 scenario file, a value out of range, a usage error); 130 interrupted (Ctrl-C). ``maintain``
@@ -366,6 +366,7 @@ def _sweep(args: argparse.Namespace) -> int:
             strategies=strategies,
             progress=not args.quiet,
             executor=client,
+            limit_m=args.limit_m,
         )
     except RuntimeError as e:
         if client is None:
@@ -398,6 +399,72 @@ def _sweep(args: argparse.Namespace) -> int:
     if result.cancelled:
         print("sailform: interrupted", file=sys.stderr)
         return 130
+    return 0
+
+
+def _values(text: str, name: str) -> list[float]:
+    """``a,b,c`` or ``start:stop:num`` as numbers (an axis option of ``hold-map``)."""
+    import numpy as np
+
+    try:
+        if ":" in text:
+            start, stop, num = text.split(":")
+            n = int(num)
+            if n < 1:
+                raise ValueError
+            return [float(x) for x in np.linspace(float(start), float(stop), n)]
+        return [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise ScenarioError(
+            f"--{name} {text!r} is invalid: give comma-separated numbers or START:STOP:NUM"
+        ) from None
+
+
+def _hold_map(args: argparse.Namespace) -> int:
+    from .holdmaps import figure_hold_map, hold_map
+    from .plotting import save_figure
+
+    scenario = Scenario.load(args.scenario)
+    am = _values(args.area_to_mass, "area-to-mass")
+    dinc = _values(args.dinc, "dinc")
+    if args.days is not None and not (math.isfinite(args.days) and args.days > 0):
+        raise ScenarioError(f"--days = {args.days} is invalid: must be finite and > 0 [days]")
+    m = hold_map(
+        scenario,
+        area_to_mass=am,
+        dinc_deg=dinc,
+        days=args.days,
+        strategy=args.strategy,
+        limit_m=args.limit_m,
+        threads=args.threads,
+        progress=not args.quiet,
+    )
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    files = [m.write_csv(out / "hold_map.csv")]
+    if not args.no_plots:
+        files.append(save_figure(figure_hold_map(m), out / f"hold_map.{args.format}", dpi=args.dpi))
+    n = m.reason_code.size
+    held = int((m.reason_code == "held").sum())
+    print(
+        f"sailform hold-map: {m.name}: {len(am)} A/m0 x {len(dinc)} inclination differences = "
+        f"{n} closed-loop runs ({m.strategy}) of {m.duration_days:g} days in "
+        f"{m.wall_time:.1f} s; held within {m.limit_m:g} m at {held} of {n}"
+    )
+    for i, a in enumerate(m.area_to_mass):
+        cells = []
+        for j, d in enumerate(m.dinc_deg):
+            hd = m.held_days[i, j]
+            cells.append(
+                f"di {d:g} deg: "
+                + ("failed" if not math.isfinite(hd) else f"{hd:.1f} d")
+                + f" (max {m.max_deviation_m[i, j]:.3g} m, {m.reason_code[i, j] or 'error'})"
+            )
+        print(f"  A/m0 {a:g} m^2/kg: " + "; ".join(cells))
+    _print_written(files)
+    failed = [e for e in m.errors if e is not None]
+    if failed:
+        print(f"  first error: {failed[0]}")
     return 0
 
 
@@ -819,7 +886,16 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         metavar="NAME",
         help="strategies to run, from " + ", ".join(STRATEGIES) + " (default: the grid "
-        "file's, else no_sail kept)",
+        "file's, else no_sail kept); the maintain ones are the closed loop, with each "
+        "scenario's [maintain] settings",
+    )
+    p.add_argument(
+        "--limit-m",
+        type=float,
+        default=50.0,
+        metavar="M",
+        help="the limit [m] a closed loop's held_days is judged against: each component of "
+        "the equal-time deviation from the first revolution (default: %(default)s)",
     )
     p.add_argument(
         "--scheduler",
@@ -893,6 +969,55 @@ def build_parser() -> argparse.ArgumentParser:
     _add_figures(p)
     _quiet(p)
     p.set_defaults(func=_maps)
+
+    p = command(
+        "hold-map",
+        help="map the days the closed loop holds over sail A/m0 x inclination difference",
+        description=(
+            "Fly the closed loop (maintain strategy, the scenario's [maintain] settings) on a "
+            "grid of sail A/m0 x inclination difference of a base scenario, e.g. "
+            "scenarios/maintain-sso.toml (a year) or scenarios/maintain-paper.toml (30 days), "
+            "in parallel, and map the days it held within --limit-m (the first time a component "
+            "of the equal-time deviation from the first revolution exceeds it, or the "
+            "duration) and the largest deviation. Writes hold_map.csv and hold_map.png. Each "
+            "point is a full closed-loop run: a year of the SSO case costs minutes per point."
+        ),
+    )
+    p.add_argument("scenario", help="base scenario file (TOML)")
+    _add_out(p, "hold-map")
+    p.add_argument(
+        "--area-to-mass",
+        default="4,8,12",
+        metavar="LIST",
+        help="sail A/m0 values [m^2/kg]: a,b,c or START:STOP:NUM (default: %(default)s)",
+    )
+    p.add_argument(
+        "--dinc",
+        default="0.05,0.1,0.2",
+        metavar="LIST",
+        help="inclination differences, deputy - chief [deg]: a,b,c or START:STOP:NUM "
+        "(default: %(default)s)",
+    )
+    p.add_argument(
+        "--days", type=float, default=None, help="duration [days] (default: the scenario's)"
+    )
+    p.add_argument(
+        "--strategy",
+        choices=("maintain_reflective", "maintain_black", "maintain"),
+        default="maintain_reflective",
+        help="the closed loop's sail (default: %(default)s; maintain: the scenario's sail)",
+    )
+    p.add_argument(
+        "--limit-m",
+        type=float,
+        default=50.0,
+        metavar="M",
+        help="the limit on each deviation component [m] (default: %(default)s)",
+    )
+    p.add_argument("--threads", type=int, default=0, help="threads (default: 0, one per core)")
+    _add_figures(p)
+    _quiet(p)
+    p.set_defaults(func=_hold_map)
     parser.set_defaults(_subparsers=sub.choices)
     return parser
 
