@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
+from .maintain import format_length
 from .scenario import Scenario, ScenarioLike, as_scenario
 from .sweeps import STRATEGIES, column_unit, sweep
 
@@ -267,30 +268,22 @@ def hold_map(
     )
 
 
-def _edges(x: _F64) -> _F64:
-    """Cell edges around sorted centres (a single centre gets +-10 %)."""
-    if x.size == 1:
-        w = 0.1 * abs(float(x[0])) or 0.5
-        return np.array([x[0] - w, x[0] + w])
-    mid = 0.5 * (x[1:] + x[:-1])
-    return np.concatenate([[2 * x[0] - mid[0]], mid, [2 * x[-1] - mid[-1]]])
-
-
 def figure_hold_map(m: HoldMap, *, title: str | None = None) -> Figure:
     """Two panels over A/m0 [m^2/kg] x delta i [deg]: the days held, and the largest
     deviation component [m] on a log scale, each cell labelled with its value.
 
-    A point that never exceeded the limit is marked with its days in bold; a failed run is
-    hatched. The figure has a fixed layout (no tight layout), so it renders fast.
+    A point that never exceeded the limit is labelled in bold; a failed run says so. The
+    figure has a fixed layout (no tight layout), so it renders fast.
     """
     from matplotlib.colors import LogNorm
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(11.0, 4.6))
     axes = fig.subplots(1, 2)
-    fig.subplots_adjust(left=0.07, right=0.97, bottom=0.13, top=0.80, wspace=0.28)
-    xe = _edges(m.dinc_deg)
-    ye = _edges(m.area_to_mass)
+    fig.subplots_adjust(left=0.07, right=0.97, bottom=0.13, top=0.86, wspace=0.28)
+    # One equal cell per grid point, labelled with its values (the axes need not be uniform).
+    xe = np.arange(m.dinc_deg.size + 1) - 0.5
+    ye = np.arange(m.area_to_mass.size + 1) - 0.5
     held = m.held_days
     dev = m.max_deviation_m
     panels = (
@@ -315,14 +308,19 @@ def figure_hold_map(m: HoldMap, *, title: str | None = None) -> Figure:
             kw["vmax"] = m.duration_days
         mesh = ax.pcolormesh(xe, ye, np.ma.masked_invalid(z), **kw)
         fig.colorbar(mesh, ax=ax, label=label)
-        for i, am in enumerate(m.area_to_mass):
-            for j, d in enumerate(m.dinc_deg):
+        for i in range(m.area_to_mass.size):
+            for j in range(m.dinc_deg.size):
                 v = z[i, j]
-                text = "failed" if not math.isfinite(v) else f"{v:.3g}"
+                if not math.isfinite(v):
+                    text = "failed"
+                elif norm is None:
+                    text = f"{v:.1f} d"
+                else:
+                    text = format_length(v)
                 bold = m.reason_code[i, j] == "held"
                 ax.text(
-                    d,
-                    am,
+                    j,
+                    i,
                     text,
                     ha="center",
                     va="center",
@@ -333,8 +331,8 @@ def figure_hold_map(m: HoldMap, *, title: str | None = None) -> Figure:
                 )
         ax.set_xlabel("inclination difference, deputy - chief [deg]")
         ax.set_ylabel("sail A/m0 [m^2/kg]")
-        ax.set_xticks(m.dinc_deg)
-        ax.set_yticks(m.area_to_mass)
+        ax.set_xticks(np.arange(m.dinc_deg.size), [f"{d:g}" for d in m.dinc_deg])
+        ax.set_yticks(np.arange(m.area_to_mass.size), [f"{a:g}" for a in m.area_to_mass])
     n_held = int(np.sum(m.reason_code == "held"))
     fig.suptitle(
         title

@@ -61,6 +61,7 @@ __all__ = [
     "figure_requirement_map",
     "figure_requirement_vs_sun_angle",
     "save_figure",
+    "PNG_COMPRESS_LEVEL",
 ]
 
 VIEW_TITLES: Mapping[str, str] = {
@@ -948,15 +949,118 @@ def _suffix(fmt: str) -> str:
     return f
 
 
+PNG_COMPRESS_LEVEL = 1
+"""zlib level of written PNGs: 1 encodes several times faster than the default 6 for files
+about a quarter larger (the pixels are the same)."""
+
+
 def save_figure(fig: Figure, path: str | os.PathLike[str], *, dpi: int = DEFAULT_DPI) -> Path:
     """Write a figure (the format from the suffix: png, svg or pdf) at ``dpi`` [dots per
     inch] and return its path."""
     p = Path(path)
-    _suffix(p.suffix or ".png")
+    fmt = _suffix(p.suffix or ".png")
     if dpi <= 0:
         raise ValueError(f"dpi = {dpi!r} is invalid: must be > 0")
-    fig.savefig(p, dpi=dpi)
+    if fmt == "png":
+        fig.savefig(p, dpi=dpi, pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
+    else:
+        fig.savefig(p, dpi=dpi)
     return p
+
+
+_Job = tuple[Path, Callable[[], "Figure"]]
+MAX_FIGURE_PROCESSES = 4
+"""Most processes :func:`save_figures` draws in at once (one per core up to this)."""
+
+
+def _figure_processes(n_jobs: int) -> int:
+    """How many forked processes to draw ``n_jobs`` figures in: 0 (draw here) unless the
+    platform forks cheaply (Linux), no other Python thread runs (whose locks a child could
+    inherit held), and there are cores to share. ``SAILFORM_FIGURE_PROCESSES=0`` turns it off.
+    """
+    import multiprocessing
+    import sys
+    import threading
+
+    if os.environ.get("SAILFORM_FIGURE_PROCESSES") == "0":
+        return 0
+    if (
+        not sys.platform.startswith("linux")
+        or "fork" not in multiprocessing.get_all_start_methods()
+    ):
+        return 0
+    if threading.active_count() != 1:
+        return 0
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    n = min(n_jobs, cores or 1, MAX_FIGURE_PROCESSES)
+    return n if n >= 2 else 0
+
+
+def _draw_share(jobs: Sequence[_Job], k: int, n: int, dpi: int, queue: Any) -> None:
+    """In a forked child: draw jobs k, k + n, ... and report each (index, error text)."""
+    try:
+        for j in range(k, len(jobs), n):
+            path, make = jobs[j]
+            try:
+                save_figure(make(), path, dpi=dpi)
+                queue.put((j, ""))
+            except Exception as e:  # reported to the parent, which draws it again
+                queue.put((j, f"{type(e).__name__}: {e}"))
+    except KeyboardInterrupt:  # Ctrl-C (or SIGTERM from the parent): stop quietly
+        return
+
+
+def _draw_all(
+    jobs: Sequence[_Job], dpi: int, progress: Callable[[int, int], object] | None
+) -> list[Path]:
+    """Draw and write every job, in forked processes when :func:`_figure_processes` allows
+    (each figure is independent, and most of the time goes to matplotlib's layout and PNG
+    encoding), else here; ``progress(done, total)`` after each figure. A figure a child could
+    not write is drawn again here, so that its exception is raised as it would be serially."""
+    import multiprocessing
+    import time
+    import warnings
+
+    total = len(jobs)
+    n = _figure_processes(total)
+    pending = set(range(total))
+    done = 0
+    if n:
+        ctx = multiprocessing.get_context("fork")
+        queue = ctx.SimpleQueue()
+        procs = [ctx.Process(target=_draw_share, args=(jobs, k, n, dpi, queue)) for k in range(n)]
+        try:
+            with warnings.catch_warnings():
+                # Python >= 3.12 warns about any fork of a process with several OS threads;
+                # the only others here are idle native pools (numpy's BLAS), which the child
+                # never uses: it only draws with matplotlib and exits.
+                warnings.simplefilter("ignore", DeprecationWarning)
+                for proc in procs:
+                    proc.start()
+            while pending:
+                if queue.empty():
+                    if not any(p.is_alive() for p in procs) and queue.empty():
+                        break  # every child has finished; what is left is drawn here
+                    time.sleep(0.01)
+                    continue
+                j, error = queue.get()
+                if not error:
+                    pending.discard(j)
+                    done += 1
+                    if progress is not None:
+                        progress(done, total)
+        finally:
+            for proc in procs:
+                if proc.is_alive() and pending:
+                    proc.terminate()
+                proc.join()
+    for j in sorted(pending):
+        path, make = jobs[j]
+        save_figure(make(), path, dpi=dpi)
+        done += 1
+        if progress is not None:
+            progress(done, total)
+    return [path for path, _ in jobs]
 
 
 def save_figures(
@@ -1080,12 +1184,7 @@ def save_figures(
             jobs.append((f"trajectory_3d_{r.strategy}", t3))
             if r.strategy != "no_sail":
                 jobs.append((f"sail_acceleration_{r.strategy}", sa))
-    written: list[Path] = []
-    for j, (stem, make) in enumerate(jobs):
-        written.append(save_figure(make(), out / f"{stem}.{ext}", dpi=dpi))
-        if progress is not None:
-            progress(j + 1, len(jobs))
-    return written
+    return _draw_all([(out / f"{stem}.{ext}", make) for stem, make in jobs], dpi, progress)
 
 
 # Keeping a formation for months (sailform.maintain): one figure per strategy, one comparison.
