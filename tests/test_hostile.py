@@ -37,8 +37,14 @@ def _cap_memory() -> None:
     resource.setrlimit(resource.RLIMIT_AS, (MEMORY_CAP, MEMORY_CAP))
 
 
-def _cli(args: list[str], cwd: Path, **kw: Any) -> subprocess.Popen[str]:
-    code = "import sys; from sailform.cli import main; sys.exit(main(sys.argv[1:]))"
+def _cli(
+    args: list[str], cwd: Path, marker: Path | None = None, **kw: Any
+) -> subprocess.Popen[str]:
+    # With a marker, the child creates that file once sailform is imported, just before the
+    # command starts: the moment from which a signal reaches sailform rather than Python's
+    # start-up.
+    touch = f"open({str(marker)!r}, 'w').close(); " if marker is not None else ""
+    code = f"import sys; from sailform.cli import main; {touch}sys.exit(main(sys.argv[1:]))"
     return subprocess.Popen(
         [sys.executable, "-c", code, *args],
         cwd=cwd,
@@ -462,13 +468,12 @@ def test_broken_pipe_is_quiet(tmp_path: Path) -> None:
 
 def _interrupt_after(args: list[str], cwd: Path, delay: float, sig: int) -> tuple[int, str, float]:
     """Exit code, stderr and seconds from the signal to the exit."""
-    p = _cli(args, cwd)
-    # The work has started once the output folder exists (it is made just before): a signal
-    # during the interpreter's start-up would test Python, not sailform.
-    out = Path(args[args.index("--out") + 1])
+    marker = cwd / "started.marker"
+    p = _cli(args, cwd, marker=marker)
+    # The command has started once the child has made the marker: a signal during the
+    # interpreter's start-up would test Python, not sailform. `delay` then lets the work begin.
     started = time.monotonic()
-    folder = out.suffix != ".csv"
-    while folder and not out.exists() and time.monotonic() - started < TIMEOUT and p.poll() is None:
+    while not marker.exists() and time.monotonic() - started < TIMEOUT and p.poll() is None:
         time.sleep(0.05)
     time.sleep(delay)
     if p.poll() is not None:
