@@ -182,7 +182,12 @@ proptest! {
         };
         match grid.scenarios() {
             Ok(s) => prop_assert!(s.len() <= 50),
-            Err(ScenarioError::Parse(_) | ScenarioError::Invalid { .. }) => {}
+            Err(
+                ScenarioError::Parse { .. }
+                | ScenarioError::TooLarge { .. }
+                | ScenarioError::Invalid { .. },
+            ) => {}
+            Err(e) => prop_assert!(false, "a grid's expansion resolves nothing: {e}"),
         }
     }
 }

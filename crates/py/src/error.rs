@@ -216,6 +216,10 @@ pub fn to_py_err(err: impl Into<CoreError>) -> PyErr {
         C::Map(MapError::Interrupted) => PyKeyboardInterrupt::new_err(msg),
         C::Map(_) => ScenarioError::new_err(msg),
         C::Batch(_) => PyValueError::new_err(msg),
-        C::Requirement(RequirementError::Solver { .. }) => PyRuntimeError::new_err(msg),
+        C::Requirement(
+            RequirementError::Solver { .. }
+            | RequirementError::LpSettings(_)
+            | RequirementError::Setup(_),
+        ) => PyRuntimeError::new_err(msg),
     }
 }

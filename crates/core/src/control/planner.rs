@@ -38,14 +38,15 @@
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
-    DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus,
-    SupportedConeT, ZeroConeT,
+    DefaultSettingsBuilder, DefaultSettingsBuilderError, DefaultSolver, IPSolver, NonnegativeConeT,
+    SolverError, SolverStatus, SupportedConeT, ZeroConeT,
 };
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{PI, TAU};
 
 use crate::environment::shadow::ShadowModel;
+use crate::environment::shared_error::Shared;
 use crate::forces::attitude::{Arc, ArcSchedule, Attitude, ScheduleError};
 use crate::forces::sail_acceleration;
 use crate::orbit::elements::OrbitElements;
@@ -401,10 +402,12 @@ pub enum PlanError {
         /// What it must satisfy.
         requirement: &'static str,
     },
-    /// Clarabel refused the QP's settings or data. Its error types are neither `Clone` nor
-    /// `PartialEq`, so their text is kept.
+    /// Clarabel refused the QP's settings.
+    #[error("the sail planner's QP settings are refused: {0}")]
+    QpSettings(Shared<DefaultSettingsBuilderError>),
+    /// Clarabel refused the QP's data.
     #[error("the sail planner's QP could not be set up: {0}")]
-    Setup(String),
+    Setup(Shared<SolverError>),
     /// The planned arcs do not form a profile.
     #[error("the sail planner's profile: {0}")]
     Profile(#[from] ScheduleError),
@@ -1252,9 +1255,9 @@ fn run_qp(
         }
         let qp_settings = builder
             .build()
-            .map_err(|e| PlanError::Setup(format!("{e:?}")))?;
+            .map_err(|e| PlanError::QpSettings(Shared::new(e)))?;
         let mut solver = DefaultSolver::new(p_csc, q_vec, a_csc, bvec, cones, qp_settings)
-            .map_err(|e| PlanError::Setup(format!("{e:?}")))?;
+            .map_err(|e| PlanError::Setup(Shared::new(e)))?;
         solver.solve();
         last = format!("{:?}", solver.solution.status);
         if matches!(

@@ -36,7 +36,8 @@
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
-    DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, ZeroConeT,
+    DefaultSettingsBuilder, DefaultSettingsBuilderError, DefaultSolver, IPSolver, NonnegativeConeT,
+    SolverError, SolverStatus, ZeroConeT,
 };
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -47,6 +48,7 @@ use crate::control::maintain::j2_mean_drift;
 use crate::control::planner::{PlannerSettings, SailLimits, SunPath, candidates, weights};
 use crate::environment::body::Body;
 use crate::environment::shadow::ShadowModel;
+use crate::environment::shared_error::Shared;
 use crate::environment::sun::{analytic_sun, julian_date};
 use crate::forces::attitude::Attitude;
 use crate::orbit::elements::{ElementsError, OrbitElements};
@@ -271,6 +273,12 @@ pub enum RequirementError {
         /// The elements' error.
         source: ElementsError,
     },
+    /// Clarabel refused the LP's settings.
+    #[error("the requirement LP's settings are refused: {0}")]
+    LpSettings(Shared<DefaultSettingsBuilderError>),
+    /// Clarabel refused the LP's data.
+    #[error("the requirement LP could not be set up: {0}")]
+    Setup(Shared<SolverError>),
     /// The LP solver stopped without a solution or a certificate of infeasibility.
     #[error(
         "the requirement LP stopped with status {status}: loosen `tolerance` or use fewer bins"
@@ -493,15 +501,9 @@ fn min_peak(
         // m²/kg): refinement only triples the time, and the paper case's A/m0 agrees to 1e-10.
         .iterative_refinement_enable(false)
         .build()
-        .map_err(|e| RequirementError::Solver {
-            status: format!("{e:?}"),
-        })?;
-    let mut solver =
-        DefaultSolver::new(&p_csc, &q, &a_csc, &bvec, &cones, lp_settings).map_err(|e| {
-            RequirementError::Solver {
-                status: format!("{e:?}"),
-            }
-        })?;
+        .map_err(|e| RequirementError::LpSettings(Shared::new(e)))?;
+    let mut solver = DefaultSolver::new(&p_csc, &q, &a_csc, &bvec, &cones, lp_settings)
+        .map_err(|e| RequirementError::Setup(Shared::new(e)))?;
     solver.solve();
     match solver.solution.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => {

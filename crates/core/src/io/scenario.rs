@@ -15,27 +15,147 @@ use crate::dynamics::Environment;
 use crate::environment::body::{Body, OBLIQUITY_J2000, OBLIQUITY_PAPER, SOLAR_PRESSURE};
 use crate::environment::limits::{LimitError, Limits};
 use crate::environment::shadow::ShadowModel;
+use crate::environment::shared_error::Shared;
 use crate::environment::sun::{MEAN_SOLAR_RATE, SunModel, julian_date};
-use crate::integrators::{Method, Settings};
-use crate::orbit::elements::{OrbitElements, wrap_pi};
-use crate::simulation::formation::{Formation, RunSpec, SailSpec, Strategy};
+use crate::integrators::{IntegrationError, Method, Settings};
+use crate::orbit::elements::{ElementsError, OrbitElements, wrap_pi};
+use crate::simulation::formation::{Formation, FormationError, RunSpec, SailSpec, Strategy};
 
 const D2R: f64 = PI / 180.0;
 
 /// Largest Sun rate `sun.rate_deg_per_day` in size [deg/day]: one turn a day.
 const MAX_SUN_RATE_DEG_PER_DAY: f64 = 360.0;
 
+/// The dotted path of a scenario field, e.g. `chief.inc_deg` or `sun.epoch`: what an error
+/// names, and what a front end maps to its own option (a command-line flag) when it set the
+/// field itself.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct FieldPath(String);
+
+impl FieldPath {
+    /// The path as text.
+    pub fn as_str(&self) -> &str {
+        &self.0
+    }
+}
+
+impl std::fmt::Display for FieldPath {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl From<&str> for FieldPath {
+    fn from(path: &str) -> Self {
+        FieldPath(path.to_owned())
+    }
+}
+
+impl From<String> for FieldPath {
+    fn from(path: String) -> Self {
+        FieldPath(path)
+    }
+}
+
+impl PartialEq<&str> for FieldPath {
+    fn eq(&self, other: &&str) -> bool {
+        self.0 == *other
+    }
+}
+
+/// What a parser said about a scenario or grid text that is not valid for its type.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SyntaxError {
+    /// serde_json's error (also the one of a grid point read back from its JSON value).
+    #[error(transparent)]
+    Json(Shared<serde_json::Error>),
+    /// The TOML parser's error, on one line: "TOML parse error at line L, column C: <message>".
+    #[error("{}", toml_one_line(.0.get()))]
+    Toml(Shared<toml::de::Error>),
+}
+
+impl From<serde_json::Error> for SyntaxError {
+    fn from(e: serde_json::Error) -> Self {
+        SyntaxError::Json(Shared::new(e))
+    }
+}
+
+impl From<toml::de::Error> for SyntaxError {
+    fn from(e: toml::de::Error) -> Self {
+        SyntaxError::Toml(Shared::new(e))
+    }
+}
+
+/// A TOML error on one line: its first line ("TOML parse error at line L, column C"), then the
+/// message that follows the source snippet (whose lines start with a line number or `|`),
+/// possibly on several lines ("in `field`" for nested tables).
+fn toml_one_line(e: &toml::de::Error) -> String {
+    let full = e.to_string();
+    let head = full.lines().next().unwrap_or("TOML parse error").trim();
+    let body: Vec<&str> = full
+        .lines()
+        .skip(1)
+        .map(str::trim)
+        .filter(|l| {
+            !l.is_empty()
+                && !l.starts_with('|')
+                && !l
+                    .split_once(" |")
+                    .is_some_and(|(n, _)| !n.is_empty() && n.chars().all(|c| c.is_ascii_digit()))
+        })
+        .collect();
+    format!("{head}: {}", body.join(", "))
+}
+
 /// Errors of scenario parsing and resolution. Messages name the field and the value.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ScenarioError {
-    /// The text is not valid TOML/JSON for a scenario (unknown field, wrong type, ...).
+    /// The text is not valid TOML/JSON for a scenario or grid (unknown field, wrong type, ...).
+    #[error("scenario: {}{}", context_prefix(.what), with_path(.path, .source))]
+    Parse {
+        /// What was read when it is not a scenario file: `grid`, `grid point 3`; empty for a
+        /// scenario.
+        what: String,
+        /// Dotted path of the field the parser stopped at (`.` or empty for the root).
+        path: String,
+        /// The parser's error.
+        source: SyntaxError,
+    },
+    /// The text is longer than [`crate::environment::limits::MAX_TEXT_BYTES`].
+    #[error(
+        "scenario: {what} text is {bytes} bytes, more than the {limit} bytes a scenario or grid \
+         may have"
+    )]
+    TooLarge {
+        /// What the text is (`scenario`, `grid`).
+        what: String,
+        /// Its length [bytes].
+        bytes: usize,
+        /// The limit [bytes].
+        limit: usize,
+    },
+    /// A satellite's elements cannot be an orbit (equatorial, p <= 0, not elliptic).
+    #[error("scenario field `{field}` = {value} is invalid: {source}")]
+    Elements {
+        /// Dotted path of the field, e.g. `chief.inc_deg`.
+        field: FieldPath,
+        /// The value, as text.
+        value: String,
+        /// What is wrong with the elements.
+        source: ElementsError,
+    },
+    /// The integrator's settings are refused for a reason other than one field's value.
+    #[error("scenario field `integrator` is invalid: {0}")]
+    Integrator(IntegrationError),
+    /// The resolved formation is refused (sizes beyond what a run may hold).
     #[error("scenario: {0}")]
-    Parse(String),
+    Formation(#[from] FormationError),
     /// A value is out of range.
     #[error("scenario field `{field}` = {value} is invalid: {requirement}")]
     Invalid {
         /// Dotted path of the field, e.g. `chief.inc_deg`.
-        field: String,
+        field: FieldPath,
         /// The value, as text.
         value: String,
         /// What it must satisfy.
@@ -43,10 +163,34 @@ pub enum ScenarioError {
     },
 }
 
+impl ScenarioError {
+    /// The field the error is about, when it names one (a value out of range, or the field a
+    /// parser stopped at).
+    pub fn field(&self) -> Option<FieldPath> {
+        match self {
+            ScenarioError::Invalid { field, .. } | ScenarioError::Elements { field, .. } => {
+                Some(field.clone())
+            }
+            ScenarioError::Parse { path, .. } if !(path.is_empty() || path == ".") => {
+                Some(path.as_str().into())
+            }
+            _ => None,
+        }
+    }
+}
+
+fn context_prefix(what: &str) -> String {
+    if what.is_empty() {
+        String::new()
+    } else {
+        format!("{what}: ")
+    }
+}
+
 impl From<LimitError> for ScenarioError {
     fn from(e: LimitError) -> Self {
         ScenarioError::Invalid {
-            field: e.field,
+            field: e.field.into(),
             value: e.value,
             requirement: e.requirement,
         }
@@ -55,9 +199,22 @@ impl From<LimitError> for ScenarioError {
 
 fn invalid(field: &str, value: impl std::fmt::Display, requirement: &str) -> ScenarioError {
     ScenarioError::Invalid {
-        field: field.to_string(),
+        field: field.into(),
         value: value.to_string(),
         requirement: requirement.to_string(),
+    }
+}
+
+/// A parse error of `what` (empty for a scenario) at `path`.
+pub(crate) fn parse_error(
+    what: &str,
+    path: String,
+    source: impl Into<SyntaxError>,
+) -> ScenarioError {
+    ScenarioError::Parse {
+        what: what.to_owned(),
+        path,
+        source: source.into(),
     }
 }
 
@@ -483,6 +640,9 @@ pub struct Resolved {
     /// The runs of the comparison, in order: the strategies, with `maintain` expanded into one
     /// run per sail of `maintain.sails` (labelled `maintain_black`, `maintain_reflective`).
     pub runs: Vec<RunSpec>,
+    /// Keplerian period of the chief's osculating orbit at t = 0 [s] ([`Body::period`] of its
+    /// a), the unit of `simulation.duration_periods`.
+    pub period: f64,
 }
 
 /// Years an epoch may lie in: the analytic ephemeris of Montenbruck & Gill (sec. 3.3.2) is
@@ -563,28 +723,31 @@ fn parse_epoch(s: &str) -> Result<f64, ScenarioError> {
 
 /// Refuses a text longer than [`crate::environment::limits::MAX_TEXT_BYTES`] before parsing it.
 fn check_size(what: &str, text: &str) -> Result<(), ScenarioError> {
-    if text.len() > crate::environment::limits::MAX_TEXT_BYTES {
-        return Err(ScenarioError::Parse(format!(
-            "{what} text is {} bytes, more than the {} bytes a scenario or grid may have",
-            text.len(),
-            crate::environment::limits::MAX_TEXT_BYTES
-        )));
+    let limit = crate::environment::limits::MAX_TEXT_BYTES;
+    if text.len() > limit {
+        return Err(ScenarioError::TooLarge {
+            what: what.to_owned(),
+            bytes: text.len(),
+            limit,
+        });
     }
     Ok(())
 }
 
 /// A parse error's message with the field path in front (`field `chief.inc_deg`: ...`),
 /// unless the path is the root or the message already names it.
-fn with_path(path: &str, msg: &str) -> String {
+fn with_path(path: &str, msg: impl std::fmt::Display) -> String {
+    let msg = msg.to_string();
     if path.is_empty() || path == "." || msg.contains(&format!("`{path}`")) {
-        msg.to_string()
+        msg
     } else {
         format!("field `{path}`: {msg}")
     }
 }
 
 /// Parses JSON text of any serde type (a scenario, a grid) with the field path in the error
-/// and the size limit of [`crate::environment::limits::MAX_TEXT_BYTES`]; `what` names it in messages.
+/// and the size limit of [`crate::environment::limits::MAX_TEXT_BYTES`]; `what` names it in
+/// messages (empty for a scenario).
 ///
 /// # Errors
 /// [`ScenarioError::Parse`] naming `what`, the field path and the JSON error.
@@ -592,17 +755,13 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(
     what: &str,
     text: &str,
 ) -> Result<T, ScenarioError> {
-    check_size(what, text)?;
+    check_size(if what.is_empty() { "scenario" } else { what }, text)?;
     let mut de = serde_json::Deserializer::from_str(text);
     let value: T = serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let path = e.path().to_string();
-        ScenarioError::Parse(format!(
-            "{what}: {}",
-            with_path(&path, &e.into_inner().to_string())
-        ))
+        parse_error(what, path, e.into_inner())
     })?;
-    de.end()
-        .map_err(|e| ScenarioError::Parse(format!("{what}: {e}")))?;
+    de.end().map_err(|e| parse_error(what, String::new(), e))?;
     Ok(value)
 }
 
@@ -625,30 +784,10 @@ impl Scenario {
             let path = e.path().to_string();
             (path, e.into_inner())
         };
-        let parsed = toml::Deserializer::parse(text)
+        toml::Deserializer::parse(text)
             .map_err(|e| (String::from("."), e))
-            .and_then(|de| serde_path_to_error::deserialize(de).map_err(path_err));
-        parsed.map_err(|(path, e)| {
-            // One line: "TOML parse error at line L, column C: <message>".
-            let full = e.to_string();
-            let head = full.lines().next().unwrap_or("TOML parse error").trim();
-            // The message is what follows the source snippet (its lines start with a line
-            // number or `|`), possibly on several lines ("in `field`" for nested tables).
-            let body: Vec<&str> = full
-                .lines()
-                .skip(1)
-                .map(str::trim)
-                .filter(|l| {
-                    !l.is_empty()
-                        && !l.starts_with('|')
-                        && !l.split_once(" |").is_some_and(|(n, _)| {
-                            !n.is_empty() && n.chars().all(|c| c.is_ascii_digit())
-                        })
-                })
-                .collect();
-            let msg = body.join(", ");
-            ScenarioError::Parse(with_path(&path, &format!("{head}: {msg}")))
-        })
+            .and_then(|de| serde_path_to_error::deserialize(de).map_err(path_err))
+            .map_err(|(path, e)| parse_error("", path, e))
     }
 
     /// Parses JSON text.
@@ -656,14 +795,7 @@ impl Scenario {
     /// # Errors
     /// [`ScenarioError::Parse`] with the JSON error.
     pub fn from_json_str(text: &str) -> Result<Self, ScenarioError> {
-        check_size("scenario", text)?;
-        let mut de = serde_json::Deserializer::from_str(text);
-        let value: Self = serde_path_to_error::deserialize(&mut de).map_err(|e| {
-            let path = e.path().to_string();
-            ScenarioError::Parse(with_path(&path, &e.into_inner().to_string()))
-        })?;
-        de.end().map_err(|e| ScenarioError::Parse(e.to_string()))?;
-        Ok(value)
+        parse_json("", text)
     }
 
     /// The paper's case (the embedded `scenarios/paper-2009.toml`).
@@ -686,29 +818,24 @@ impl Scenario {
             k: f("k", s.k)?,
             u: f("u_deg", s.u_deg)? * D2R,
         };
-        el.validate().map_err(|e| {
-            let (field, value) = match e {
-                crate::orbit::elements::ElementsError::Equatorial { .. } => {
-                    ("inc_deg", s.inc_deg.to_string())
-                }
-                crate::orbit::elements::ElementsError::NonPositive { .. } => {
-                    ("p_m", s.p_m.to_string())
-                }
-                crate::orbit::elements::ElementsError::NotElliptic { value, .. } => {
-                    ("q, k", format!("e = {value}"))
-                }
+        el.validate().map_err(|source| {
+            let (field, value) = match source {
+                ElementsError::Equatorial { .. } => ("inc_deg", s.inc_deg.to_string()),
+                ElementsError::NonPositive { .. } => ("p_m", s.p_m.to_string()),
+                ElementsError::NotElliptic { value, .. } => ("q, k", format!("e = {value}")),
                 _ => ("elements", String::new()),
             };
-            invalid(&format!("{which}.{field}"), value, &e.to_string())
+            ScenarioError::Elements {
+                field: format!("{which}.{field}").into(),
+                value,
+                source,
+            }
         })?;
         Ok(el)
     }
 
-    /// Resolves to SI/radian core types, checking every value.
-    ///
-    /// # Errors
-    /// [`ScenarioError::Invalid`] naming the field.
-    pub fn resolve(&self) -> Result<Resolved, ScenarioError> {
+    /// The central body, omitted constants taken from [`Body::EARTH`].
+    fn body(&self) -> Result<Body, ScenarioError> {
         let b = &self.body;
         let body = Body {
             mu: b.mu.unwrap_or(Body::EARTH.mu),
@@ -722,7 +849,12 @@ impl Scenario {
                 requirement,
             } => invalid(&format!("body.{field}"), value, requirement),
         })?;
-        self.limits.validate()?;
+        Ok(body)
+    }
+
+    /// The chief's and the deputy's elements, each a bound orbit above the body's surface,
+    /// both inclinations of one sign.
+    fn orbits(&self, body: &Body) -> Result<(OrbitElements, OrbitElements), ScenarioError> {
         let chief = self.elements("chief", &self.chief)?;
         let deputy = self.elements("deputy", &self.deputy)?;
         for (which, s, el) in [
@@ -744,185 +876,13 @@ impl Scenario {
                 ),
             ));
         }
-        let obl = |choice: ObliquityChoice, deg: Option<f64>| -> Result<f64, ScenarioError> {
-            match deg {
-                Some(d) => Ok(finite("sun.obliquity_deg", d)? * D2R),
-                None => Ok(match choice {
-                    ObliquityChoice::Paper => OBLIQUITY_PAPER,
-                    ObliquityChoice::J2000 => OBLIQUITY_J2000,
-                }),
-            }
-        };
-        let longitude = |field: &str,
-                         deg: Option<f64>,
-                         branch: Option<u8>,
-                         eps: f64|
-         -> Result<f64, ScenarioError> {
-            match (deg, branch) {
-                (Some(d), None) => Ok(finite(field, d)? * D2R),
-                (None, Some(k)) if k <= 1 => Ok(longitudes_from_13a(deputy.raan, eps)[k as usize]),
-                (None, Some(k)) => Err(invalid("sun.from_13a", k, "must be 0 or 1")),
-                _ => Err(invalid(
-                    field,
-                    "missing",
-                    "give exactly one of it and `sun.from_13a`",
-                )),
-            }
-        };
-        let sun = match &self.sun {
-            SunFile::Fixed {
-                longitude_deg,
-                from_13a,
-                obliquity,
-                obliquity_deg,
-            } => {
-                let eps = obl(*obliquity, *obliquity_deg)?;
-                SunModel::Fixed {
-                    longitude: longitude("sun.longitude_deg", *longitude_deg, *from_13a, eps)?,
-                    obliquity: eps,
-                }
-            }
-            SunFile::MeanMotion {
-                longitude0_deg,
-                from_13a,
-                rate_deg_per_day,
-                obliquity,
-                obliquity_deg,
-            } => {
-                let eps = obl(*obliquity, *obliquity_deg)?;
-                let rate = match rate_deg_per_day {
-                    Some(r) if r.abs() > MAX_SUN_RATE_DEG_PER_DAY => {
-                        return Err(invalid(
-                            "sun.rate_deg_per_day",
-                            r,
-                            "must be at most 360 deg/day in size (the mean rate is 0.98565)",
-                        ));
-                    }
-                    Some(r) => finite("sun.rate_deg_per_day", *r)? * D2R / 86_400.0,
-                    None => MEAN_SOLAR_RATE,
-                };
-                SunModel::MeanMotion {
-                    longitude0: longitude("sun.longitude0_deg", *longitude0_deg, *from_13a, eps)?,
-                    rate,
-                    obliquity: eps,
-                }
-            }
-            SunFile::Analytic { epoch, epoch_jd } => {
-                let jd = match (epoch, epoch_jd) {
-                    (Some(s), None) => parse_epoch(s)?,
-                    (None, Some(jd)) => {
-                        let jd = finite("sun.epoch_jd", *jd)?;
-                        if !(EPOCH_JD.0..=EPOCH_JD.1).contains(&jd) {
-                            return Err(invalid(
-                                "sun.epoch_jd",
-                                jd,
-                                "must be a Julian date (TT) of the years 1800-2200, in \
-                                 [2378496.5, 2524958.5]",
-                            ));
-                        }
-                        jd
-                    }
-                    _ => {
-                        return Err(invalid(
-                            "sun.epoch",
-                            "missing",
-                            "give exactly one of `epoch` and `epoch_jd`",
-                        ));
-                    }
-                };
-                SunModel::Analytic { epoch_jd: jd }
-            }
-        };
-        let s = &self.sail;
-        if !(s.reflectivity.is_finite() && (0.0..=1.0).contains(&s.reflectivity)) {
-            return Err(invalid(
-                "sail.reflectivity",
-                s.reflectivity,
-                "must be in [0, 1]",
-            ));
-        }
-        if let Some(am) = s.area_to_mass
-            && !(am.is_finite() && am >= 0.0)
-        {
-            return Err(invalid(
-                "sail.area_to_mass",
-                am,
-                "must be finite and >= 0 m^2/kg",
-            ));
-        }
-        if !(s.solar_pressure.is_finite() && s.solar_pressure > 0.0) {
-            return Err(invalid(
-                "sail.solar_pressure",
-                s.solar_pressure,
-                "must be finite and > 0 N/m^2",
-            ));
-        }
-        let sim = &self.simulation;
-        let (duration_field, duration_value, duration) =
-            match (sim.duration_periods, sim.duration_days, sim.duration_s) {
-                (Some(n), None, None) => (
-                    "simulation.duration_periods",
-                    n,
-                    finite("simulation.duration_periods", n)? * body.period(chief.a()),
-                ),
-                (None, Some(d), None) => (
-                    "simulation.duration_days",
-                    d,
-                    finite("simulation.duration_days", d)? * 86_400.0,
-                ),
-                (None, None, Some(s)) => (
-                    "simulation.duration_s",
-                    s,
-                    finite("simulation.duration_s", s)?,
-                ),
-                (None, None, None) => (
-                    "simulation.duration_periods",
-                    5.0,
-                    5.0 * body.period(chief.a()),
-                ),
-                _ => {
-                    return Err(invalid(
-                        "simulation.duration_*",
-                        "several",
-                        "give only one of duration_periods, duration_days, duration_s",
-                    ));
-                }
-            };
-        if duration <= 0.0 {
-            return Err(invalid(duration_field, duration_value, "must be > 0"));
-        }
-        if !(4..=100_000).contains(&sim.samples_per_rev) {
-            return Err(invalid(
-                "simulation.samples_per_rev",
-                sim.samples_per_rev,
-                "must be in [4, 100000]",
-            ));
-        }
-        let mut strategies = Vec::with_capacity(sim.strategies.len());
-        for (k, name) in sim.strategies.iter().enumerate() {
-            if sim.strategies[..k].contains(name) {
-                return Err(invalid(
-                    "simulation.strategies",
-                    format!("{name:?}"),
-                    "each strategy may appear once",
-                ));
-            }
-            strategies.push(match name.as_str() {
-                "no_sail" => Strategy::NoSail,
-                "kept" => Strategy::Kept,
-                "retargeted" => Strategy::Retargeted,
-                "maintain" => Strategy::Maintain(self.maintain.settings()?),
-                other => {
-                    return Err(invalid(
-                        "simulation.strategies",
-                        format!("{other:?}"),
-                        "each must be one of \"no_sail\", \"kept\", \"retargeted\", \"maintain\"",
-                    ));
-                }
-            });
-        }
+        Ok((chief, deputy))
+    }
+
+    /// Checks the integrator's settings, naming the field.
+    fn check_integrator(&self) -> Result<(), ScenarioError> {
         self.integrator.validate().map_err(|e| match e {
-            crate::integrators::IntegrationError::InvalidSettings { field, value } => invalid(
+            IntegrationError::InvalidSettings { field, value } => invalid(
                 &format!("integrator.{field}"),
                 value,
                 match field {
@@ -932,7 +892,7 @@ impl Scenario {
                     _ => "steps must be finite and >= 0",
                 },
             ),
-            other => invalid("integrator", "", &other.to_string()),
+            other => ScenarioError::Integrator(other),
         })?;
         if self.integrator.method == Method::Rk4 && self.integrator.h_init <= 0.0 {
             return Err(invalid(
@@ -941,15 +901,41 @@ impl Scenario {
                 "RK4 needs a fixed step h_init > 0 [rad]",
             ));
         }
+        Ok(())
+    }
+
+    /// Resolves to SI/radian core types, checking every value.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Invalid`] naming the field.
+    pub fn resolve(&self) -> Result<Resolved, ScenarioError> {
+        let body = self.body()?;
+        self.limits.validate()?;
+        let (chief, deputy) = self.orbits(&body)?;
+        let sun = self.sun.resolve(deputy.raan)?;
+        let s = &self.sail;
+        s.validate()?;
+        let sim = &self.simulation;
+        let period = body.period(chief.a());
+        let duration = sim.duration(period)?;
+        if !(4..=100_000).contains(&sim.samples_per_rev) {
+            return Err(invalid(
+                "simulation.samples_per_rev",
+                sim.samples_per_rev,
+                "must be in [4, 100000]",
+            ));
+        }
+        let strategies = sim.strategies(&self.maintain)?;
+        self.check_integrator()?;
         // Before anything is sized from them: the work and memory the scenario asks for
         // (each maintain sail is a run of its own).
         let n_runs = sim.strategies.len() + self.maintain.sails.as_ref().map_or(0, Vec::len);
         self.limits
             .check_run(&crate::environment::limits::RunSize {
-                duration_field,
-                duration_value,
-                duration,
-                period: body.period(chief.a()),
+                duration_field: duration.field,
+                duration_value: duration.value,
+                duration: duration.seconds,
+                period,
                 samples_per_rev: sim.samples_per_rev,
                 runs: n_runs,
                 max_steps: self.integrator.max_steps,
@@ -969,13 +955,11 @@ impl Scenario {
                 area_to_mass: s.area_to_mass,
             },
             j2: sim.j2,
-            duration,
+            duration: duration.seconds,
             samples_per_rev: sim.samples_per_rev,
             integrator: self.integrator,
         };
-        formation
-            .validate()
-            .map_err(|e| invalid("scenario", "", &e.to_string()))?;
+        formation.validate()?;
         // Checked even when the loop does not run, so that a typo does not wait for the day
         // the strategy is switched on.
         let settings = self.maintain.settings()?;
@@ -985,11 +969,29 @@ impl Scenario {
             settings.planner.tilts,
             settings.planner.azimuths,
         )?;
-        let variants = self.maintain.sail_variants(s.reflectivity)?;
+        let runs = self.runs(&strategies, &formation.sail, &settings)?;
+        Ok(Resolved {
+            name: self.name.clone(),
+            formation,
+            strategies,
+            runs,
+            period,
+        })
+    }
+
+    /// The runs of the comparison: one per strategy, with `maintain` expanded into one run
+    /// per sail of `maintain.sails`.
+    fn runs(
+        &self,
+        strategies: &[Strategy],
+        sail: &SailSpec,
+        settings: &MaintainSettings,
+    ) -> Result<Vec<RunSpec>, ScenarioError> {
+        let variants = self.maintain.sail_variants(sail.reflectivity)?;
         let mut runs = Vec::with_capacity(strategies.len() + variants.len());
-        for strategy in &strategies {
+        for strategy in strategies {
             if let Strategy::Maintain(_) = strategy {
-                if s.area_to_mass.is_none() {
+                if sail.area_to_mass.is_none() {
                     return Err(invalid(
                         "sail.area_to_mass",
                         "missing",
@@ -999,17 +1001,17 @@ impl Scenario {
                 if variants.is_empty() {
                     runs.push(RunSpec {
                         label: "maintain".into(),
-                        strategy: Strategy::Maintain(settings),
-                        sail: formation.sail,
+                        strategy: Strategy::Maintain(*settings),
+                        sail: *sail,
                     });
                 }
                 for (name, reflectivity) in &variants {
                     runs.push(RunSpec {
                         label: format!("maintain_{name}"),
-                        strategy: Strategy::Maintain(settings),
+                        strategy: Strategy::Maintain(*settings),
                         sail: SailSpec {
                             reflectivity: *reflectivity,
-                            ..formation.sail
+                            ..*sail
                         },
                     });
                 }
@@ -1017,15 +1019,233 @@ impl Scenario {
                 runs.push(RunSpec {
                     label: strategy.label().into(),
                     strategy: strategy.clone(),
-                    sail: formation.sail,
+                    sail: *sail,
                 });
             }
         }
-        Ok(Resolved {
-            name: self.name.clone(),
-            formation,
-            strategies,
-            runs,
+        Ok(runs)
+    }
+}
+
+/// An obliquity: `deg` if given, else the one `choice` names.
+fn obliquity(choice: ObliquityChoice, deg: Option<f64>) -> Result<f64, ScenarioError> {
+    match deg {
+        Some(d) => Ok(finite("sun.obliquity_deg", d)? * D2R),
+        None => Ok(match choice {
+            ObliquityChoice::Paper => OBLIQUITY_PAPER,
+            ObliquityChoice::J2000 => OBLIQUITY_J2000,
+        }),
+    }
+}
+
+/// A Sun longitude [rad]: `deg` (the field `field`), or branch `branch` of (13a) for the
+/// deputy's node `deputy_raan` [rad] and the obliquity `eps` [rad]; exactly one of the two.
+fn longitude(
+    field: &str,
+    deg: Option<f64>,
+    branch: Option<u8>,
+    deputy_raan: f64,
+    eps: f64,
+) -> Result<f64, ScenarioError> {
+    match (deg, branch) {
+        (Some(d), None) => Ok(finite(field, d)? * D2R),
+        (None, Some(k)) if k <= 1 => Ok(longitudes_from_13a(deputy_raan, eps)[k as usize]),
+        (None, Some(k)) => Err(invalid("sun.from_13a", k, "must be 0 or 1")),
+        _ => Err(invalid(
+            field,
+            "missing",
+            "give exactly one of it and `sun.from_13a`",
+        )),
+    }
+}
+
+impl SunFile {
+    /// The Sun model, a longitude from (13a) taken for the deputy's node `deputy_raan` [rad].
+    fn resolve(&self, deputy_raan: f64) -> Result<SunModel, ScenarioError> {
+        Ok(match self {
+            SunFile::Fixed {
+                longitude_deg,
+                from_13a,
+                obliquity: choice,
+                obliquity_deg,
+            } => {
+                let eps = obliquity(*choice, *obliquity_deg)?;
+                SunModel::Fixed {
+                    longitude: longitude(
+                        "sun.longitude_deg",
+                        *longitude_deg,
+                        *from_13a,
+                        deputy_raan,
+                        eps,
+                    )?,
+                    obliquity: eps,
+                }
+            }
+            SunFile::MeanMotion {
+                longitude0_deg,
+                from_13a,
+                rate_deg_per_day,
+                obliquity: choice,
+                obliquity_deg,
+            } => {
+                let eps = obliquity(*choice, *obliquity_deg)?;
+                let rate = match rate_deg_per_day {
+                    Some(r) if r.abs() > MAX_SUN_RATE_DEG_PER_DAY => {
+                        return Err(invalid(
+                            "sun.rate_deg_per_day",
+                            r,
+                            "must be at most 360 deg/day in size (the mean rate is 0.98565)",
+                        ));
+                    }
+                    Some(r) => finite("sun.rate_deg_per_day", *r)? * D2R / 86_400.0,
+                    None => MEAN_SOLAR_RATE,
+                };
+                SunModel::MeanMotion {
+                    longitude0: longitude(
+                        "sun.longitude0_deg",
+                        *longitude0_deg,
+                        *from_13a,
+                        deputy_raan,
+                        eps,
+                    )?,
+                    rate,
+                    obliquity: eps,
+                }
+            }
+            SunFile::Analytic { epoch, epoch_jd } => SunModel::Analytic {
+                epoch_jd: analytic_epoch(epoch.as_deref(), *epoch_jd)?,
+            },
         })
+    }
+}
+
+/// The Julian date (TT) of an analytic Sun's epoch: exactly one of `epoch` (text) and
+/// `epoch_jd`.
+fn analytic_epoch(epoch: Option<&str>, epoch_jd: Option<f64>) -> Result<f64, ScenarioError> {
+    match (epoch, epoch_jd) {
+        (Some(s), None) => parse_epoch(s),
+        (None, Some(jd)) => {
+            let jd = finite("sun.epoch_jd", jd)?;
+            if !(EPOCH_JD.0..=EPOCH_JD.1).contains(&jd) {
+                return Err(invalid(
+                    "sun.epoch_jd",
+                    jd,
+                    "must be a Julian date (TT) of the years 1800-2200, in \
+                     [2378496.5, 2524958.5]",
+                ));
+            }
+            Ok(jd)
+        }
+        _ => Err(invalid(
+            "sun.epoch",
+            "missing",
+            "give exactly one of `epoch` and `epoch_jd`",
+        )),
+    }
+}
+
+impl SailFile {
+    /// Checks the reflectivity, the A/m0 and the pressure.
+    fn validate(&self) -> Result<(), ScenarioError> {
+        if !(self.reflectivity.is_finite() && (0.0..=1.0).contains(&self.reflectivity)) {
+            return Err(invalid(
+                "sail.reflectivity",
+                self.reflectivity,
+                "must be in [0, 1]",
+            ));
+        }
+        if let Some(am) = self.area_to_mass
+            && !(am.is_finite() && am >= 0.0)
+        {
+            return Err(invalid(
+                "sail.area_to_mass",
+                am,
+                "must be finite and >= 0 m^2/kg",
+            ));
+        }
+        if !(self.solar_pressure.is_finite() && self.solar_pressure > 0.0) {
+            return Err(invalid(
+                "sail.solar_pressure",
+                self.solar_pressure,
+                "must be finite and > 0 N/m^2",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// A run's duration and the field that set it.
+struct Duration {
+    /// The field (`simulation.duration_periods`, `_days` or `_s`).
+    field: &'static str,
+    /// Its value, in its unit.
+    value: f64,
+    /// The duration [s].
+    seconds: f64,
+}
+
+impl SimulationFile {
+    /// The duration, from at most one of the three fields (default 5 periods of `period` [s]).
+    fn duration(&self, period: f64) -> Result<Duration, ScenarioError> {
+        let d = |field, value, seconds| Duration {
+            field,
+            value,
+            seconds,
+        };
+        let out = match (self.duration_periods, self.duration_days, self.duration_s) {
+            (Some(n), None, None) => {
+                let field = "simulation.duration_periods";
+                d(field, n, finite(field, n)? * period)
+            }
+            (None, Some(days), None) => {
+                let field = "simulation.duration_days";
+                d(field, days, finite(field, days)? * 86_400.0)
+            }
+            (None, None, Some(s)) => {
+                let field = "simulation.duration_s";
+                d(field, s, finite(field, s)?)
+            }
+            (None, None, None) => d("simulation.duration_periods", 5.0, 5.0 * period),
+            _ => {
+                return Err(invalid(
+                    "simulation.duration_*",
+                    "several",
+                    "give only one of duration_periods, duration_days, duration_s",
+                ));
+            }
+        };
+        if out.seconds <= 0.0 {
+            return Err(invalid(out.field, out.value, "must be > 0"));
+        }
+        Ok(out)
+    }
+
+    /// The strategies named in `strategies`, each at most once; `maintain` takes the
+    /// settings of `maintain`.
+    fn strategies(&self, maintain: &MaintainFile) -> Result<Vec<Strategy>, ScenarioError> {
+        let mut strategies = Vec::with_capacity(self.strategies.len());
+        for (k, name) in self.strategies.iter().enumerate() {
+            if self.strategies[..k].contains(name) {
+                return Err(invalid(
+                    "simulation.strategies",
+                    format!("{name:?}"),
+                    "each strategy may appear once",
+                ));
+            }
+            strategies.push(match name.as_str() {
+                "no_sail" => Strategy::NoSail,
+                "kept" => Strategy::Kept,
+                "retargeted" => Strategy::Retargeted,
+                "maintain" => Strategy::Maintain(maintain.settings()?),
+                other => {
+                    return Err(invalid(
+                        "simulation.strategies",
+                        format!("{other:?}"),
+                        "each must be one of \"no_sail\", \"kept\", \"retargeted\", \"maintain\"",
+                    ));
+                }
+            });
+        }
+        Ok(strategies)
     }
 }

@@ -16,7 +16,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
 use crate::dynamics::batch::{PoolError, in_pool};
-use crate::io::scenario::{Scenario, ScenarioError};
+use crate::io::scenario::{Scenario, ScenarioError, parse_error};
 use crate::simulation::formation::{Run, Strategy, compare, simulate_all};
 
 /// One axis of a grid: a scenario field (dotted path as in the file, e.g. `deputy.inc_deg`)
@@ -43,7 +43,7 @@ pub struct Grid {
 
 fn set_path(v: &mut Value, path: &str, x: f64) -> Result<(), ScenarioError> {
     let bad = |why: &str| ScenarioError::Invalid {
-        field: path.to_string(),
+        field: path.into(),
         value: x.to_string(),
         requirement: why.to_string(),
     };
@@ -104,7 +104,7 @@ impl Grid {
         let sizes: Vec<usize> = self.axes.iter().map(|a| a.values.len()).collect();
         self.base.limits.check_points("axes", &sizes)?;
         let mut base =
-            serde_json::to_value(&self.base).map_err(|e| ScenarioError::Parse(e.to_string()))?;
+            serde_json::to_value(&self.base).map_err(|e| parse_error("grid", String::new(), e))?;
         // A Sun longitude and (13a) are exclusive in a scenario, and the paper's base takes th
         // from (13a): an axis over the longitude means "this longitude, not (13a)'s".
         if self
@@ -142,11 +142,11 @@ impl Grid {
                 set_path(&mut v, "deputy.inc_deg", ci + d)?;
             }
             let s: Scenario = serde_path_to_error::deserialize(v).map_err(|e| {
-                ScenarioError::Parse(format!(
-                    "grid point {idx}: field `{}`: {}",
-                    e.path(),
-                    e.inner()
-                ))
+                parse_error(
+                    &format!("grid point {idx}"),
+                    e.path().to_string(),
+                    e.into_inner(),
+                )
             })?;
             out.push(s);
         }
