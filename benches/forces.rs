@@ -14,7 +14,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector3;
 use sailform_core::control::{ArcSchedule, NoSail, Segment};
 use sailform_core::design::longitudes_from_13a;
-use sailform_core::dynamics::{Dynamics, Environment, Vector6, is_flipped};
+use sailform_core::dynamics::{Dynamics, Environment, is_flipped};
 use sailform_core::frames::osc_matrix;
 use sailform_core::perturbations::{Force, J2, Sail, j2_acceleration_eci, j2_acceleration_osc};
 use sailform_core::{OBLIQUITY_PAPER, OrbitElements};
@@ -36,8 +36,8 @@ fn bench_forces(c: &mut Criterion) {
         u_start: 0.0,
         u_end: PI,
     };
-    let y_u = Vector6::new(el.raan, el.inc, el.p, el.q, el.k, t);
-    let y_t = Vector6::new(el.raan, el.inc, el.p, el.q, el.k, el.u);
+    let y_u = el.to_gauss(t);
+    let y_t = el.to_gauss(el.u);
     let y_c = el.to_state(env.body.mu);
     let flipped = is_flipped(&el);
 

@@ -52,8 +52,10 @@ impl Trig {
     }
 }
 
-/// A 6-component state or derivative.
-pub type Vector6 = SVector<f64, 6>;
+/// The former name of [`State`], the crate's one 6-vector, kept so that users' code still
+/// compiles.
+#[deprecated(note = "use `sailform_core::orbit::state::State`")]
+pub type Vector6 = State;
 
 /// The environment shared by all satellites: body, Sun, shadow, solar pressure.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -272,22 +274,17 @@ impl<C: SailControl + ?Sized> Dynamics<'_, C> {
         )
     }
 
-    /// The Gauss equations (1) in u with the exact gamma = 1 - r³/(mu p) F2 sin u cot i.
-    #[expect(
-        clippy::too_many_arguments,
-        reason = "eq. (1) reads the five elements, u and t unpacked, in the hot loop"
-    )]
-    pub fn gauss_rates(
-        &self,
-        seg: &Segment,
-        t: f64,
-        raan: f64,
-        inc: f64,
-        p: f64,
-        q: f64,
-        k: f64,
-        u: f64,
-    ) -> GaussRates {
+    /// The Gauss equations (1) in u with the exact gamma = 1 - r³/(mu p) F2 sin u cot i, at
+    /// time `t` [s] for the osculating elements `el`.
+    pub fn gauss_rates(&self, seg: &Segment, t: f64, el: &OrbitElements) -> GaussRates {
+        let OrbitElements {
+            raan,
+            inc,
+            p,
+            q,
+            k,
+            u,
+        } = *el;
         let mu = self.env.body.mu;
         let trig = Trig::new(inc, u);
         let (f, _) = self.perturbation_osc_trig(seg, t, raan, &trig, p, q, k, u, false);
@@ -313,24 +310,24 @@ impl<C: SailControl + ?Sized> Dynamics<'_, C> {
     }
 
     /// Eq. (1) in u: y = (Omega, i, p, q, k, t) -> dy/du.
-    pub fn gauss_u(&self, seg: &Segment, u: f64, y: &Vector6) -> Vector6 {
-        let g = self.gauss_rates(seg, y[5], y[0], y[1], y[2], y[3], y[4], u);
+    pub fn gauss_u(&self, seg: &Segment, u: f64, y: &State) -> State {
+        let g = self.gauss_rates(seg, y[5], &OrbitElements::from_gauss(y, u));
         let e = g.elements;
-        Vector6::new(e[0], e[1], e[2], e[3], e[4], g.dt_du)
+        State::new(e[0], e[1], e[2], e[3], e[4], g.dt_du)
     }
 
     /// Eq. (1) in t: y = (Omega, i, p, q, k, u) -> dy/dt = (dy/du) / (dt/du).
-    pub fn gauss_t(&self, seg: &Segment, t: f64, y: &Vector6) -> Vector6 {
-        let g = self.gauss_rates(seg, t, y[0], y[1], y[2], y[3], y[4], y[5]);
+    pub fn gauss_t(&self, seg: &Segment, t: f64, y: &State) -> State {
+        let g = self.gauss_rates(seg, t, &OrbitElements::from_gauss(y, y[5]));
         let s = 1.0 / g.dt_du;
         let e = g.elements * s;
-        Vector6::new(e[0], e[1], e[2], e[3], e[4], s)
+        State::new(e[0], e[1], e[2], e[3], e[4], s)
     }
 
     /// Cowell: y = (r, v) in ECI -> (v, -mu r / |r|³ + sum of the ECI forces).
     /// `flipped` says the control law's u is that of the negative-inclination representation
     /// (u + pi of the canonical one).
-    pub fn cowell(&self, seg: &Segment, t: f64, y: &Vector6, flipped: bool) -> Vector6 {
+    pub fn cowell(&self, seg: &Segment, t: f64, y: &State, flipped: bool) -> State {
         let mu = self.env.body.mu;
         let r = Vector3::new(y[0], y[1], y[2]);
         let v = Vector3::new(y[3], y[4], y[5]);
@@ -357,13 +354,13 @@ impl<C: SailControl + ?Sized> Dynamics<'_, C> {
                 a += force.acceleration(&ctx);
             }
         }
-        Vector6::new(v.x, v.y, v.z, a.x, a.y, a.z)
+        State::new(v.x, v.y, v.z, a.x, a.y, a.z)
     }
 }
 
 /// The argument of latitude [rad, in (-pi, pi]] of a Cartesian state, in the canonical
 /// representation (i in (0, pi)), or shifted by pi when `flipped`.
-pub fn argument_of_latitude(y: &Vector6, flipped: bool) -> f64 {
+pub fn argument_of_latitude(y: &State, flipped: bool) -> f64 {
     let r = Vector3::new(y[0], y[1], y[2]);
     let v = Vector3::new(y[3], y[4], y[5]);
     let h = r.cross(&v);
@@ -514,16 +511,8 @@ impl ShadowStops {
 }
 
 /// Position [m] and time [s] of a Gauss-in-u state y = (Omega, i, p, q, k, t) at u.
-pub fn gauss_u_position(mu: f64, u: f64, y: &Vector6) -> (Vector3<f64>, f64) {
-    let el = OrbitElements {
-        raan: y[0],
-        inc: y[1],
-        p: y[2],
-        q: y[3],
-        k: y[4],
-        u,
-    };
-    let s = el.to_state(mu);
+pub fn gauss_u_position(mu: f64, u: f64, y: &State) -> (Vector3<f64>, f64) {
+    let s = OrbitElements::from_gauss(y, u).to_state(mu);
     (Vector3::new(s[0], s[1], s[2]), y[5])
 }
 
@@ -566,15 +555,15 @@ pub fn propagate_gauss_u<C: SailControl + ?Sized>(
     mut on_step: impl FnMut(&DenseStep<6>),
 ) -> Result<PropagationEnd, PropagationError> {
     el0.validate()?;
-    let y0 = Vector6::new(el0.raan, el0.inc, el0.p, el0.q, el0.k, t0);
+    let y0 = el0.to_gauss(t0);
     let mut solver = Solver::new(*settings, el0.u, y0)?;
     let mu = dynamics.env.body.mu;
-    let pos = |u: f64, y: &Vector6| gauss_u_position(mu, u, y);
+    let pos = |u: f64, y: &State| gauss_u_position(mu, u, y);
     let (r0, _) = pos(el0.u, &y0);
     let mut shadow = ShadowStops::new(dynamics.env, dynamics.has_sail(), &r0, t0);
     while solver.x() < u_end {
         let seg = segment_from(dynamics.control, solver.x(), u_end, f64::INFINITY);
-        let mut f = |u: f64, y: &Vector6| dynamics.gauss_u(&seg, u, y);
+        let mut f = |u: f64, y: &State| dynamics.gauss_u(&seg, u, y);
         while solver.x() < seg.u_end {
             let stop = shadow.stop().unwrap_or(seg.u_end);
             let step = solver.step(&mut f, stop)?;
@@ -590,14 +579,7 @@ pub fn propagate_gauss_u<C: SailControl + ?Sized>(
         solver.restart(seg.u_end, y);
     }
     let y = *solver.y();
-    let elements = OrbitElements {
-        raan: y[0],
-        inc: y[1],
-        p: y[2],
-        q: y[3],
-        k: y[4],
-        u: solver.x(),
-    };
+    let elements = OrbitElements::from_gauss(&y, solver.x());
     Ok(PropagationEnd {
         t: y[5],
         elements,
@@ -619,18 +601,18 @@ fn propagate_in_t<C, F, U, P>(
     u_of: U,
     pos: P,
     mut shadow: ShadowStops,
-    y0: Vector6,
+    y0: State,
     u0: f64,
     t0: f64,
     t_end: f64,
     settings: &Settings,
     on_step: &mut dyn FnMut(&DenseStep<6>),
-) -> Result<(Vector6, Stats), PropagationError>
+) -> Result<(State, Stats), PropagationError>
 where
     C: SailControl + ?Sized,
-    F: FnMut(&Segment, f64, &Vector6) -> Vector6,
-    U: Fn(&Vector6, &Segment) -> f64,
-    P: Fn(f64, &Vector6) -> (Vector3<f64>, f64),
+    F: FnMut(&Segment, f64, &State) -> State,
+    U: Fn(&State, &Segment) -> f64,
+    P: Fn(f64, &State) -> (Vector3<f64>, f64),
 {
     let mut settings = *settings;
     settings.dense = true;
@@ -639,11 +621,11 @@ where
     while solver.x() < t_end {
         // Segments are at most pi long so that u - u_mid stays within (-pi, pi).
         let seg = segment_from(control, u_a, f64::INFINITY, PI);
-        let mut f = |t: f64, y: &Vector6| rhs(&seg, t, y);
+        let mut f = |t: f64, y: &State| rhs(&seg, t, y);
         loop {
             let stop = shadow.stop().unwrap_or(t_end);
             let step = solver.step(&mut f, stop)?;
-            let g = |_t: f64, y: &Vector6| u_of(y, &seg) - seg.u_end;
+            let g = |_t: f64, y: &State| u_of(y, &seg) - seg.u_end;
             if g(step.x1, &step.y1) < 0.0 {
                 if shadow.check(&mut solver, &step, &pos) {
                     continue;
@@ -693,10 +675,10 @@ pub fn propagate_gauss_t<C: SailControl + ?Sized>(
     mut on_step: impl FnMut(&DenseStep<6>),
 ) -> Result<PropagationEnd, PropagationError> {
     el0.validate()?;
-    let y0 = Vector6::new(el0.raan, el0.inc, el0.p, el0.q, el0.k, el0.u);
+    let y0 = el0.to_gauss(el0.u);
     let mu = dynamics.env.body.mu;
-    let pos = |t: f64, y: &Vector6| {
-        let yu = Vector6::new(y[0], y[1], y[2], y[3], y[4], t);
+    let pos = |t: f64, y: &State| {
+        let yu = State::new(y[0], y[1], y[2], y[3], y[4], t);
         gauss_u_position(mu, y[5], &yu)
     };
     let shadow = ShadowStops::new(dynamics.env, dynamics.has_sail(), &pos(t0, &y0).0, t0);
@@ -713,14 +695,7 @@ pub fn propagate_gauss_t<C: SailControl + ?Sized>(
         settings,
         &mut on_step,
     )?;
-    let elements = OrbitElements {
-        raan: y[0],
-        inc: y[1],
-        p: y[2],
-        q: y[3],
-        k: y[4],
-        u: y[5],
-    };
+    let elements = OrbitElements::from_gauss(&y, y[5]);
     Ok(PropagationEnd {
         t: t_end,
         elements,
@@ -745,7 +720,7 @@ pub fn propagate_cowell<C: SailControl + ?Sized>(
     el0.validate()?;
     let flipped = is_flipped(el0);
     let y0 = el0.to_state(dynamics.env.body.mu);
-    let pos = |t: f64, y: &Vector6| (Vector3::new(y[0], y[1], y[2]), t);
+    let pos = |t: f64, y: &State| (Vector3::new(y[0], y[1], y[2]), t);
     let shadow = ShadowStops::new(dynamics.env, dynamics.has_sail(), &pos(t0, &y0).0, t0);
     let (y, stats) = propagate_in_t(
         dynamics.control,

@@ -118,6 +118,28 @@ pub struct OrbitElements {
 }
 
 impl OrbitElements {
+    /// The elements of a Gauss-form state `y` = (Omega, i, p, q, k, sixth) at the argument of
+    /// latitude `u` [rad]; the sixth component (t in the form in u, u in the form in t) is
+    /// not read. Not validated: the integrators' states are elements by construction.
+    #[inline]
+    pub fn from_gauss(y: &State, u: f64) -> Self {
+        OrbitElements {
+            raan: y[0],
+            inc: y[1],
+            p: y[2],
+            q: y[3],
+            k: y[4],
+            u,
+        }
+    }
+
+    /// The Gauss-form state (Omega, i, p, q, k, `sixth`) of these elements: `sixth` is t [s]
+    /// for the form in u, u [rad] for the form in t.
+    #[inline]
+    pub fn to_gauss(&self, sixth: f64) -> State {
+        State::new(self.raan, self.inc, self.p, self.q, self.k, sixth)
+    }
+
     /// Checked constructor.
     ///
     /// # Errors

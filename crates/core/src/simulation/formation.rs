@@ -28,9 +28,7 @@ pub use crate::forces::SailSpec;
 use crate::control::design::{DesignError, DesignInput, DesignReport, design};
 use crate::control::maintain::PlanEvent;
 use crate::control::policy::{ControlError, Flight, NodeState, Setup};
-use crate::dynamics::{
-    Dynamics, Environment, PropagationError, ShadowStops, Vector6, gauss_u_position,
-};
+use crate::dynamics::{Dynamics, Environment, PropagationError, ShadowStops, gauss_u_position};
 use crate::environment::shadow::ShadowModel;
 use crate::forces::attitude::{ArcSchedule, NoSail, SailControl, Segment};
 use crate::forces::{Force, J2, Perturbation, Sail};
@@ -394,7 +392,7 @@ impl Formation {
 /// The chief sampled on the grid: (Omega, i, p, q, k, t) at each u.
 struct ChiefSamples {
     u: Vec<f64>,
-    y: Vec<Vector6>,
+    y: Vec<State>,
     /// Cartesian states at the samples.
     state: Vec<State>,
     stats: Stats,
@@ -420,7 +418,7 @@ fn sample_chief(
     let u_first = grid_start(el.u, du);
     let mut settings = f.integrator;
     settings.dense = true;
-    let y0 = Vector6::new(el.raan, el.inc, el.p, el.q, el.k, 0.0);
+    let y0 = el.to_gauss(0.0);
     let mut solver = Solver::new(settings, el.u, y0)?;
     let period = f.env.body.period(el.a());
     let cap = crate::environment::limits::reserve_rows(f.duration, period, f.samples_per_rev);
@@ -434,7 +432,7 @@ fn sample_chief(
         u_start: f64::NEG_INFINITY,
         u_end: f64::INFINITY,
     };
-    let mut rhs = |u: f64, y: &Vector6| dynamics.gauss_u(&seg, u, y);
+    let mut rhs = |u: f64, y: &State| dynamics.gauss_u(&seg, u, y);
     let mut j = 0usize;
     let mut rev_end = (u_first / TAU).floor() * TAU + TAU;
     if el.u == u_first {
@@ -465,7 +463,7 @@ fn sample_chief(
                     .u
                     .iter()
                     .zip(&out.y)
-                    .map(|(&u, y)| elements_of(y, u).to_state(mu))
+                    .map(|(&u, y)| OrbitElements::from_gauss(y, u).to_state(mu))
                     .collect();
                 return Ok(out);
             }
@@ -481,17 +479,6 @@ fn sample_chief(
                 return Err(FormationError::Interrupted { t: y[5] });
             }
         }
-    }
-}
-
-fn elements_of(y: &Vector6, u: f64) -> OrbitElements {
-    OrbitElements {
-        raan: y[0],
-        inc: y[1],
-        p: y[2],
-        q: y[3],
-        k: y[4],
-        u,
     }
 }
 
@@ -638,8 +625,8 @@ impl DeputyPass<'_> {
         while self.ju < chief.u.len() && chief.u[self.ju] <= step.x1 {
             let ju = self.ju;
             let yd = step.eval(chief.u[ju]);
-            let dep = elements_of(&yd, chief.u[ju]);
-            let c_el = elements_of(&chief.y[ju], chief.u[ju]);
+            let dep = OrbitElements::from_gauss(&yd, chief.u[ju]);
+            let c_el = OrbitElements::from_gauss(&chief.y[ju], chief.u[ju]);
             let rel = relative_position(&chief.state[ju], &dep.to_state(mu));
             let row = &mut self.data[ju * nc..(ju + 1) * nc];
             row[col::REL_EU..col::REL_EU + 3].copy_from_slice(rel.as_slice());
@@ -671,7 +658,7 @@ impl DeputyPass<'_> {
             if tc >= step.y0[5] {
                 let us = time_to_u(step, tc);
                 let yd = step.eval(us);
-                let dep = elements_of(&yd, us);
+                let dep = OrbitElements::from_gauss(&yd, us);
                 let ds = dep.to_state(mu);
                 let rel = relative_position(&chief.state[jt], &ds);
                 row[col::REL_ET..col::REL_ET + 3].copy_from_slice(rel.as_slice());
@@ -731,7 +718,7 @@ impl DeputyFlight<'_> {
         progress: &mut dyn FnMut(f64) -> bool,
     ) -> Result<bool, FormationError> {
         let mu = self.env.body.mu;
-        let shadow_pos = |u: f64, y: &Vector6| gauss_u_position(mu, u, y);
+        let shadow_pos = |u: f64, y: &State| gauss_u_position(mu, u, y);
         let dynamics = Dynamics {
             env: &self.env,
             forces: &self.forces,
@@ -742,7 +729,7 @@ impl DeputyFlight<'_> {
                 u_start: self.solver.x(),
                 u_end: control.next_switch(self.solver.x()).min(rev_end),
             };
-            let mut rhs = |u: f64, y: &Vector6| dynamics.gauss_u(&seg, u, y);
+            let mut rhs = |u: f64, y: &State| dynamics.gauss_u(&seg, u, y);
             while self.solver.x() < seg.u_end {
                 let stop = self.shadow.stop().unwrap_or(seg.u_end);
                 let step = self.solver.step(&mut rhs, stop)?;
@@ -782,8 +769,8 @@ impl DeputyFlight<'_> {
         let jn = nearest_node_sample(chief, rev_start);
         NodeState {
             t: self.solver.y()[5],
-            deputy: elements_of(self.solver.y(), self.solver.x()),
-            chief: elements_of(&chief.y[jn], chief.u[jn]),
+            deputy: OrbitElements::from_gauss(self.solver.y(), self.solver.x()),
+            chief: OrbitElements::from_gauss(&chief.y[jn], chief.u[jn]),
             t_chief: chief.y[jn][5],
         }
     }
@@ -818,7 +805,7 @@ fn simulate_with_chief(
     };
     let mut settings = f.integrator;
     settings.dense = true;
-    let y0 = Vector6::new(el.raan, el.inc, el.p, el.q, el.k, 0.0);
+    let y0 = el.to_gauss(0.0);
     let solver = Solver::new(settings, el.u, y0)?;
     let r0 = gauss_u_position(env.body.mu, el.u, &y0).0;
     let mut pass = DeputyPass {
