@@ -72,7 +72,7 @@ def test_differential_drift_is_eq_5() -> None:
 
 
 def test_sun_synchronous_inclination_from_the_closed_form() -> None:
-    # cos i = -(2 pi / 365.2422 d) / ((3/2) n J2 (R/a)^2), evaluated here independently; the
+    # cos i = -(2 pi / 365.24219 d) / ((3/2) n J2 (R/a)^2), evaluated here independently; the
     # commonly tabulated 98.2 deg at 700 km altitude.
     import math
 
@@ -82,7 +82,9 @@ def test_sun_synchronous_inclination_from_the_closed_form() -> None:
     body = sailform.EARTH
     for a in (7.0e6, 7.078137e6, 7.4e6):
         n = math.sqrt(body.mu / a**3)
-        cos_i = -(2 * math.pi / (365.2422 * 86400.0)) / (1.5 * n * body.j2 * (body.radius / a) ** 2)
+        cos_i = -(2 * math.pi / (365.24219 * 86400.0)) / (
+            1.5 * n * body.j2 * (body.radius / a) ** 2
+        )
         expected = math.degrees(math.acos(cos_i))
         assert sailform.sun_synchronous_inclination_deg(a) == pytest.approx(expected, abs=1e-9)
     assert sailform.sun_synchronous_inclination_deg(body.radius + 700e3) == pytest.approx(

@@ -93,7 +93,7 @@ def j2_drift(elements: OrbitElements, body: Body = EARTH) -> ElementDrift:
 def sun_synchronous_inclination_deg(a_m: float, e: float = 0.0, body: Body = EARTH) -> float:
     """Inclination [deg] of a Sun-synchronous orbit: the first-order secular J2 node rate
     -(3/2) n J2 (R/p)^2 cos(i) equal to the Sun's mean motion (360 deg per tropical year of
-    365.2422 days).
+    365.24219 days).
 
     Parameters
     ----------

@@ -287,7 +287,14 @@ pub struct PlannerSettings {
 }
 
 impl PlannerSettings {
-    /// Checks the settings: the one place the planner's limits are enforced.
+    /// Most tilt values [`PlannerSettings::tilts`] (the LP's size is bounded as well, by
+    /// [`crate::environment::limits::Limits::check_planner`]).
+    pub const MAX_TILTS: usize = 90;
+    /// Most azimuths [`PlannerSettings::azimuths`].
+    pub const MAX_AZIMUTHS: usize = 360;
+
+    /// Checks the settings: the one place the planner's limits are enforced (the scenario's
+    /// `[maintain]` table and the requirement LP apply these rules).
     ///
     /// # Errors
     /// [`PlanError::Invalid`] naming the field.
@@ -304,6 +311,24 @@ impl PlannerSettings {
         }
         if !(self.max_tilt.is_finite() && (0.0..PI / 2.0).contains(&self.max_tilt)) {
             return bad("max_tilt", self.max_tilt, "must be in [0, pi/2) rad");
+        }
+        if self.tilts > Self::MAX_TILTS {
+            return bad("tilts", self.tilts as f64, "must be in [0, 90]");
+        }
+        if !(1..=Self::MAX_AZIMUTHS).contains(&self.azimuths) {
+            return bad("azimuths", self.azimuths as f64, "must be in [1, 360]");
+        }
+        if !(self.usage_weight.is_finite() && self.usage_weight >= 0.0) {
+            return bad(
+                "usage_weight",
+                self.usage_weight,
+                "must be finite and >= 0 m^2",
+            );
+        }
+        if let Some(r) = self.max_slew
+            && !(r.is_finite() && r >= 0.0)
+        {
+            return bad("max_slew", r, "must be finite and >= 0 rad/rev");
         }
         Ok(())
     }

@@ -45,7 +45,9 @@ use std::f64::consts::{FRAC_PI_2, TAU};
 
 use crate::control::design::SUN_NORMAL_MIN;
 use crate::control::maintain::j2_mean_drift;
-use crate::control::planner::{PlannerSettings, SailLimits, SunPath, candidates, weights};
+use crate::control::planner::{
+    PlanError, PlannerSettings, SailLimits, SunPath, candidates, weights,
+};
 use crate::environment::body::Body;
 use crate::environment::shadow::ShadowModel;
 use crate::environment::shared_error::Shared;
@@ -273,6 +275,9 @@ pub enum RequirementError {
         /// The elements' error.
         source: ElementsError,
     },
+    /// The planner's settings are refused for a reason other than a field's value.
+    #[error(transparent)]
+    Planner(PlanError),
     /// Clarabel refused the LP's settings.
     #[error("the requirement LP's settings are refused: {0}")]
     LpSettings(Shared<DefaultSettingsBuilderError>),
@@ -354,18 +359,14 @@ fn validate(
         return Err(invalid("tolerance", t, "must be in (0, 1)"));
     }
     let p = &settings.planner;
-    if !(4..=720).contains(&p.bins) {
-        return Err(invalid("bins", p.bins as f64, "must be in [4, 720]"));
-    }
-    if !(p.max_tilt.is_finite() && (0.0..FRAC_PI_2).contains(&p.max_tilt)) {
-        return Err(invalid("max_tilt", p.max_tilt, "must be in [0, pi/2) rad"));
-    }
-    if p.tilts > 30 {
-        return Err(invalid("tilts", p.tilts as f64, "must be at most 30"));
-    }
-    if p.azimuths > 72 {
-        return Err(invalid("azimuths", p.azimuths as f64, "must be at most 72"));
-    }
+    p.validate().map_err(|e| match e {
+        PlanError::Invalid {
+            field,
+            value,
+            requirement,
+        } => invalid(field, value, requirement),
+        other => RequirementError::Planner(other),
+    })?;
     if crate::environment::limits::Limits::default()
         .check_planner("bins", p.bins, p.tilts, p.azimuths)
         .is_err()

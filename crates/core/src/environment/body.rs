@@ -13,9 +13,11 @@ pub const OBLIQUITY_PAPER: f64 = (23.0 + 27.0 / 60.0) * std::f64::consts::PI / 1
 /// Montenbruck & Gill, sec. 3.3.2).
 pub const OBLIQUITY_J2000: f64 = 84381.448 / 3600.0 * std::f64::consts::PI / 180.0;
 
-/// The Sun's mean motion in right ascension: one tropical year of 365.2422 days [rad/s]; a
-/// Sun-synchronous orbit's node moves at this rate.
-pub const SUN_MEAN_MOTION: f64 = 2.0 * std::f64::consts::PI / (365.242_2 * 86_400.0);
+/// Mean motion of the Sun: 360 deg per mean tropical year of 365.24219 days (J2000), in rad/s
+/// (about 0.9856 deg/day). The one rate of the mean Sun: the default rate of
+/// [`crate::environment::sun::SunModel::MeanMotion`] (in ecliptic longitude) and the node rate
+/// of a Sun-synchronous orbit ([`Body::sun_synchronous_inclination`]).
+pub const MEAN_SOLAR_RATE: f64 = 2.0 * std::f64::consts::PI / (365.242_19 * 86_400.0);
 
 /// The astronomical unit [m] (IAU 2012 Resolution B2).
 pub const ASTRONOMICAL_UNIT: f64 = 1.495_978_707e11;
@@ -131,7 +133,7 @@ impl Body {
     /// The inclination [rad] of a Sun-synchronous orbit with mean semi-major axis `a` [m] and
     /// mean eccentricity `e`: the first-order secular J2 node rate
     /// dOmega/dt = -(3/2) n J2 (R/p)² cos(i) (Vallado, eq. 9-41) set equal to
-    /// [`SUN_MEAN_MOTION`]. Retrograde, so above 90 deg.
+    /// [`MEAN_SOLAR_RATE`]. Retrograde, so above 90 deg.
     ///
     /// # Errors
     /// [`BodyError::Invalid`] naming `a` or `e` when they are out of range, or `a` when no
@@ -160,7 +162,7 @@ impl Body {
         }
         let p = a * (1.0 - e * e);
         let n = (self.mu / (a * a * a)).sqrt();
-        let cos_i = -SUN_MEAN_MOTION / (1.5 * n * self.j2 * (self.radius / p).powi(2));
+        let cos_i = -MEAN_SOLAR_RATE / (1.5 * n * self.j2 * (self.radius / p).powi(2));
         if cos_i < -1.0 {
             return Err(BodyError::Invalid {
                 field: "a",
@@ -199,7 +201,7 @@ mod tests {
     fn sun_synchronous_inclinations_match_published_values() {
         // The commonly tabulated values, 98.2 deg at 700 km altitude and 98.6 deg at 800 km
         // (circular), to the second decimal as the closed form gives them when evaluated by
-        // hand: cos i = -(2 pi / 365.2422 d) / ((3/2) n J2 (R/a)²).
+        // hand: cos i = -(2 pi / 365.24219 d) / ((3/2) n J2 (R/a)²).
         let b = Body::EARTH;
         let i700 = b
             .sun_synchronous_inclination(b.radius + 700e3, 0.0)
@@ -216,7 +218,8 @@ mod tests {
         let i = b.sun_synchronous_inclination(a, 0.0).unwrap();
         let n = (b.mu / a.powi(3)).sqrt();
         let rate = -1.5 * n * b.j2 * (b.radius / a).powi(2) * i.cos();
-        assert!((rate / SUN_MEAN_MOTION - 1.0).abs() < 1e-12);
+        let sun = 2.0 * std::f64::consts::PI / (365.242_19 * 86_400.0);
+        assert!((rate / sun - 1.0).abs() < 1e-12);
         let err = b.sun_synchronous_inclination(2.0e7, 0.0).unwrap_err();
         assert!(err.to_string().contains("`a`"), "{err}");
         assert!(b.sun_synchronous_inclination(f64::NAN, 0.0).is_err());

@@ -7,9 +7,7 @@
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-/// Mean motion of the Sun in ecliptic longitude: 360° per tropical year of 365.24219 days,
-/// in rad/s (≈ 0.9856°/day).
-pub const MEAN_SOLAR_RATE: f64 = 2.0 * std::f64::consts::PI / (365.242_19 * 86_400.0);
+pub use crate::environment::body::MEAN_SOLAR_RATE;
 
 /// Julian date of the J2000 epoch, 2000-01-01 12:00 TT.
 pub const JD_J2000: f64 = 2_451_545.0;

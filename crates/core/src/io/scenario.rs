@@ -11,6 +11,7 @@ use std::f64::consts::PI;
 
 use crate::control::design::longitudes_from_13a;
 use crate::control::maintain::MaintainSettings;
+use crate::control::planner::PlanError;
 use crate::dynamics::Environment;
 use crate::environment::body::{Body, OBLIQUITY_J2000, OBLIQUITY_PAPER, SOLAR_PRESSURE};
 use crate::environment::limits::{LimitError, Limits};
@@ -145,6 +146,9 @@ pub enum ScenarioError {
         /// What is wrong with the elements.
         source: ElementsError,
     },
+    /// The planner's settings are refused for a reason other than one field's value.
+    #[error("scenario field `maintain` is invalid: {0}")]
+    Planner(PlanError),
     /// The integrator's settings are refused for a reason other than one field's value.
     #[error("scenario field `integrator` is invalid: {0}")]
     Integrator(IntegrationError),
@@ -454,54 +458,44 @@ impl MaintainFile {
     /// [`ScenarioError::Invalid`] naming the field (`maintain.<name>`) and the value.
     pub fn settings(&self) -> Result<MaintainSettings, ScenarioError> {
         let mut m = MaintainSettings::default();
-        if let Some(b) = self.bins {
-            if !(4..=720).contains(&b) {
-                return Err(invalid("maintain.bins", b, "must be in [4, 720]"));
-            }
-            m.planner.bins = b;
-        }
+        let p = &mut m.planner;
+        p.bins = self.bins.unwrap_or(p.bins);
         if let Some(t) = self.max_tilt_deg {
-            if !(t.is_finite() && (0.0..90.0).contains(&t)) {
-                return Err(invalid(
-                    "maintain.max_tilt_deg",
-                    t,
-                    "must be in [0, 90) deg",
-                ));
-            }
-            m.planner.max_tilt = t * D2R;
+            p.max_tilt = finite("maintain.max_tilt_deg", t)? * D2R;
         }
-        if let Some(n) = self.tilts {
-            if n > 90 {
-                return Err(invalid("maintain.tilts", n, "must be in [0, 90]"));
-            }
-            m.planner.tilts = n;
-        }
-        if let Some(n) = self.azimuths {
-            if !(1..=360).contains(&n) {
-                return Err(invalid("maintain.azimuths", n, "must be in [1, 360]"));
-            }
-            m.planner.azimuths = n;
-        }
-        if let Some(w) = self.usage_weight {
-            if !(w.is_finite() && w >= 0.0) {
-                return Err(invalid(
-                    "maintain.usage_weight",
-                    w,
-                    "must be finite and >= 0 m^2",
-                ));
-            }
-            m.planner.usage_weight = w;
-        }
+        p.tilts = self.tilts.unwrap_or(p.tilts);
+        p.azimuths = self.azimuths.unwrap_or(p.azimuths);
+        p.usage_weight = self.usage_weight.unwrap_or(p.usage_weight);
         if let Some(r) = self.max_slew_deg_per_rev {
-            if !(r.is_finite() && r >= 0.0) {
-                return Err(invalid(
-                    "maintain.max_slew_deg_per_rev",
-                    r,
-                    "must be finite and >= 0 deg/rev (omit it for no limit)",
-                ));
-            }
-            m.planner.max_slew = Some(r * D2R);
+            p.max_slew = Some(finite("maintain.max_slew_deg_per_rev", r)? * D2R);
         }
+        // The planner's own rules, reported with the file's names and units.
+        p.validate().map_err(|e| match e {
+            PlanError::Invalid {
+                field: "max_tilt",
+                value,
+                requirement: _,
+            } => invalid(
+                "maintain.max_tilt_deg",
+                self.max_tilt_deg.unwrap_or(value.to_degrees()),
+                "must be in [0, 90) deg",
+            ),
+            PlanError::Invalid {
+                field: "max_slew",
+                value,
+                requirement: _,
+            } => invalid(
+                "maintain.max_slew_deg_per_rev",
+                self.max_slew_deg_per_rev.unwrap_or(value.to_degrees()),
+                "must be finite and >= 0 deg/rev (omit it for no limit)",
+            ),
+            PlanError::Invalid {
+                field,
+                value,
+                requirement,
+            } => invalid(&format!("maintain.{field}"), value, requirement),
+            other => ScenarioError::Planner(other),
+        })?;
         for (field, value, slot) in [
             ("maintain.tau_revs", self.tau_revs, &mut m.tau_revs),
             ("maintain.tau_a_revs", self.tau_a_revs, &mut m.tau_a_revs),

@@ -216,6 +216,68 @@ pub const STRATEGY_COLUMNS: [&str; 14] = [
     "n_evals",
 ];
 
+/// Units of [`DESIGN_COLUMNS`], in order (SI and radians; "/rev" per orbital revolution,
+/// "0/1" a flag).
+pub const DESIGN_UNITS: [&str; 14] = [
+    "0/1", "m^2/kg", "m/s^2", "rad", "rad", "0/1", "0/1", "rad/rev", "rad/rev", "m/rev", "1/rev",
+    "1/rev", "m/rev", "m/rev",
+];
+
+/// Units of [`STRATEGY_COLUMNS`], in order ("/period" per Keplerian period of the chief).
+pub const STRATEGY_UNITS: [&str; 14] = [
+    "m/period", "m/period", "m/period", "m/period", "m/period", "m/period", "m", "m", "rad/rev",
+    "m/rev", "-", "s", "s", "-",
+];
+
+/// Units of grid axes named by their field's suffix, first match wins.
+const AXIS_SUFFIX_UNITS: [(&str, &str); 9] = [
+    ("_deg_per_day", "deg/day"),
+    ("_deg_per_rev", "deg/rev"),
+    ("_deg", "deg"),
+    ("_days", "days"),
+    ("_periods", "periods"),
+    ("_revs", "revolutions"),
+    ("_jd", "days"),
+    ("_m", "m"),
+    ("_s", "s"),
+];
+
+/// Units of grid axes whose field name does not carry one.
+const AXIS_FIELD_UNITS: [(&str, &str); 5] = [
+    ("area_to_mass", "m^2/kg"),
+    ("solar_pressure", "N/m^2"),
+    ("mu", "m^3/s^2"),
+    ("radius", "m"),
+    ("usage_weight", "m^2"),
+];
+
+/// The unit of a sweep column: a design column, `wall_time` [s], `<strategy>.<column>` for a
+/// strategy column, or a grid axis (the derived `dinc_deg` and `radius_m`, or a dotted scenario
+/// field, whose unit is in its name, `deputy.inc_deg`: deg, or known, `sail.area_to_mass`:
+/// m^2/kg); `"-"` when dimensionless or unknown.
+pub fn column_unit(name: &str) -> &'static str {
+    if let Some(k) = DESIGN_COLUMNS.iter().position(|c| *c == name) {
+        return DESIGN_UNITS[k];
+    }
+    if name == "wall_time" {
+        return "s";
+    }
+    if let Some((strategy, column)) = name.split_once('.')
+        && ["no_sail", "kept", "retargeted", "schedule", "maintain"].contains(&strategy)
+        && let Some(k) = STRATEGY_COLUMNS.iter().position(|c| *c == column)
+    {
+        return STRATEGY_UNITS[k];
+    }
+    let field = name.rsplit('.').next().unwrap_or(name);
+    if let Some((_, unit)) = AXIS_FIELD_UNITS.iter().find(|(f, _)| *f == field) {
+        return unit;
+    }
+    AXIS_SUFFIX_UNITS
+        .iter()
+        .find(|(suffix, _)| field.ends_with(suffix))
+        .map_or("-", |(_, unit)| unit)
+}
+
 /// One row of a sweep.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepRow {
@@ -470,6 +532,22 @@ pub fn sweep(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn column_units_follow_the_names() {
+        // The units the row's definition gives (SweepRow::values): the design's A/m0 in
+        // m^2/kg, drifts per period in metres, times in seconds, axes from their field names.
+        assert_eq!(column_unit("required_area_to_mass"), "m^2/kg");
+        assert_eq!(column_unit("kept.et_along_per_rev"), "m/period");
+        assert_eq!(column_unit("no_sail.first_eclipse"), "s");
+        assert_eq!(column_unit("wall_time"), "s");
+        assert_eq!(column_unit("deputy.inc_deg"), "deg");
+        assert_eq!(column_unit("sun.rate_deg_per_day"), "deg/day");
+        assert_eq!(column_unit("sail.area_to_mass"), "m^2/kg");
+        assert_eq!(column_unit("radius_m"), "m");
+        assert_eq!(column_unit("bogus.et_along_per_rev"), "-");
+        assert_eq!(column_unit("maintain.tilts"), "-");
+    }
 
     #[test]
     fn grid_expands_last_axis_fastest_with_derived_axes() {
