@@ -38,14 +38,15 @@
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
-    DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus,
-    SupportedConeT, ZeroConeT,
+    DefaultSettingsBuilder, DefaultSettingsBuilderError, DefaultSolver, IPSolver, NonnegativeConeT,
+    SolverError, SolverStatus, SupportedConeT, ZeroConeT,
 };
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{PI, TAU};
 
 use crate::environment::shadow::ShadowModel;
+use crate::environment::shared_error::Shared;
 use crate::forces::attitude::{Arc, ArcSchedule, Attitude, ScheduleError};
 use crate::forces::sail_acceleration;
 use crate::orbit::elements::OrbitElements;
@@ -286,7 +287,14 @@ pub struct PlannerSettings {
 }
 
 impl PlannerSettings {
-    /// Checks the settings: the one place the planner's limits are enforced.
+    /// Most tilt values [`PlannerSettings::tilts`] (the LP's size is bounded as well, by
+    /// [`crate::environment::limits::Limits::check_planner`]).
+    pub const MAX_TILTS: usize = 90;
+    /// Most azimuths [`PlannerSettings::azimuths`].
+    pub const MAX_AZIMUTHS: usize = 360;
+
+    /// Checks the settings: the one place the planner's limits are enforced (the scenario's
+    /// `[maintain]` table and the requirement LP apply these rules).
     ///
     /// # Errors
     /// [`PlanError::Invalid`] naming the field.
@@ -303,6 +311,24 @@ impl PlannerSettings {
         }
         if !(self.max_tilt.is_finite() && (0.0..PI / 2.0).contains(&self.max_tilt)) {
             return bad("max_tilt", self.max_tilt, "must be in [0, pi/2) rad");
+        }
+        if self.tilts > Self::MAX_TILTS {
+            return bad("tilts", self.tilts as f64, "must be in [0, 90]");
+        }
+        if !(1..=Self::MAX_AZIMUTHS).contains(&self.azimuths) {
+            return bad("azimuths", self.azimuths as f64, "must be in [1, 360]");
+        }
+        if !(self.usage_weight.is_finite() && self.usage_weight >= 0.0) {
+            return bad(
+                "usage_weight",
+                self.usage_weight,
+                "must be finite and >= 0 m^2",
+            );
+        }
+        if let Some(r) = self.max_slew
+            && !(r.is_finite() && r >= 0.0)
+        {
+            return bad("max_slew", r, "must be finite and >= 0 rad/rev");
         }
         Ok(())
     }
@@ -401,10 +427,12 @@ pub enum PlanError {
         /// What it must satisfy.
         requirement: &'static str,
     },
-    /// Clarabel refused the QP's settings or data. Its error types are neither `Clone` nor
-    /// `PartialEq`, so their text is kept.
+    /// Clarabel refused the QP's settings.
+    #[error("the sail planner's QP settings are refused: {0}")]
+    QpSettings(Shared<DefaultSettingsBuilderError>),
+    /// Clarabel refused the QP's data.
     #[error("the sail planner's QP could not be set up: {0}")]
-    Setup(String),
+    Setup(Shared<SolverError>),
     /// The planned arcs do not form a profile.
     #[error("the sail planner's profile: {0}")]
     Profile(#[from] ScheduleError),
@@ -1252,9 +1280,9 @@ fn run_qp(
         }
         let qp_settings = builder
             .build()
-            .map_err(|e| PlanError::Setup(format!("{e:?}")))?;
+            .map_err(|e| PlanError::QpSettings(Shared::new(e)))?;
         let mut solver = DefaultSolver::new(p_csc, q_vec, a_csc, bvec, cones, qp_settings)
-            .map_err(|e| PlanError::Setup(format!("{e:?}")))?;
+            .map_err(|e| PlanError::Setup(Shared::new(e)))?;
         solver.solve();
         last = format!("{:?}", solver.solution.status);
         if matches!(
