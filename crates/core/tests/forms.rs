@@ -510,3 +510,78 @@ fn tolerance_cost_and_accuracy_of_the_paper_run() {
     assert!((1.5..4.0).contains(&ratio), "evals ratio {ratio}");
     assert!(reference.stats.n_evals > fine.stats.n_evals);
 }
+
+/// The Runge-Kutta-Nyström 12(10) pair on Cowell's equations (J2, no sail) against a truth from
+/// another model: the Gauss equations in u at rtol = atol = 1e-13 (the three forms agree to a
+/// few micrometres there, see above). Expected: the Nystrom run converges to the truth as its
+/// tolerance tightens, reaches 1 mm and 1 m over the paper's 5 periods, and does so in fewer
+/// steps than DOP853 on the same equations at the same accuracy (a 12th-order method against an
+/// 8th-order one; Hairer, Nørsett & Wanner, sec. II.14). The scan is printed: it is how the
+/// forms compare at equal error (`--nocapture`).
+/// (tolerance, final position error [m], steps, evaluations) of one run of a scan.
+type ScanRow = (f64, f64, u64, u64);
+
+#[test]
+fn nystrom_cowell_meets_the_gauss_truth_in_fewer_steps() {
+    use sailform_core::dynamics::propagate_cowell_nystrom;
+    let env = paper_env();
+    let forces = [Force::J2(J2 { body: env.body })];
+    let dynamics = Dynamics {
+        env: &env,
+        forces: &forces,
+        control: &NoSail,
+    };
+    let el = paper_deputy();
+    let truth = propagate_gauss_u(
+        &dynamics,
+        &el,
+        0.0,
+        el.u + 10.0 * PI,
+        &settings(1e-13),
+        |_| {},
+    )
+    .expect("Gauss-in-u truth");
+    let t_end = truth.t;
+    let err = |s: &State| (position(s) - position(&truth.state)).norm();
+    let tols: Vec<f64> = (14..=26).map(|k| 10f64.powf(-f64::from(k) / 2.0)).collect();
+    let mut nys: Vec<ScanRow> = Vec::new();
+    let mut dop = Vec::new();
+    let mut gt = Vec::new();
+    for &tol in &tols {
+        let n = propagate_cowell_nystrom(&env.body, true, &el, 0.0, t_end, &settings(tol), |_| {})
+            .expect("Nystrom Cowell");
+        nys.push((tol, err(&n.state), n.stats.n_accepted, n.stats.n_evals));
+        let d = propagate_cowell(&dynamics, &el, 0.0, t_end, &settings(tol), |_| {})
+            .expect("DOP853 Cowell");
+        dop.push((tol, err(&d.state), d.stats.n_accepted, d.stats.n_evals));
+        let g = propagate_gauss_t(&dynamics, &el, 0.0, t_end, &settings(tol), |_| {})
+            .expect("Gauss in t");
+        gt.push((tol, err(&g.state), g.stats.n_accepted, g.stats.n_evals));
+    }
+    for (name, rows) in [
+        ("cowell rkn12(10)", &nys),
+        ("cowell dop853", &dop),
+        ("gauss_t dop853", &gt),
+    ] {
+        for (tol, e, steps, evals) in rows {
+            println!(
+                "{name:<18} tol {tol:8.1e}: error {e:9.2e} m, {steps:4} steps, {evals:5} evals"
+            );
+        }
+    }
+    // The loosest tolerance of a scan within `target` [m]: its (steps, evals).
+    let best = |rows: &[ScanRow], target: f64| {
+        rows.iter()
+            .filter(|r| r.1 <= target)
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|r| (r.2, r.3))
+    };
+    for target in [MILLIMETER, METER] {
+        let n = best(&nys, target).expect("the Nystrom run reaches the target");
+        let d = best(&dop, target).expect("the DOP853 run reaches the target");
+        println!("within {target} m: rkn12(10) {n:?} (steps, evals), dop853 {d:?}");
+        assert!(n.0 < d.0, "target {target} m: rkn {n:?} vs dop853 {d:?}");
+    }
+    // Convergence: the tightest tolerance is far inside a millimetre.
+    assert!(nys.last().expect("scan").1 < 0.05 * MILLIMETER, "{nys:?}");
+}

@@ -9,7 +9,8 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::dynamics::{
-    Dynamics, Environment, PropagationError, propagate_cowell, propagate_gauss_t, propagate_gauss_u,
+    Dynamics, Environment, PropagationError, propagate_cowell, propagate_cowell_nystrom,
+    propagate_gauss_t, propagate_gauss_u,
 };
 use crate::environment::body::Body;
 use crate::environment::shadow::ShadowModel;
@@ -50,11 +51,14 @@ pub enum Form {
     GaussT,
     /// Cartesian Cowell; the end is a time [s].
     Cowell,
+    /// Cartesian Cowell with the Runge-Kutta-Nyström 12(10) pair, J2 only (no sail: the method
+    /// needs an acceleration that does not depend on the velocity); the end is a time [s].
+    CowellRkn,
 }
 
 /// An unknown name for a [`Form`].
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("form {name:?} is unknown: use \"gauss_u\", \"gauss_t\" or \"cowell\"")]
+#[error("form {name:?} is unknown: use \"gauss_u\", \"gauss_t\", \"cowell\" or \"cowell_rkn\"")]
 pub struct FormError {
     /// The name given.
     pub name: String,
@@ -67,6 +71,7 @@ impl std::str::FromStr for Form {
             "gauss_u" => Ok(Form::GaussU),
             "gauss_t" => Ok(Form::GaussT),
             "cowell" => Ok(Form::Cowell),
+            "cowell_rkn" => Ok(Form::CowellRkn),
             other => Err(FormError {
                 name: other.to_string(),
             }),
@@ -133,6 +138,11 @@ pub enum BatchError {
     /// The pool could not be started.
     #[error(transparent)]
     Pool(#[from] PoolError),
+    /// A sail was asked for with [`Form::CowellRkn`].
+    #[error(
+        "form \"cowell_rkn\" propagates J2 only (its Nystrom method needs an acceleration that does not depend on the velocity): use \"cowell\" or a Gauss form with a sail"
+    )]
+    NystromWithSail,
 }
 
 fn propagate_one(
@@ -157,6 +167,9 @@ fn propagate_one(
                 Form::GaussU => propagate_gauss_u(&dynamics, el, 0.0, end, settings, |_| {}),
                 Form::GaussT => propagate_gauss_t(&dynamics, el, 0.0, end, settings, |_| {}),
                 Form::Cowell => propagate_cowell(&dynamics, el, 0.0, end, settings, |_| {}),
+                Form::CowellRkn => {
+                    propagate_cowell_nystrom(&env.body, true, el, 0.0, end, settings, |_| {})
+                }
             }
         }};
     }
@@ -181,6 +194,9 @@ fn propagate_one(
 /// [`BatchError`]: a bad sail arc, the first failed propagation in input order, or a pool
 /// that cannot start.
 pub fn propagate_many(elements: &[OrbitElements], batch: &Batch) -> Result<Vec<End>, BatchError> {
+    if batch.form == Form::CowellRkn && batch.sail.is_some() {
+        return Err(BatchError::NystromWithSail);
+    }
     let (env, schedule) = match batch.sail {
         Some(s) => {
             let schedule = ArcSchedule::half_orbit(s.u_on, s.area_to_mass)?;

@@ -767,3 +767,59 @@ pub fn propagate_cowell<C: SailControl + ?Sized>(
         stats,
     })
 }
+
+/// Point-mass plus J2 gravity of `body` at position `r` [m]: the acceleration [m/s²],
+/// -mu r / |r|³ plus the J2 gradient of [`crate::forces::j2_acceleration_eci`] (Montenbruck & Gill
+/// eq. 3.30 for n = 2, m = 0), with one square root and one division.
+#[inline]
+pub fn gravity_j2(body: &Body, j2: bool, r: &Vector3<f64>) -> Vector3<f64> {
+    let r2 = r.x * r.x + r.y * r.y + r.z * r.z;
+    let inv_r2 = 1.0 / r2;
+    let inv_r3 = inv_r2 / r2.sqrt();
+    let g = -body.mu * inv_r3;
+    if !j2 {
+        return r * g;
+    }
+    // -delta / r⁵ (1 - 5 z²/r²) on x, y and (3 - 5 z²/r²) on z, delta = (3/2) J2 mu R².
+    let f = -body.delta() * inv_r3 * inv_r2;
+    let z2 = 5.0 * r.z * r.z * inv_r2;
+    let fxy = g + f * (1.0 - z2);
+    Vector3::new(fxy * r.x, fxy * r.y, (g + f * (3.0 - z2)) * r.z)
+}
+
+/// Integrates Cartesian Cowell under point mass (and J2 when `j2`) of `body`, without a sail,
+/// from `el0` at `t0` to `t_end` [s] with the Runge-Kutta-Nyström 12(10) pair
+/// ([`Solver::nystrom`]); the acceleration of gravity does not depend on the velocity, which
+/// the method requires. No switch splits the run. `on_step` sees each accepted step (Hermite
+/// dense output).
+///
+/// # Errors
+/// [`PropagationError`] from the initial elements or the integrator.
+pub fn propagate_cowell_nystrom(
+    body: &Body,
+    j2: bool,
+    el0: &OrbitElements,
+    t0: f64,
+    t_end: f64,
+    settings: &Settings,
+    mut on_step: impl FnMut(&DenseStep<6>),
+) -> Result<PropagationEnd, PropagationError> {
+    el0.validate()?;
+    let y0 = el0.to_state(body.mu);
+    let mut solver = Solver::nystrom(*settings, t0, y0)?;
+    let mut f = |_t: f64, y: &Vector6| {
+        let a = gravity_j2(body, j2, &Vector3::new(y[0], y[1], y[2]));
+        Vector6::new(y[3], y[4], y[5], a.x, a.y, a.z)
+    };
+    while solver.x() < t_end {
+        let step = solver.step(&mut f, t_end)?;
+        on_step(&step);
+    }
+    let y = *solver.y();
+    Ok(PropagationEnd {
+        t: t_end,
+        elements: OrbitElements::from_state(&y, body.mu)?,
+        state: y,
+        stats: solver.stats(),
+    })
+}

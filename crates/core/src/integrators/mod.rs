@@ -5,6 +5,9 @@
 //!   (Hairer, Nørsett & Wanner, *Solving ODEs I*, sec. II.4-II.6; Montenbruck & Gill sec. 4.1).
 //! - [`Method::Dop853`]: Dormand-Prince 8(5,3) with adaptive steps and 7th-order dense output
 //!   (Hairer's `DOP853`, same reference).
+//! - [`Solver::nystrom`]: the Runge-Kutta-Nyström 12(10) pair of Dormand, El-Mikkawy & Prince
+//!   (1987) for second-order equations whose acceleration does not depend on the velocity
+//!   (Cartesian motion under gravity), with cubic Hermite dense output.
 //!
 //! The resumable [`Solver`] advances one accepted step at a time and never passes a given stop
 //! value of the independent variable `x`: discontinuities (sail switching at u = k pi) are
@@ -18,6 +21,7 @@
 mod dop853;
 mod dopri5;
 mod rk4;
+mod rkn1210;
 
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
@@ -214,6 +218,8 @@ pub struct Solver<const N: usize> {
     facold: f64,
     /// Whether the previous attempt was rejected (Hairer's `reject`).
     reject: bool,
+    /// Whether the solver integrates with the Runge-Kutta-Nyström pair ([`Solver::nystrom`]).
+    nystrom: bool,
 }
 
 impl<const N: usize> Solver<N> {
@@ -238,7 +244,34 @@ impl<const N: usize> Solver<N> {
             stats: Stats::default(),
             facold: 1e-4,
             reject: false,
+            nystrom: false,
         })
+    }
+
+    /// A solver at (x0, y0 = (r, v)) for a second-order equation with the Runge-Kutta-Nyström
+    /// 12(10) pair of Dormand, El-Mikkawy & Prince (1987): y has N = 2M components (M
+    /// positions, then their velocities), the right-hand side returns (v, a) and only its
+    /// acceleration a is read; a must not depend on the velocity (the stages pass the step's
+    /// initial velocity). `settings.method` is ignored; the tolerances, `h_init`, `h_max`
+    /// and `max_steps` apply as for the other methods; dense output is cubic Hermite.
+    ///
+    /// # Errors
+    /// As [`Solver::new`]; [`IntegrationError::InvalidSettings`] with field `N` for an odd
+    /// state size.
+    pub fn nystrom(settings: Settings, x0: f64, y0: Vector<N>) -> Result<Self, IntegrationError> {
+        if !N.is_multiple_of(2) {
+            return Err(IntegrationError::InvalidSettings {
+                field: "N",
+                value: N as f64,
+            });
+        }
+        let settings = Settings {
+            method: Method::Dop853,
+            ..settings
+        };
+        let mut s = Self::new(settings, x0, y0)?;
+        s.nystrom = true;
+        Ok(s)
     }
 
     /// Advances by one accepted step towards `x_stop` (either direction), landing exactly on
@@ -291,6 +324,9 @@ impl<const N: usize> Solver<N> {
                 coeffs: [Vector::<N>::zeros(); 8],
                 kind: DenseKind::Hermite,
             });
+        }
+        if self.nystrom {
+            return self.step_rkn1210(f, x_stop);
         }
         match self.settings.method {
             Method::Rk4 => self.step_rk4(f, x_stop),
@@ -473,6 +509,16 @@ const CTRL_DOP853: Controller = Controller {
     fac_max: 6.0,
     beta: 0.0,
     expo: 1.0 / 8.0,
+};
+
+/// The Runge-Kutta-Nyström 12(10) pair: the error estimate is O(h^11), hence the exponent
+/// 1/11; safety and growth limits as DOP853's.
+const CTRL_RKN1210: Controller = Controller {
+    safe: 0.9,
+    fac_min: 0.333,
+    fac_max: 6.0,
+    beta: 0.0,
+    expo: 1.0 / 11.0,
 };
 
 /// Relative size below which an adaptive step is "too small" (Hairer uses 10 uround).
@@ -819,6 +865,39 @@ impl<const N: usize> Solver<N> {
                     [Vector::<N>::zeros(); 8]
                 };
                 Ok((y1, k[12], err, coeffs))
+            },
+        )
+    }
+
+    /// One Runge-Kutta-Nyström 12(10) step (see [`Solver::step`] and [`Solver::nystrom`]).
+    fn step_rkn1210<F>(&mut self, f: &mut F, x_stop: f64) -> Result<DenseStep<N>, IntegrationError>
+    where
+        F: FnMut(f64, &Vector<N>) -> Vector<N>,
+    {
+        self.adaptive(
+            f,
+            x_stop,
+            &CTRL_RKN1210,
+            rkn1210::ORDER,
+            DenseKind::Hermite,
+            |s, f, h, x1| {
+                let (rtol, atol) = (s.settings.rtol, s.settings.atol);
+                let (y1, err) = rkn1210::attempt(f, s.x, &s.y, &s.f, h, rtol, atol);
+                s.stats.n_evals = s.stats.n_evals.saturating_add(rkn1210::EVALS_PER_ATTEMPT);
+                if !err.is_finite() || !all_finite(&y1) {
+                    return Err(Failure::NonFinite);
+                }
+                if err > 1.0 {
+                    return Err(Failure::Error(err));
+                }
+                // The derivative at the step's end: the Hermite interpolant's and the next
+                // step's first stage.
+                let f1 = f(x1, &y1);
+                s.stats.n_evals = s.stats.n_evals.saturating_add(1);
+                if !all_finite(&f1) {
+                    return Err(Failure::NonFinite);
+                }
+                Ok((y1, f1, err, [Vector::<N>::zeros(); 8]))
             },
         )
     }

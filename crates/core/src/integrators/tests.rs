@@ -263,3 +263,95 @@ fn lincomb_matches_naive() {
     let r = lincomb(&y, 2.0, &[1.0, 1.0], &k);
     assert_eq!(r, y + (k[0] + k[1]) * 2.0);
 }
+
+// ---------------------------------------------------------------------------------------------
+// The Runge-Kutta-Nyström 12(10) pair. Expected values: the row-sum condition of a Nyström
+// method, sum_j a_ij = c_i^2 / 2, and the quadrature conditions of the position weights,
+// sum_i bhat_i c_i^(q-2) = 1 / (q (q - 1)), and of the velocity weights,
+// sum_i bphat_i c_i^(q-1) = 1 / q, for q up to the order (12 for the propagating pair, 10 for
+// the embedded one) (Hairer, Nørsett & Wanner, sec. II.14, Table 14.3 and eq. (14.15)).
+
+#[test]
+fn tableau_rkn1210_consistent() {
+    use rkn1210::{A, B, BHAT, BP, BPHAT, C};
+    for (i, row) in A.iter().enumerate() {
+        assert_eq!(row.len(), i, "rkn1210: row {i} length");
+        let sum: f64 = row.iter().sum();
+        let scale: f64 = row.iter().map(|a| a.abs()).sum::<f64>() + C[i] * C[i];
+        assert!(
+            (sum - C[i] * C[i] / 2.0).abs() <= 1e-18 + 8.0 * f64::EPSILON * scale,
+            "rkn1210: row {i} sums to {sum}, c^2/2 = {}",
+            C[i] * C[i] / 2.0
+        );
+    }
+    let pos = |b: &[f64], q: i32| -> f64 { b.iter().zip(&C).map(|(b, c)| b * c.powi(q - 2)).sum() };
+    let vel = |b: &[f64], q: i32| -> f64 { b.iter().zip(&C).map(|(b, c)| b * c.powi(q - 1)).sum() };
+    for (name, bp, bv, order) in [("12th", &BHAT, &BPHAT, 12), ("10th", &B, &BP, 10)] {
+        for q in 2..=order {
+            let s = pos(bp, q);
+            let want = 1.0 / f64::from(q * (q - 1));
+            assert!(
+                (s - want).abs() < 1e-15,
+                "rkn1210 {name} position q = {q}: {s} vs {want}"
+            );
+        }
+        for q in 1..=order {
+            let s = vel(bv, q);
+            let want = 1.0 / f64::from(q);
+            assert!(
+                (s - want).abs() < 1e-15,
+                "rkn1210 {name} velocity q = {q}: {s} vs {want}"
+            );
+        }
+    }
+}
+
+#[test]
+fn order_rkn1210_kepler() {
+    // e = 0.3 so that a few steps per period are still in the asymptotic regime above
+    // round-off; expected order 12 (the propagating pair).
+    let steps = [16usize, 20, 24];
+    let errs: Vec<f64> = steps
+        .iter()
+        .map(|&n| kepler_fixed_error(0.3, n, |f, x, y, h| rkn1210::fixed_step(f, x, y, h)))
+        .collect();
+    for (w, n) in errs.windows(2).zip(steps.windows(2)) {
+        let observed = (w[0] / w[1]).ln() / (n[1] as f64 / n[0] as f64).ln();
+        eprintln!(
+            "rkn1210: err {:.3e} -> {:.3e}, observed order {observed:.2}",
+            w[0], w[1]
+        );
+        assert!(
+            (observed - 12.0).abs() <= 1.0,
+            "rkn1210: observed order {observed} ({errs:?})"
+        );
+    }
+}
+
+#[test]
+fn rkn1210_adaptive_kepler_meets_its_tolerance_in_few_steps() {
+    // One period of the e = 0.1 orbit, compared with the exact solution (Kepler's equation).
+    let y0 = kepler_exact(0.1, 0.0);
+    for tol in [1e-8, 1e-12] {
+        let settings = Settings {
+            rtol: tol,
+            atol: tol,
+            ..Settings::default()
+        };
+        let mut s = Solver::nystrom(settings, 0.0, y0).unwrap();
+        let mut f = kepler;
+        s.advance_to(&mut f, 2.0 * PI, |_| {}).unwrap();
+        let err = (s.y() - y0).norm();
+        let st = s.stats();
+        eprintln!(
+            "rkn1210 tol {tol:e}: error {err:.2e}, {} steps, {} evals",
+            st.n_accepted, st.n_evals
+        );
+        assert!(err < 100.0 * tol, "tol {tol}: error {err}");
+        assert!(st.n_accepted < 40, "tol {tol}: {} steps", st.n_accepted);
+    }
+    assert!(matches!(
+        Solver::<3>::nystrom(Settings::default(), 0.0, Vector::<3>::zeros()),
+        Err(IntegrationError::InvalidSettings { field: "N", .. })
+    ));
+}
