@@ -219,7 +219,10 @@ def test_design_that_cannot_work_exits_1_with_the_reason(
 def test_design_bad_date_exits_2(capsys: pytest.CaptureFixture[str]) -> None:
     args = ["design", "--radius-km", "7400", "--inc-deg", "-69.9", "--dinc-deg", "0.1"]
     assert main([*args, "--date", "2026-13-01"]) == 2
-    assert "sun.epoch" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    # The option the user typed, not the scenario field the command filled from it.
+    assert "--date '2026-13-01' is invalid: not a calendar date" in err, err
+    assert "sun.epoch" not in err
 
 
 def test_simulate_reports_an_infeasible_kept_design_not_run(

@@ -105,7 +105,7 @@ def test_the_sun_angle_curve() -> None:
         ({"dincs": [math.nan]}, "`dincs` value nan"),
         ({"reflectivities": (0.0, 1.5)}, "`reflectivities` value 1.5"),
         ({"shadow": "bogus"}, "`shadow` = 'bogus'"),
-        ({"tolerance": 0.0}, "`tolerance` = 0.0"),
+        ({"tolerance": 0.0}, "`tolerance` = 0 is invalid"),
         ({"days": []}, "`days` must be a non-empty"),
     ],
 )
@@ -170,5 +170,6 @@ def test_finer_normals_need_no_larger_sail() -> None:
     coarse = sailform.required_area_vs_sun_angle(**kw)  # type: ignore[arg-type]
     fine = sailform.required_area_vs_sun_angle(**kw, tilts=6, normal_azimuths=16)  # type: ignore[arg-type]
     assert (fine["area_to_mass"] <= coarse["area_to_mass"] * (1 + 1e-6)).all()
-    with pytest.raises(ValueError, match="`normal_azimuths` = 100"):
-        sailform.required_area_to_mass(normal_azimuths=100)
+    # The planner's rule, one for the LP and the closed loop: at least one azimuth.
+    with pytest.raises(ValueError, match="`azimuths` = 0 is invalid: must be in"):
+        sailform.required_area_to_mass(normal_azimuths=0)

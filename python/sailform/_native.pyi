@@ -1,9 +1,11 @@
 """Hand-written stub of the compiled module ``sailform._native`` (checked by mypy.stubtest).
 
-SI units and radians throughout; scenarios travel as JSON text in the file format (degrees).
+SI units and radians throughout; scenarios travel in as JSON text in the file format (degrees),
+results come back as dicts, lists and float64 arrays built in Rust.
 """
 
 from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -40,6 +42,7 @@ __all__ = [
     "raan_from_13a",
     "requirement",
     "requirement_curve",
+    "requirement_defaults",
     "requirement_grid",
     "requirement_map",
     "requirement_units",
@@ -50,6 +53,7 @@ __all__ = [
     "state_to_kepler",
     "sun_direction",
     "sweep",
+    "sweep_column_unit",
     "version",
 ]
 
@@ -58,7 +62,11 @@ _Tuple6 = tuple[float, float, float, float, float, float]
 _F64Array = npt.NDArray[np.float64]
 _I64Array = npt.NDArray[np.int64]
 
-class ScenarioError(ValueError): ...
+class ScenarioError(ValueError):
+    field: str | None
+    value: str | None
+    requirement: str | None
+
 class ElementsError(ValueError): ...
 class DesignError(ValueError): ...
 class BodyError(ValueError): ...
@@ -68,15 +76,16 @@ class InfeasibleError(DesignError): ...
 class InternalError(RuntimeError): ...
 
 def version() -> str: ...
+def sweep_column_unit(name: str) -> str: ...
 def paper_scenario_toml() -> str: ...
 def parse_scenario(text: str, fmt: str) -> str: ...
-def resolve_scenario(scenario_json: str) -> str: ...
-def design(scenario_json: str) -> str: ...
+def resolve_scenario(scenario_json: str) -> dict[str, Any]: ...
+def design(scenario_json: str) -> dict[str, Any]: ...
 def simulate(
     scenario_json: str,
     keep_trajectory: bool = True,
     progress: Callable[[float], object] | None = None,
-) -> tuple[str, list[_F64Array]]: ...
+) -> tuple[dict[str, Any], list[_F64Array]]: ...
 def columns() -> list[str]: ...
 def column_units() -> list[str]: ...
 def constants() -> dict[str, float]: ...
@@ -112,7 +121,7 @@ def sweep(
     progress: Callable[[int, int], object] | None = None,
     time_limit: float | None = None,
 ) -> tuple[list[str], _F64Array, _I64Array, list[str | None], _F64Array, bool]: ...
-def default_limits() -> str: ...
+def default_limits() -> dict[str, Any]: ...
 def expand_grid(grid_json: str) -> list[str]: ...
 def propagate(
     elements: Sequence[Sequence[float]] | _F64Array,
@@ -127,15 +136,16 @@ def propagate(
     threads: int = 1,
 ) -> tuple[_F64Array, _F64Array, _I64Array, _I64Array]: ...
 def requirement_units() -> list[str]: ...
+def requirement_defaults() -> dict[str, float | int]: ...
 def requirement(
     scenario_json: str,
     reflectivity: float,
-    tolerance: float = 0.01,
-    bins: int = 24,
-    tilts: int = 3,
-    azimuths: int = 8,
-    max_tilt: float = ...,
-) -> str: ...
+    tolerance: float | None = None,
+    bins: int | None = None,
+    tilts: int | None = None,
+    azimuths: int | None = None,
+    max_tilt: float | None = None,
+) -> dict[str, Any]: ...
 def requirement_map(
     days: Sequence[float],
     radii: Sequence[float],
@@ -144,11 +154,11 @@ def requirement_map(
     year: int = 2026,
     shadow: str = "cylindrical",
     pressure: float = ...,
-    tolerance: float = 0.01,
-    bins: int = 24,
-    tilts: int = 3,
-    azimuths: int = 8,
-    max_tilt: float = ...,
+    tolerance: float | None = None,
+    bins: int | None = None,
+    tilts: int | None = None,
+    azimuths: int | None = None,
+    max_tilt: float | None = None,
     threads: int = 0,
 ) -> tuple[list[str], _F64Array]: ...
 def requirement_curve(
@@ -156,20 +166,20 @@ def requirement_curve(
     angles: Sequence[float],
     azimuth: float,
     reflectivities: Sequence[float],
-    tolerance: float = 0.01,
-    bins: int = 24,
-    tilts: int = 3,
-    azimuths: int = 8,
-    max_tilt: float = ...,
+    tolerance: float | None = None,
+    bins: int | None = None,
+    tilts: int | None = None,
+    azimuths: int | None = None,
+    max_tilt: float | None = None,
     threads: int = 0,
 ) -> tuple[list[str], _F64Array]: ...
 def requirement_grid(
     grid_json: str,
     reflectivities: Sequence[float],
-    tolerance: float = 0.01,
-    bins: int = 24,
-    tilts: int = 3,
-    azimuths: int = 8,
-    max_tilt: float = ...,
+    tolerance: float | None = None,
+    bins: int | None = None,
+    tilts: int | None = None,
+    azimuths: int | None = None,
+    max_tilt: float | None = None,
     threads: int = 0,
 ) -> tuple[list[str], _F64Array]: ...

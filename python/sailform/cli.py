@@ -282,7 +282,30 @@ def _design_scenario(args: argparse.Namespace, raan_deg: float) -> dict[str, Any
     }
 
 
+# The scenario fields `sailform design` sets from its options, in the options' units: an error
+# the core reports on one of these fields is reported as the option's.
+_DESIGN_OPTIONS = {
+    "sun.epoch": ("--date", "date"),
+    "sun.longitude_deg": ("--sun-longitude-deg", "sun_longitude_deg"),
+    "chief.inc_deg": ("--inc-deg", "inc_deg"),
+    "chief.raan_deg": ("--raan-deg", "raan_deg"),
+    "deputy.raan_deg": ("--raan-deg", "raan_deg"),
+    "sail.area_to_mass": ("--area-to-mass", "area_to_mass"),
+}
+
+
 def _design(args: argparse.Namespace) -> int:
+    try:
+        return _design_checked(args)
+    except ScenarioError as e:
+        option = _DESIGN_OPTIONS.get(e.field or "")
+        if option is None or e.requirement is None:
+            raise
+        flag, attr = option
+        raise ScenarioError(f"{flag} {getattr(args, attr)!r} is invalid: {e.requirement}") from None
+
+
+def _design_checked(args: argparse.Namespace) -> int:
     if args.raan_deg is not None:
         raan = args.raan_deg
         how = "given"

@@ -760,9 +760,7 @@ def maintain(
         None,
     )
     duration = float(resolved["duration"])
-    chief = resolved["chief"]
-    a = chief["p"] / (1.0 - chief["q"] ** 2 - chief["k"] ** 2)
-    period = 2.0 * math.pi * math.sqrt(a**3 / resolved["env"]["body"]["mu"])
+    period = float(everything["period"])
     runnable = [n for n in listed if not (n == "kept" and not_run)]
     if not_run:
         outcomes["kept"] = _not_run("kept", limit, not_run)

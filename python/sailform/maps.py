@@ -43,6 +43,7 @@ from . import _native
 from .scenario import ScenarioLike, as_scenario, paper_scenario
 
 __all__ = [
+    "requirement_defaults",
     "SEASONS_2026",
     "REASONS",
     "RequirementMap",
@@ -89,34 +90,41 @@ def _axis(name: str, values: npt.ArrayLike, *, positive: bool = False) -> _F64:
     return arr
 
 
-_MAX_TILT = math.radians(60.0)
+def requirement_defaults() -> dict[str, float | int]:
+    """The requirement LP's default settings, the core's: ``tolerance`` [-], ``bins``,
+    ``tilts``, ``normal_azimuths`` [-] and ``max_tilt`` [rad], taken for an argument left at
+    None by :func:`required_area_to_mass` and the maps."""
+    d = _native.requirement_defaults()
+    return {
+        "tolerance": d["tolerance"],
+        "bins": d["bins"],
+        "tilts": d["tilts"],
+        "normal_azimuths": d["azimuths"],
+        "max_tilt": d["max_tilt"],
+    }
 
 
 def _settings(
-    tolerance: float,
-    bins: int,
-    tilts: int = 3,
-    normal_azimuths: int = 8,
-    max_tilt: float = _MAX_TILT,
+    tolerance: float | None,
+    bins: int | None,
+    tilts: int | None = None,
+    normal_azimuths: int | None = None,
+    max_tilt: float | None = None,
 ) -> dict[str, Any]:
-    """The LP's settings as keyword arguments of the native functions, checked."""
-    if not (isinstance(tolerance, (int, float)) and 0.0 < tolerance < 1.0):
-        raise ValueError(f"`tolerance` = {tolerance} is invalid: must be in (0, 1)")
-    for name, value, lo, hi in [("bins", bins, 4, 720), ("tilts", tilts, 0, 30)]:
-        if not (isinstance(value, int) and lo <= value <= hi):
-            raise ValueError(f"`{name}` = {value} is invalid: must be an integer in [{lo}, {hi}]")
-    if not (isinstance(normal_azimuths, int) and 0 <= normal_azimuths <= 72):
-        raise ValueError(
-            f"`normal_azimuths` = {normal_azimuths} is invalid: must be an integer in [0, 72]"
-        )
-    if not (isinstance(max_tilt, (int, float)) and 0.0 <= max_tilt < 0.5 * math.pi):
-        raise ValueError(f"`max_tilt` = {max_tilt} is invalid: must be in [0, pi/2) rad")
+    """The LP's settings as keyword arguments of the native functions (None: the core's
+    default), their types checked; the core checks their ranges."""
+    for name, value in [("tolerance", tolerance), ("max_tilt", max_tilt)]:
+        if value is not None and not isinstance(value, (int, float)):
+            raise ValueError(f"`{name}` = {value!r} is invalid: must be a number")
+    for name, value in [("bins", bins), ("tilts", tilts), ("normal_azimuths", normal_azimuths)]:
+        if value is not None and not (isinstance(value, int) and value >= 0):
+            raise ValueError(f"`{name}` = {value!r} is invalid: must be an integer >= 0")
     return {
-        "tolerance": float(tolerance),
+        "tolerance": None if tolerance is None else float(tolerance),
         "bins": bins,
         "tilts": tilts,
         "azimuths": normal_azimuths,
-        "max_tilt": float(max_tilt),
+        "max_tilt": None if max_tilt is None else float(max_tilt),
     }
 
 
@@ -206,11 +214,11 @@ def required_area_to_mass(
     scenario: ScenarioLike | None = None,
     reflectivity: float = 0.0,
     *,
-    tolerance: float = 0.01,
-    bins: int = 24,
-    tilts: int = 3,
-    normal_azimuths: int = 8,
-    max_tilt: float = _MAX_TILT,
+    tolerance: float | None = None,
+    bins: int | None = None,
+    tilts: int | None = None,
+    normal_azimuths: int | None = None,
+    max_tilt: float | None = None,
 ) -> Requirement:
     """The smallest sail A/m0 [m^2/kg] that cancels a scenario's differential J2 drift.
 
@@ -221,16 +229,19 @@ def required_area_to_mass(
         mean elements); default the paper's case.
     reflectivity : float
         The sail's specular reflectivity eps' in [0, 1] [-] (0: black, the paper's sail).
-    tolerance : float
+    tolerance : float, optional
         Residual allowed on i, a, q and k per revolution, as a fraction of the largest
         weighted target element [-] (the node is cancelled exactly).
-    bins : int
+    bins : int, optional
         Arcs of the argument of latitude per revolution [-].
-    tilts, normal_azimuths, max_tilt
+    tilts, normal_azimuths, max_tilt : optional
         A reflective sail's candidate normals, as the closed loop's planner flies them:
         ``tilts`` tilts k max_tilt / tilts [rad] from the Sun (k = 1..tilts) in
         ``normal_azimuths`` directions about it. The LP's A/m0 is the best over this finite
         set, an upper bound on the best over every normal within ``max_tilt``.
+
+        Each setting left at None takes the core's default (:func:`requirement_defaults`);
+        the core checks the ranges, as for the closed loop's planner.
 
     Examples
     --------
@@ -243,7 +254,7 @@ def required_area_to_mass(
     if not (isinstance(reflectivity, (int, float)) and 0.0 <= reflectivity <= 1.0):
         raise ValueError(f"`reflectivity` = {reflectivity} is invalid: must be in [0, 1]")
     sc = as_scenario(scenario) if scenario is not None else paper_scenario()
-    doc = json.loads(_native.requirement(sc.to_json(), float(reflectivity), **lp))
+    doc = _native.requirement(sc.to_json(), float(reflectivity), **lp)
     node = doc.get("node_only") or {}
     return Requirement(
         area_to_mass=_nan(doc["area_to_mass"]),
@@ -393,11 +404,11 @@ def required_area_map(
     *,
     year: int = 2026,
     shadow: str = "cylindrical",
-    tolerance: float = 0.01,
-    bins: int = 24,
-    tilts: int = 3,
-    normal_azimuths: int = 8,
-    max_tilt: float = _MAX_TILT,
+    tolerance: float | None = None,
+    bins: int | None = None,
+    tilts: int | None = None,
+    normal_azimuths: int | None = None,
+    max_tilt: float | None = None,
     threads: int = 0,
 ) -> RequirementMap:
     """Map the required sail A/m0 [m^2/kg] of dawn-dusk Sun-synchronous formations.
@@ -521,11 +532,11 @@ def required_area_vs_sun_angle(
     sun_azimuths: npt.ArrayLike = (0.0, 0.5 * math.pi),
     reflectivities: Sequence[float] = (0.0, 0.9),
     *,
-    tolerance: float = 0.01,
-    bins: int = 24,
-    tilts: int = 3,
-    normal_azimuths: int = 8,
-    max_tilt: float = _MAX_TILT,
+    tolerance: float | None = None,
+    bins: int | None = None,
+    tilts: int | None = None,
+    normal_azimuths: int | None = None,
+    max_tilt: float | None = None,
     threads: int = 0,
 ) -> RequirementCurve:
     """The required sail A/m0 [m^2/kg] of a fixed orbit against the Sun-normal angle.
@@ -604,11 +615,11 @@ def required_area_sweep(
     base: ScenarioLike | None = None,
     reflectivities: Sequence[float] = (0.0, 0.9),
     *,
-    tolerance: float = 0.01,
-    bins: int = 24,
-    tilts: int = 3,
-    normal_azimuths: int = 8,
-    max_tilt: float = _MAX_TILT,
+    tolerance: float | None = None,
+    bins: int | None = None,
+    tilts: int | None = None,
+    normal_azimuths: int | None = None,
+    max_tilt: float | None = None,
     threads: int = 0,
 ) -> RequirementGrid:
     """The required sail A/m0 [m^2/kg] of every scenario of a sweep grid, as

@@ -12,7 +12,6 @@ are kept side by side (docs/method.md, sec. 6.5):
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
@@ -665,9 +664,8 @@ class SimulationResult:
         return "".join(parts)
 
     @classmethod
-    def from_native(cls, text: str, arrays: list[_F64]) -> SimulationResult:
-        """From :func:`sailform._native.simulate`'s JSON text and arrays."""
-        d = json.loads(text)
+    def from_native(cls, d: Mapping[str, Any], arrays: list[_F64]) -> SimulationResult:
+        """From :func:`sailform._native.simulate`'s dict and arrays."""
         runs_json = d["runs"]
         kept = len(arrays) == len(runs_json)
         runs = {
@@ -677,9 +675,6 @@ class SimulationResult:
             for j, r in enumerate(runs_json)
         }
         formation = d["formation"]
-        chief = formation["chief"]
-        a = chief["p"] / (1.0 - chief["q"] ** 2 - chief["k"] ** 2)
-        period = 2.0 * math.pi * math.sqrt(a**3 / formation["env"]["body"]["mu"])
         comparison = {
             "j2_raan_ratio": d["comparison"]["j2_raan_ratio"],
             "sail_raan_ratio": dict(d["comparison"]["sail_raan_ratio"]),
@@ -691,5 +686,5 @@ class SimulationResult:
             comparison=MappingProxyType(comparison),
             formation=MappingProxyType(formation),
             samples_per_rev=int(formation["samples_per_rev"]),
-            period=period,
+            period=float(d["period"]),
         )

@@ -250,7 +250,7 @@ class Scenario:
             settings; ``runs`` lists each run's label, strategy and sail (the closed loop once
             per sail of ``maintain.sails``).
         """
-        result: dict[str, Any] = json.loads(_native.resolve_scenario(self.to_json()))
+        result: dict[str, Any] = _native.resolve_scenario(self.to_json())
         return result
 
 

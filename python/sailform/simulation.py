@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable
 
 from . import _native
@@ -35,7 +34,7 @@ def design(scenario: ScenarioLike) -> DesignReport:
         ``ValueError`` subclasses for bad input, naming the field.
     """
     s = as_scenario(scenario)
-    return DesignReport.from_dict(json.loads(_native.design(s.to_json())))
+    return DesignReport.from_dict(_native.design(s.to_json()))
 
 
 def simulate(
@@ -95,10 +94,10 @@ def simulate(
         # The core reports simulated time per run; weigh the runs by their expected cost.
         callback = weighted_runs(s.resolve(), callback)[0]
     try:
-        text, arrays = _native.simulate(s.to_json(), keep_trajectory, callback)
+        out, arrays = _native.simulate(s.to_json(), keep_trajectory, callback)
         if bar is not None:
             bar.finish()
     finally:
         if bar is not None:
             bar.close()
-    return SimulationResult.from_native(text, arrays)
+    return SimulationResult.from_native(out, arrays)

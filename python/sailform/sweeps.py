@@ -69,39 +69,6 @@ __all__ = [
 STRATEGIES: tuple[str, ...] = ("no_sail", "kept", "retargeted")
 """The strategies a sweep can run."""
 
-_DESIGN_UNITS: dict[str, str] = {
-    "feasible": "0/1",
-    "required_area_to_mass": "m^2/kg",
-    "sail_acceleration": "m/s^2",
-    "on_arc_start": "rad",
-    "sun_normal_angle": "rad",
-    "shadow_free": "0/1",
-    "sail_suffices": "0/1",
-    "pred_no_sail_raan_per_rev": "rad/rev",
-    "pred_with_sail_raan_per_rev": "rad/rev",
-    "pred_sail_p_per_rev": "m/rev",
-    "pred_sail_q_per_rev": "1/rev",
-    "pred_sail_k_per_rev": "1/rev",
-    "pred_et_along_per_rev": "m/rev",
-    "pred_eu_along_no_sail_per_rev": "m/rev",
-}
-_STRATEGY_UNITS: dict[str, str] = {
-    "et_along_per_rev": "m/period",
-    "et_cross_per_rev": "m/period",
-    "et_radial_per_rev": "m/period",
-    "eu_along_per_rev": "m/period",
-    "eu_cross_per_rev": "m/period",
-    "eu_radial_per_rev": "m/period",
-    "et_max_deviation": "m",
-    "eu_max_deviation": "m",
-    "raan_drift_per_rev": "rad/rev",
-    "p_drift_per_rev": "m/rev",
-    "raan_ratio": "-",
-    "first_eclipse": "s",
-    "first_worse_than_no_sail": "s",
-    "n_evals": "-",
-}
-
 _F64 = npt.NDArray[np.float64]
 _Native = tuple[list[str], _F64, npt.NDArray[np.int64], list[str | None], _F64, bool]
 ProgressCallback = Callable[[int, int], object]
@@ -116,48 +83,7 @@ def column_unit(name: str) -> str:
     name : str
         A column name, e.g. ``"kept.et_along_per_rev"`` (gives ``"m/period"``).
     """
-    if name in _DESIGN_UNITS:
-        return _DESIGN_UNITS[name]
-    if name == "wall_time":
-        return "s"
-    strategy, _, column = name.partition(".")
-    if strategy in STRATEGIES and column in _STRATEGY_UNITS:
-        return _STRATEGY_UNITS[column]
-    return _axis_unit(name)
-
-
-# Units of grid axes, from the scenario file's field names (the unit is in the name).
-_AXIS_SUFFIXES = (
-    ("_deg_per_day", "deg/day"),
-    ("_deg_per_rev", "deg/rev"),
-    ("_deg", "deg"),
-    ("_days", "days"),
-    ("_periods", "periods"),
-    ("_revs", "revolutions"),
-    ("_jd", "days"),
-    ("_m", "m"),
-    ("_s", "s"),
-)
-_AXIS_FIELDS = {
-    "area_to_mass": "m^2/kg",
-    "solar_pressure": "N/m^2",
-    "mu": "m^3/s^2",
-    "radius": "m",
-    "usage_weight": "m^2",
-}
-
-
-def _axis_unit(name: str) -> str:
-    """The unit of a grid axis: the derived ``dinc_deg`` [deg] and ``radius_m`` [m], or a
-    dotted scenario field, whose unit is in its name (``deputy.inc_deg``: deg) or known
-    (``sail.area_to_mass``: m^2/kg); ``"-"`` otherwise."""
-    field = name.rpartition(".")[2]
-    if field in _AXIS_FIELDS:
-        return _AXIS_FIELDS[field]
-    for suffix, unit in _AXIS_SUFFIXES:
-        if field.endswith(suffix):
-            return unit
-    return "-"
+    return _native.sweep_column_unit(name)
 
 
 @dataclass(frozen=True)
@@ -392,7 +318,7 @@ def _max_points(base: Scenario) -> int:
     value = limits.get("max_grid_points") if isinstance(limits, Mapping) else None
     if isinstance(value, int) and value > 0:
         return value
-    return int(json.loads(_native.default_limits())["max_grid_points"])
+    return int(_native.default_limits()["max_grid_points"])
 
 
 def _check_points(where: str, sizes: Sequence[int], limit: int) -> None:

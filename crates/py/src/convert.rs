@@ -91,9 +91,3 @@ pub fn trajectory_to_py<'py>(
         .map_err(|e| PyRuntimeError::new_err(format!("trajectory buffer has a bad shape: {e}")))?;
     Ok(array.into_pyarray(py))
 }
-
-/// Any serialisable core value as JSON text.
-pub fn to_json<T: serde::Serialize>(value: &T) -> PyResult<String> {
-    serde_json::to_string(value)
-        .map_err(|e| PyRuntimeError::new_err(format!("could not serialise a result: {e}")))
-}

@@ -4,6 +4,7 @@
 //! the core's, which names the field and the value.
 
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
 use pyo3::{PyErr, create_exception};
 use sailform_core::body::BodyError as CoreBodyError;
 use sailform_core::control::ControlError as CoreControlError;
@@ -177,7 +178,7 @@ pub fn to_py_err(err: impl Into<CoreError>) -> PyErr {
         C::Batch(e) => e.to_string(),
     };
     match err {
-        C::Scenario(_) => ScenarioError::new_err(msg),
+        C::Scenario(e) => scenario_err(&e, msg),
         C::Elements(_)
         | C::Design(CoreDesignError::Elements(_))
         | C::Formation(F::Elements(_))
@@ -211,7 +212,9 @@ pub fn to_py_err(err: impl Into<CoreError>) -> PyErr {
         C::Propagation(_) => IntegrationError::new_err(msg),
         C::Sweep(SweepError::TimeLimit { .. }) => PyValueError::new_err(msg),
         C::Sweep(_) => PyRuntimeError::new_err(msg),
-        C::Requirement(RequirementError::Invalid { .. }) => PyValueError::new_err(msg),
+        C::Requirement(RequirementError::Invalid { .. } | RequirementError::Planner(_)) => {
+            PyValueError::new_err(msg)
+        }
         C::Requirement(RequirementError::Elements { .. }) => ElementsError::new_err(msg),
         C::Map(MapError::Interrupted) => PyKeyboardInterrupt::new_err(msg),
         C::Map(_) => ScenarioError::new_err(msg),
@@ -222,4 +225,39 @@ pub fn to_py_err(err: impl Into<CoreError>) -> PyErr {
             | RequirementError::Setup(_),
         ) => PyRuntimeError::new_err(msg),
     }
+}
+
+/// A `ScenarioError` with the message and, as attributes, the `field` it names (the dotted
+/// scenario path, or None), and for a value out of range the `value` and the `requirement`
+/// (else None), so that a front end can report its own option for a field it set.
+fn scenario_err(e: &CoreScenarioError, msg: String) -> PyErr {
+    let err = ScenarioError::new_err(msg);
+    let (value, requirement) = match e {
+        CoreScenarioError::Invalid {
+            value, requirement, ..
+        } => (Some(value.clone()), Some(requirement.clone())),
+        CoreScenarioError::Elements { value, source, .. } => {
+            (Some(value.clone()), Some(source.to_string()))
+        }
+        _ => (None, None),
+    };
+    Python::attach(|py| {
+        let v = err.value(py);
+        let field = e.field().map(|f| f.as_str().to_owned());
+        // Setting attributes on a fresh exception instance cannot fail.
+        let _ = v.setattr("field", field);
+        let _ = v.setattr("value", value);
+        let _ = v.setattr("requirement", requirement);
+    });
+    err
+}
+
+/// Gives the `ScenarioError` class `field`, `value` and `requirement` attributes (None), so
+/// that an instance raised from Python has them too.
+pub fn init_scenario_error(py: Python<'_>) -> PyResult<()> {
+    let class = py.get_type::<ScenarioError>();
+    class.setattr("field", py.None())?;
+    class.setattr("value", py.None())?;
+    class.setattr("requirement", py.None())?;
+    Ok(())
 }

@@ -2,15 +2,16 @@
 //!
 //! The layer is thin: each function converts its inputs, calls the core
 //! (with the GIL released around every integration) and converts the result. Scenarios travel
-//! as JSON text validated by the core's serde types; results come back as JSON text plus
-//! float64 arrays moved out of the core's buffers. The pure-Python package `sailform` wraps
-//! these into typed objects.
+//! in as JSON text validated by the core's serde types; results come back as Python dicts and
+//! lists built by the core's serde types ([`pyser`]) plus float64 arrays moved out of the core's
+//! buffers. The pure-Python package `sailform` wraps these into typed objects.
 //!
 //! Units are the core's: SI and radians everywhere; only scenario files use degrees.
 
 mod convert;
 mod error;
 mod guard;
+mod pyser;
 mod sweep;
 
 /// The native module behind the `sailform` package.
@@ -38,9 +39,10 @@ mod _native {
 
     use crate::convert::{
         body_from_py, check_mu, elements_from_py, elements_to_py, kepler_from_py, kepler_to_py,
-        state_from_py, to_json, trajectory_to_py, vector3_from_py,
+        state_from_py, trajectory_to_py, vector3_from_py,
     };
     use crate::error::to_py_err;
+    use crate::pyser::to_py;
     use crate::sweep::{run_sweep, scenarios_from_py, strategies_from_py};
 
     #[pymodule_export]
@@ -55,6 +57,7 @@ mod _native {
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
         crate::guard::install_panic_hook();
+        crate::error::init_scenario_error(m.py())?;
         let _ = PyArray1::<f64>::zeros(m.py(), 0, false);
         Ok(())
     }
@@ -77,6 +80,8 @@ mod _native {
         Bound<'py, PyArray1<i64>>,
     );
     type Tuple6 = (f64, f64, f64, f64, f64, f64);
+    /// What `simulate` returns: the result dict and one trajectory array per run.
+    type SimulateOut<'py> = (Bound<'py, PyAny>, Vec<Bound<'py, PyArray2<f64>>>);
     /// What the requirement tables return: column names and an (n_rows, n_columns) array.
     type TableOut<'py> = (Vec<&'static str>, Bound<'py, PyArray2<f64>>);
 
@@ -89,24 +94,41 @@ mod _native {
     }
 
     /// The LP's settings: `tolerance`, `bins` u-bins, and the reflective sail's candidate
-    /// normals, `tilts` tilts up to `max_tilt` [rad] in `azimuths` directions.
+    /// normals, `tilts` tilts up to `max_tilt` [rad] in `azimuths` directions; each omitted one
+    /// is [`RequirementSettings::default`]'s.
     fn requirement_settings(
-        tolerance: f64,
-        bins: usize,
-        tilts: usize,
-        azimuths: usize,
-        max_tilt: f64,
+        tolerance: Option<f64>,
+        bins: Option<usize>,
+        tilts: Option<usize>,
+        azimuths: Option<usize>,
+        max_tilt: Option<f64>,
     ) -> RequirementSettings {
+        let d = RequirementSettings::default();
         RequirementSettings {
             planner: PlannerSettings {
-                bins,
-                tilts,
-                azimuths,
-                max_tilt,
-                ..PlannerSettings::default()
+                bins: bins.unwrap_or(d.planner.bins),
+                tilts: tilts.unwrap_or(d.planner.tilts),
+                azimuths: azimuths.unwrap_or(d.planner.azimuths),
+                max_tilt: max_tilt.unwrap_or(d.planner.max_tilt),
+                ..d.planner
             },
-            tolerance,
+            tolerance: tolerance.unwrap_or(d.tolerance),
         }
+    }
+
+    /// The requirement LP's default settings (`RequirementSettings::default()`): `tolerance`
+    /// [-], `bins`, `tilts`, `azimuths` [-] and `max_tilt` [rad], the values the requirement
+    /// functions take for an omitted (None) argument.
+    #[pyfunction]
+    fn requirement_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+        let d = RequirementSettings::default();
+        let out = PyDict::new(py);
+        out.set_item("tolerance", d.tolerance)?;
+        out.set_item("bins", d.planner.bins)?;
+        out.set_item("tilts", d.planner.tilts)?;
+        out.set_item("azimuths", d.planner.azimuths)?;
+        out.set_item("max_tilt", d.planner.max_tilt)?;
+        Ok(out)
     }
 
     fn shadow_from_py(shadow: &str) -> PyResult<ShadowModel> {
@@ -127,11 +149,11 @@ mod _native {
             .map_err(to_py_err)
     }
 
-    /// The default bounds of `sailform_core::limits::Limits` as JSON text (the fields of a
+    /// The default bounds of `sailform_core::limits::Limits` as a dict (the fields of a
     /// scenario's `[limits]` table).
     #[pyfunction]
-    fn default_limits() -> PyResult<String> {
-        to_json(&sailform_core::limits::Limits::default())
+    fn default_limits(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
+        to_py(py, &sailform_core::limits::Limits::default())
     }
 
     /// Version of the native core.
@@ -171,29 +193,31 @@ mod _native {
         Ok(scenario.to_json())
     }
 
-    /// The resolved scenario (SI units and radians) as JSON text: name, formation, strategies.
+    /// The resolved scenario (SI units and radians) as a dict: name, formation, strategies,
+    /// runs and the chief's period [s].
     #[pyfunction]
-    fn resolve_scenario(scenario_json: &str) -> PyResult<String> {
+    fn resolve_scenario<'py>(py: Python<'py>, scenario_json: &str) -> PyResult<Bound<'py, PyAny>> {
         guarded(
             || "resolving a scenario".into(),
-            || to_json(&resolved(scenario_json)?),
+            || to_py(py, &resolved(scenario_json)?),
         )
     }
 
-    /// The design report at t = 0 for a scenario (JSON text in, JSON text out).
+    /// The design report at t = 0 for a scenario (JSON text in, a dict of the core's
+    /// `DesignReport` out).
     #[pyfunction]
-    fn design(scenario_json: &str) -> PyResult<String> {
+    fn design<'py>(py: Python<'py>, scenario_json: &str) -> PyResult<Bound<'py, PyAny>> {
         let r = resolved(scenario_json)?;
         guarded(
             || format!("designing scenario {:?}", r.name),
-            || to_json(&r.formation.design().map_err(to_py_err)?),
+            || to_py(py, &r.formation.design().map_err(to_py_err)?),
         )
     }
 
     /// Simulates every strategy of a scenario.
     ///
-    /// Returns the JSON text of `{"name", "formation", "runs", "comparison"}` (runs without
-    /// their trajectories) and, in the order of `runs`, one (n_rows, len(columns())) float64 array per
+    /// Returns the dict `{"name", "period", "formation", "runs", "comparison"}` (runs without
+    /// their trajectories; the chief's period [s]) and, in the order of `runs`, one (n_rows, len(columns())) float64 array per
     /// run (columns as in `columns()`), or an empty list when `keep_trajectory` is false.
     ///
     /// The GIL is released while integrating. About once per revolution the loop re-attaches
@@ -206,7 +230,7 @@ mod _native {
         scenario_json: &str,
         keep_trajectory: bool,
         progress: Option<Py<PyAny>>,
-    ) -> PyResult<(String, Vec<Bound<'py, PyArray2<f64>>>)> {
+    ) -> PyResult<SimulateOut<'py>> {
         let r = resolved(scenario_json)?;
         let mut stashed: Option<PyErr> = None;
         let name = r.name.clone();
@@ -255,13 +279,13 @@ mod _native {
                 arrays.push(trajectory_to_py(py, traj)?);
             }
         }
-        let text = to_json(&serde_json::json!({
-            "name": r.name,
-            "formation": r.formation,
-            "runs": runs,
-            "comparison": comparison,
-        }))?;
-        Ok((text, arrays))
+        let out = PyDict::new(py);
+        out.set_item("name", &r.name)?;
+        out.set_item("period", r.period)?;
+        out.set_item("formation", to_py(py, &r.formation)?)?;
+        out.set_item("runs", to_py(py, &runs)?)?;
+        out.set_item("comparison", to_py(py, &comparison)?)?;
+        Ok((out.into_any(), arrays))
     }
 
     /// Names of the trajectory columns.
@@ -519,6 +543,13 @@ mod _native {
         ))
     }
 
+    /// The unit of a sweep column (`sailform_core::sweep::column_unit`): a design column, a
+    /// `<strategy>.<column>`, `wall_time` or a grid axis; "-" when dimensionless or unknown.
+    #[pyfunction]
+    fn sweep_column_unit(name: &str) -> &'static str {
+        sailform_core::sweep::column_unit(name)
+    }
+
     /// The scenarios (JSON texts, last axis fastest) of a grid given as the JSON text of
     /// `{"base": scenario, "axes": [{"field": "deputy.inc_deg", "values": [...]}, ...]}`.
     #[pyfunction]
@@ -643,35 +674,35 @@ mod _native {
     }
 
     /// The smallest A/m0 that cancels the per-revolution differential J2 drift for a scenario
-    /// at t = 0 (its elements taken as mean elements) with a sail of `reflectivity`, as the
-    /// JSON text of the core's `Requirement` (SI, radians; `area_to_mass` [m^2/kg] is NaN,
+    /// at t = 0 (its elements taken as mean elements) with a sail of `reflectivity`, as a
+    /// dict of the core's `Requirement` (SI, radians; `area_to_mass` [m^2/kg] is NaN,
     /// written null, when infeasible). `tolerance` is the residual allowed on i, a, q, k as a
     /// fraction of the largest weighted target element; `bins` the u-bins per revolution;
     /// `tilts`, `azimuths` and `max_tilt` [rad] the reflective sail's candidate normals (the
     /// planner's: tilts of max_tilt k / tilts from S, k = 1..tilts, in `azimuths` directions).
     #[pyfunction(name = "requirement")]
-    #[pyo3(signature = (scenario_json, reflectivity, tolerance = 0.01, bins = 24, tilts = 3, azimuths = 8, max_tilt = std::f64::consts::FRAC_PI_3))]
+    #[pyo3(signature = (scenario_json, reflectivity, tolerance = None, bins = None, tilts = None, azimuths = None, max_tilt = None))]
     #[expect(
         clippy::too_many_arguments,
         reason = "the Python function's keyword arguments, each documented in the stub"
     )]
-    fn requirement_py(
-        py: Python<'_>,
+    fn requirement_py<'py>(
+        py: Python<'py>,
         scenario_json: &str,
         reflectivity: f64,
-        tolerance: f64,
-        bins: usize,
-        tilts: usize,
-        azimuths: usize,
-        max_tilt: f64,
-    ) -> PyResult<String> {
+        tolerance: Option<f64>,
+        bins: Option<usize>,
+        tilts: Option<usize>,
+        azimuths: Option<usize>,
+        max_tilt: Option<f64>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let scenario = Scenario::from_json_str(scenario_json).map_err(to_py_err)?;
         let settings = requirement_settings(tolerance, bins, tilts, azimuths, max_tilt);
         let r = interruptible(py, "computing a requirement", |_| {
             maps::requirement_for_scenario(&scenario, reflectivity, &settings)
         })?
         .map_err(to_py_err)?;
-        to_json(&r)
+        to_py(py, &r)
     }
 
     /// The requirement over dawn-dusk Sun-synchronous formations: for every day of the year
@@ -683,7 +714,7 @@ mod _native {
     /// Returns `(columns, values)`: the column names and an (n_rows, n_columns) float64
     /// array, one row per (day, radius, dinc, reflectivity), the last varying fastest.
     #[pyfunction]
-    #[pyo3(signature = (days, radii, dincs, reflectivities, year = 2026, shadow = "cylindrical", pressure = SOLAR_PRESSURE, tolerance = 0.01, bins = 24, tilts = 3, azimuths = 8, max_tilt = std::f64::consts::FRAC_PI_3, threads = 0))]
+    #[pyo3(signature = (days, radii, dincs, reflectivities, year = 2026, shadow = "cylindrical", pressure = SOLAR_PRESSURE, tolerance = None, bins = None, tilts = None, azimuths = None, max_tilt = None, threads = 0))]
     #[expect(
         clippy::too_many_arguments,
         reason = "the Python function's keyword arguments, each documented in the stub"
@@ -697,11 +728,11 @@ mod _native {
         year: i32,
         shadow: &str,
         pressure: f64,
-        tolerance: f64,
-        bins: usize,
-        tilts: usize,
-        azimuths: usize,
-        max_tilt: f64,
+        tolerance: Option<f64>,
+        bins: Option<usize>,
+        tilts: Option<usize>,
+        azimuths: Option<usize>,
+        max_tilt: Option<f64>,
         threads: usize,
     ) -> PyResult<TableOut<'py>> {
         if !(pressure.is_finite() && pressure > 0.0) {
@@ -734,7 +765,7 @@ mod _native {
     /// in-plane Sun component along the node line), for each reflectivity: `(columns,
     /// values)` as `requirement_map`, angle slowest.
     #[pyfunction]
-    #[pyo3(signature = (scenario_json, angles, azimuth, reflectivities, tolerance = 0.01, bins = 24, tilts = 3, azimuths = 8, max_tilt = std::f64::consts::FRAC_PI_3, threads = 0))]
+    #[pyo3(signature = (scenario_json, angles, azimuth, reflectivities, tolerance = None, bins = None, tilts = None, azimuths = None, max_tilt = None, threads = 0))]
     #[expect(
         clippy::too_many_arguments,
         reason = "the Python function's keyword arguments, each documented in the stub"
@@ -745,11 +776,11 @@ mod _native {
         angles: Vec<f64>,
         azimuth: f64,
         reflectivities: Vec<f64>,
-        tolerance: f64,
-        bins: usize,
-        tilts: usize,
-        azimuths: usize,
-        max_tilt: f64,
+        tolerance: Option<f64>,
+        bins: Option<usize>,
+        tilts: Option<usize>,
+        azimuths: Option<usize>,
+        max_tilt: Option<f64>,
         threads: usize,
     ) -> PyResult<TableOut<'py>> {
         let scenario = Scenario::from_json_str(scenario_json).map_err(to_py_err)?;
@@ -773,7 +804,7 @@ mod _native {
     /// The requirement of every scenario of a sweep grid (JSON text, as `expand_grid`) for
     /// each reflectivity: `(columns, values)` as `requirement_map`, scenario slowest.
     #[pyfunction]
-    #[pyo3(signature = (grid_json, reflectivities, tolerance = 0.01, bins = 24, tilts = 3, azimuths = 8, max_tilt = std::f64::consts::FRAC_PI_3, threads = 0))]
+    #[pyo3(signature = (grid_json, reflectivities, tolerance = None, bins = None, tilts = None, azimuths = None, max_tilt = None, threads = 0))]
     #[expect(
         clippy::too_many_arguments,
         reason = "the Python function's keyword arguments, each documented in the stub"
@@ -782,11 +813,11 @@ mod _native {
         py: Python<'py>,
         grid_json: &str,
         reflectivities: Vec<f64>,
-        tolerance: f64,
-        bins: usize,
-        tilts: usize,
-        azimuths: usize,
-        max_tilt: f64,
+        tolerance: Option<f64>,
+        bins: Option<usize>,
+        tilts: Option<usize>,
+        azimuths: Option<usize>,
+        max_tilt: Option<f64>,
         threads: usize,
     ) -> PyResult<TableOut<'py>> {
         let grid = grid_from_json(grid_json)?;
