@@ -90,17 +90,6 @@ STRATEGIES: tuple[str, ...] = (
 ``[maintain]`` settings and sail, ``maintain_black`` and ``maintain_reflective`` the same with a
 black or a reflective sail (as the scenario's ``maintain.sails``)."""
 
-_UNITS: dict[str, str] = {}
-
-
-def _units() -> dict[str, str]:
-    """Every sweep column's unit, as the core declares them (built once)."""
-    if not _UNITS:
-        _UNITS.update(_native.sweep_columns(list(STRATEGIES)))
-        _UNITS["wall_time"] = "s"
-    return _UNITS
-
-
 _F64 = npt.NDArray[np.float64]
 _Native = tuple[
     list[str],
@@ -124,44 +113,7 @@ def column_unit(name: str) -> str:
     name : str
         A column name, e.g. ``"kept.et_along_per_rev"`` (gives ``"m/period"``).
     """
-    units = _units()
-    if name in units:
-        return units[name]
-    return _axis_unit(name)
-
-
-# Units of grid axes, from the scenario file's field names (the unit is in the name).
-_AXIS_SUFFIXES = (
-    ("_deg_per_day", "deg/day"),
-    ("_deg_per_rev", "deg/rev"),
-    ("_deg", "deg"),
-    ("_days", "days"),
-    ("_periods", "periods"),
-    ("_revs", "revolutions"),
-    ("_jd", "days"),
-    ("_m", "m"),
-    ("_s", "s"),
-)
-_AXIS_FIELDS = {
-    "area_to_mass": "m^2/kg",
-    "solar_pressure": "N/m^2",
-    "mu": "m^3/s^2",
-    "radius": "m",
-    "usage_weight": "m^2",
-}
-
-
-def _axis_unit(name: str) -> str:
-    """The unit of a grid axis: the derived ``dinc_deg`` [deg] and ``radius_m`` [m], or a
-    dotted scenario field, whose unit is in its name (``deputy.inc_deg``: deg) or known
-    (``sail.area_to_mass``: m^2/kg); ``"-"`` otherwise."""
-    field = name.rpartition(".")[2]
-    if field in _AXIS_FIELDS:
-        return _AXIS_FIELDS[field]
-    for suffix, unit in _AXIS_SUFFIXES:
-        if field.endswith(suffix):
-            return unit
-    return "-"
+    return _native.sweep_column_unit(name)
 
 
 @dataclass(frozen=True)
@@ -401,7 +353,7 @@ def _max_points(base: Scenario) -> int:
     value = limits.get("max_grid_points") if isinstance(limits, Mapping) else None
     if isinstance(value, int) and value > 0:
         return value
-    return int(json.loads(_native.default_limits())["max_grid_points"])
+    return int(_native.default_limits()["max_grid_points"])
 
 
 def _check_points(where: str, sizes: Sequence[int], limit: int) -> None:

@@ -36,7 +36,8 @@
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
-    DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, ZeroConeT,
+    DefaultSettingsBuilder, DefaultSettingsBuilderError, DefaultSolver, IPSolver, NonnegativeConeT,
+    SolverError, SolverStatus, ZeroConeT,
 };
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -44,9 +45,12 @@ use std::f64::consts::{FRAC_PI_2, TAU};
 
 use crate::control::design::SUN_NORMAL_MIN;
 use crate::control::maintain::j2_mean_drift;
-use crate::control::planner::{PlannerSettings, SailLimits, SunPath, candidates, weights};
+use crate::control::planner::{
+    PlanError, PlannerSettings, SailLimits, SunPath, candidates, weights,
+};
 use crate::environment::body::Body;
 use crate::environment::shadow::ShadowModel;
+use crate::environment::shared_error::Shared;
 use crate::environment::sun::{analytic_sun, julian_date};
 use crate::forces::attitude::Attitude;
 use crate::orbit::elements::{ElementsError, OrbitElements};
@@ -271,6 +275,15 @@ pub enum RequirementError {
         /// The elements' error.
         source: ElementsError,
     },
+    /// The planner's settings are refused for a reason other than a field's value.
+    #[error(transparent)]
+    Planner(PlanError),
+    /// Clarabel refused the LP's settings.
+    #[error("the requirement LP's settings are refused: {0}")]
+    LpSettings(Shared<DefaultSettingsBuilderError>),
+    /// Clarabel refused the LP's data.
+    #[error("the requirement LP could not be set up: {0}")]
+    Setup(Shared<SolverError>),
     /// The LP solver stopped without a solution or a certificate of infeasibility.
     #[error(
         "the requirement LP stopped with status {status}: loosen `tolerance` or use fewer bins"
@@ -346,18 +359,14 @@ fn validate(
         return Err(invalid("tolerance", t, "must be in (0, 1)"));
     }
     let p = &settings.planner;
-    if !(4..=720).contains(&p.bins) {
-        return Err(invalid("bins", p.bins as f64, "must be in [4, 720]"));
-    }
-    if !(p.max_tilt.is_finite() && (0.0..FRAC_PI_2).contains(&p.max_tilt)) {
-        return Err(invalid("max_tilt", p.max_tilt, "must be in [0, pi/2) rad"));
-    }
-    if p.tilts > 30 {
-        return Err(invalid("tilts", p.tilts as f64, "must be at most 30"));
-    }
-    if p.azimuths > 72 {
-        return Err(invalid("azimuths", p.azimuths as f64, "must be at most 72"));
-    }
+    p.validate().map_err(|e| match e {
+        PlanError::Invalid {
+            field,
+            value,
+            requirement,
+        } => invalid(field, value, requirement),
+        other => RequirementError::Planner(other),
+    })?;
     if crate::environment::limits::Limits::default()
         .check_planner("bins", p.bins, p.tilts, p.azimuths)
         .is_err()
@@ -493,15 +502,9 @@ fn min_peak(
         // m²/kg): refinement only triples the time, and the paper case's A/m0 agrees to 1e-10.
         .iterative_refinement_enable(false)
         .build()
-        .map_err(|e| RequirementError::Solver {
-            status: format!("{e:?}"),
-        })?;
-    let mut solver =
-        DefaultSolver::new(&p_csc, &q, &a_csc, &bvec, &cones, lp_settings).map_err(|e| {
-            RequirementError::Solver {
-                status: format!("{e:?}"),
-            }
-        })?;
+        .map_err(|e| RequirementError::LpSettings(Shared::new(e)))?;
+    let mut solver = DefaultSolver::new(&p_csc, &q, &a_csc, &bvec, &cones, lp_settings)
+        .map_err(|e| RequirementError::Setup(Shared::new(e)))?;
     solver.solve();
     match solver.solution.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => {

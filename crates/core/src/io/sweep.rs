@@ -20,7 +20,7 @@ use std::time::Instant;
 
 use crate::dynamics::batch::{PoolError, in_pool};
 use crate::forces::attitude::Attitude;
-use crate::io::scenario::{MaintainFile, Scenario, ScenarioError};
+use crate::io::scenario::{MaintainFile, Scenario, ScenarioError, parse_error};
 use crate::simulation::formation::{
     Formation, Run, RunSpec, Strategy, Trajectory, col, compare, simulate_runs,
 };
@@ -49,7 +49,7 @@ pub struct Grid {
 
 fn set_path(v: &mut Value, path: &str, x: f64) -> Result<(), ScenarioError> {
     let bad = |why: &str| ScenarioError::Invalid {
-        field: path.to_string(),
+        field: path.into(),
         value: x.to_string(),
         requirement: why.to_string(),
     };
@@ -110,7 +110,7 @@ impl Grid {
         let sizes: Vec<usize> = self.axes.iter().map(|a| a.values.len()).collect();
         self.base.limits.check_points("axes", &sizes)?;
         let mut base =
-            serde_json::to_value(&self.base).map_err(|e| ScenarioError::Parse(e.to_string()))?;
+            serde_json::to_value(&self.base).map_err(|e| parse_error("grid", String::new(), e))?;
         // A Sun longitude and (13a) are exclusive in a scenario, and the paper's base takes th
         // from (13a): an axis over the longitude means "this longitude, not (13a)'s".
         if self
@@ -148,11 +148,11 @@ impl Grid {
                 set_path(&mut v, "deputy.inc_deg", ci + d)?;
             }
             let s: Scenario = serde_path_to_error::deserialize(v).map_err(|e| {
-                ScenarioError::Parse(format!(
-                    "grid point {idx}: field `{}`: {}",
-                    e.path(),
-                    e.inner()
-                ))
+                parse_error(
+                    &format!("grid point {idx}"),
+                    e.path().to_string(),
+                    e.into_inner(),
+                )
             })?;
             out.push(s);
         }
@@ -406,6 +406,59 @@ pub const HELD: &str = "held";
 /// `reason_code` of a closed loop that exceeded the limit while the planner reported no limit
 /// up to then.
 pub const NO_LIMIT_REPORTED: &str = "no_limit_reported";
+
+/// Units of grid axes named by their field's suffix, first match wins.
+const AXIS_SUFFIX_UNITS: [(&str, &str); 9] = [
+    ("_deg_per_day", "deg/day"),
+    ("_deg_per_rev", "deg/rev"),
+    ("_deg", "deg"),
+    ("_days", "days"),
+    ("_periods", "periods"),
+    ("_revs", "revolutions"),
+    ("_jd", "days"),
+    ("_m", "m"),
+    ("_s", "s"),
+];
+
+/// Units of grid axes whose field name does not carry one.
+const AXIS_FIELD_UNITS: [(&str, &str); 5] = [
+    ("area_to_mass", "m^2/kg"),
+    ("solar_pressure", "N/m^2"),
+    ("mu", "m^3/s^2"),
+    ("radius", "m"),
+    ("usage_weight", "m^2"),
+];
+
+/// The unit of a sweep column: a design column, `wall_time` [s], `<strategy>.<column>` for a
+/// strategy column (with a closed loop's [`LOOP_COLUMNS`] and `reason_code`), or a grid axis (the derived `dinc_deg` and `radius_m`, or a dotted scenario
+/// field, whose unit is in its name, `deputy.inc_deg`: deg, or known, `sail.area_to_mass`:
+/// m^2/kg); `"-"` when dimensionless or unknown.
+pub fn column_unit(name: &str) -> &'static str {
+    if let Some(k) = DESIGN_COLUMNS.iter().position(|c| *c == name) {
+        return DESIGN_UNITS[k];
+    }
+    if name == "wall_time" {
+        return "s";
+    }
+    if let Some((strategy, column)) = name.split_once('.')
+        && let Ok(s) = strategy.parse::<SweepStrategy>()
+    {
+        if let Some((_, unit)) = strategy_block(s).find(|(c, _)| *c == column) {
+            return unit;
+        }
+        if s.is_loop() && column == REASON_CODE {
+            return "-";
+        }
+    }
+    let field = name.rsplit('.').next().unwrap_or(name);
+    if let Some((_, unit)) = AXIS_FIELD_UNITS.iter().find(|(f, _)| *f == field) {
+        return unit;
+    }
+    AXIS_SUFFIX_UNITS
+        .iter()
+        .find(|(suffix, _)| field.ends_with(suffix))
+        .map_or("-", |(_, unit)| unit)
+}
 
 /// One row of a sweep.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -851,6 +904,27 @@ pub fn sweep(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn column_units_follow_the_names() {
+        // The units the row's definition gives (SweepRow::values): the design's A/m0 in
+        // m^2/kg, drifts per period in metres, times in seconds, axes from their field names.
+        assert_eq!(column_unit("required_area_to_mass"), "m^2/kg");
+        assert_eq!(column_unit("kept.et_along_per_rev"), "m/period");
+        assert_eq!(column_unit("no_sail.first_eclipse"), "s");
+        assert_eq!(column_unit("wall_time"), "s");
+        assert_eq!(column_unit("deputy.inc_deg"), "deg");
+        assert_eq!(column_unit("sun.rate_deg_per_day"), "deg/day");
+        assert_eq!(column_unit("sail.area_to_mass"), "m^2/kg");
+        assert_eq!(column_unit("radius_m"), "m");
+        assert_eq!(column_unit("bogus.et_along_per_rev"), "-");
+        assert_eq!(column_unit("maintain.tilts"), "-");
+        assert_eq!(column_unit("maintain.tau_revs"), "revolutions");
+        assert_eq!(column_unit("maintain_reflective.held_days"), "days");
+        assert_eq!(column_unit("maintain.max_area_to_mass"), "m^2/kg");
+        assert_eq!(column_unit("maintain_black.reason_code"), "-");
+        assert_eq!(column_unit("maintain_black.et_max_deviation"), "m");
+    }
 
     #[test]
     fn grid_expands_last_axis_fastest_with_derived_axes() {
