@@ -148,3 +148,39 @@ def test_formats_and_dpi_are_checked(
     assert files and all(f.suffix == ".pdf" and f.read_bytes()[:5] == b"%PDF-" for f in files)
     with pytest.raises(ValueError, match="format = 'gif' is invalid"):
         plotting.save_figures(paper_result, out, fmt="gif")
+
+
+def test_figures_drawn_in_processes_equal_those_drawn_here(
+    paper_result: sailform.SimulationResult,
+    tmp_path: pytest.TempPathFactory,
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # The same figures, drawn serially in this process and (where the platform allows) in
+    # forked processes, are the same files byte for byte; progress counts every figure.
+    from pathlib import Path
+
+    base = Path(str(tmp_path))
+    seen: dict[str, list[tuple[int, int]]] = {"serial": [], "forked": []}
+    monkeypatch.setenv("SAILFORM_FIGURE_PROCESSES", "0")
+    serial = plotting.save_figures(
+        paper_result,
+        base / "serial",
+        paper_names=True,
+        dpi=40,
+        progress=lambda d, t: seen["serial"].append((d, t)),
+    )
+    monkeypatch.delenv("SAILFORM_FIGURE_PROCESSES")
+    forked = plotting.save_figures(
+        paper_result,
+        base / "forked",
+        paper_names=True,
+        dpi=40,
+        progress=lambda d, t: seen["forked"].append((d, t)),
+    )
+    assert [p.name for p in serial] == [p.name for p in forked]
+    for a, b in zip(serial, forked, strict=True):
+        assert a.read_bytes() == b.read_bytes(), a.name
+    n = len(serial)
+    for calls in seen.values():
+        assert [d for d, _ in calls] == list(range(1, n + 1))
+        assert all(t == n for _, t in calls)

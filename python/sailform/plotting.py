@@ -1503,20 +1503,16 @@ def save_maintain_figures(
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     ran = [(label, o) for label, o in result.outcomes.items() if o.ran]
-    total = len(ran) + 1
-    written: list[Path] = []
     name = _plain_text(result.name or "scenario")
+    jobs: list[_Job] = []
     for label, o in ran:
-        fig = figure_maintain_outcome(o, title=f"{name}, {label}")
-        written.append(save_figure(fig, out / f"{label}.{ext}", dpi=dpi))
-        if progress is not None:
-            progress(len(written), total)
-    written.append(
-        save_figure(figure_maintain_comparison(result), out / f"comparison.{ext}", dpi=dpi)
-    )
-    if progress is not None:
-        progress(total, total)
-    return written
+
+        def one(o: StrategyOutcome = o, label: str = label) -> Figure:
+            return figure_maintain_outcome(o, title=f"{name}, {label}")
+
+        jobs.append((out / f"{label}.{ext}", one))
+    jobs.append((out / f"comparison.{ext}", lambda: figure_maintain_comparison(result)))
+    return _draw_all(jobs, dpi, progress)
 
 
 REAL_SAIL_LEVELS: tuple[float, ...] = (0.5, 1.0, 2.5)
