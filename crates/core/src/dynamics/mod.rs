@@ -782,9 +782,9 @@ pub fn propagate_cowell_nystrom(
     el0.validate()?;
     let y0 = el0.to_state(body.mu);
     let mut solver = Solver::nystrom(*settings, t0, y0)?;
-    let mut f = |_t: f64, y: &Vector6| {
+    let mut f = |_t: f64, y: &State| {
         let a = gravity_j2(body, j2, &Vector3::new(y[0], y[1], y[2]));
-        Vector6::new(y[3], y[4], y[5], a.x, a.y, a.z)
+        State::new(y[3], y[4], y[5], a.x, a.y, a.z)
     };
     while solver.x() < t_end {
         let step = solver.step(&mut f, t_end)?;
