@@ -120,7 +120,17 @@ def sweep(
     strategies: list[str],
     progress: Callable[[int, int], object] | None = None,
     time_limit: float | None = None,
-) -> tuple[list[str], _F64Array, _I64Array, list[str | None], _F64Array, bool]: ...
+    limit_m: float | None = None,
+) -> tuple[
+    list[str],
+    _F64Array,
+    _I64Array,
+    list[str | None],
+    _F64Array,
+    bool,
+    list[str],
+    list[list[str]],
+]: ...
 def default_limits() -> dict[str, Any]: ...
 def expand_grid(grid_json: str) -> list[str]: ...
 def propagate(

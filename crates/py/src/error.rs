@@ -210,7 +210,9 @@ pub fn to_py_err(err: impl Into<CoreError>) -> PyErr {
         }
         C::Formation(F::Interrupted { .. }) => PyKeyboardInterrupt::new_err(msg),
         C::Propagation(_) => IntegrationError::new_err(msg),
-        C::Sweep(SweepError::TimeLimit { .. }) => PyValueError::new_err(msg),
+        C::Sweep(SweepError::TimeLimit { .. } | SweepError::Limit { .. }) => {
+            PyValueError::new_err(msg)
+        }
         C::Sweep(_) => PyRuntimeError::new_err(msg),
         C::Requirement(RequirementError::Invalid { .. } | RequirementError::Planner(_)) => {
             PyValueError::new_err(msg)
