@@ -3,6 +3,7 @@
 //! dynamics and the averaged theory; below the simulation.
 
 pub mod design;
+mod fractions;
 pub mod maintain;
 pub mod planner;
 pub mod policy;

@@ -826,11 +826,14 @@ impl Corrected<'_> {
         let nb = settings.bins;
         let mut goal = *target;
         let mut pass = 0;
+        let mut best: Option<(f64, Solved)> = None;
+        let mut mask = active.to_vec();
+        let mut cur_cols = used_cols.to_vec();
         loop {
             let (xu, status) =
-                solve_polished(used_cols, nb, wts, &goal, settings, sail.area_to_mass)?;
+                solve_polished(&cur_cols, nb, wts, &goal, settings, sail.area_to_mass)?;
             let mut it = xu.iter();
-            let x: Vec<f64> = active
+            let x: Vec<f64> = mask
                 .iter()
                 .map(|a| {
                     if *a {
@@ -861,11 +864,43 @@ impl Corrected<'_> {
                 }
             }
             pass += 1;
-            if pass == 3 || status.status == PlanStatus::QpFailed {
-                return Ok((x, status, arcs, duty, eff, exact));
+            // The pass whose exact change is nearest the target is kept: where the optimum is
+            // not unique, a corrected target can land on a different profile, whose own
+            // correction the last pass has not seen. Converged when the exact change is
+            // within 0.1 mm (weighted) of the target on every element, or after eight passes.
+            let off = (0..5)
+                .map(|e| (wts[e] * (exact[e] - target[e])).abs())
+                .fold(0.0, f64::max);
+            let miss: f64 = (0..5)
+                .map(|e| (wts[e] * (exact[e] - target[e])).powi(2))
+                .sum();
+            let failed = status.status == PlanStatus::QpFailed;
+            let used: Vec<bool> = x.iter().map(|v| *v > 0.0).collect();
+            if best.as_ref().is_none_or(|b| miss < b.0) {
+                best = Some((miss, (x, status, arcs, duty, eff, exact)));
+            }
+            if pass == 8 || off < 1e-4 || failed {
+                return Ok(best.expect("set above").1);
             }
             for e in 0..5 {
                 goal[e] += target[e] - exact[e];
+            }
+            if pass == 1 {
+                // The corrections re-solve on the columns the first pass flies: a fraction
+                // split between two normals in a bin flies them one after the other, not
+                // each centred, so the bins' linear model is off at first order in the bin
+                // width there, and the correction is only valid for that profile. Free to
+                // use other columns, a corrected target lands on another profile, whose own
+                // error the correction has not seen (measured: plans off by 0.5 m of a).
+                if used.iter().any(|u| *u) {
+                    mask = used;
+                    cur_cols = cols
+                        .iter()
+                        .zip(&mask)
+                        .filter(|(_, m)| **m)
+                        .map(|(c, _)| *c)
+                        .collect();
+                }
             }
         }
     }
@@ -1059,6 +1094,11 @@ fn solve_polished(
     if status.status == PlanStatus::QpFailed {
         return Ok((x, status));
     }
+    let near_bound = |v: f64| (v > 0.0 && v < 1e-3) || (v > 1.0 - 1e-3 && v < 1.0);
+    if !x.iter().any(|v| near_bound(*v)) {
+        // A clean solution (the dual solver's exact zeros and full bins): nothing to polish.
+        return Ok((x, status));
+    }
     let fixed: Vec<Option<f64>> = x
         .iter()
         .map(|&v| {
@@ -1155,6 +1195,18 @@ fn solve_fractions(
             }
         }
         let w: [f64; 5] = std::array::from_fn(|e| wts[e] / scale);
+        let b_scaled: [f64; 5] = std::array::from_fn(|e| {
+            (wts[e] * target[e]).clamp(-2.0 * reach[e], 2.0 * reach[e]) / scale
+        });
+        if let Some(xs) = solve_in_dual(cols, nb, capacity, &w, &b_scaled, settings, scale) {
+            return Ok((
+                xs,
+                QpEnd {
+                    status: PlanStatus::Solved,
+                    solver: "dual Newton".into(),
+                },
+            ));
+        }
         let nv = n + 5;
         let mut colptr = vec![0usize; n + 1];
         let mut rowval = Vec::with_capacity(5);
@@ -1215,6 +1267,39 @@ fn solve_fractions(
         }
     }
     Ok((x, status))
+}
+
+/// The fractions' QP solved in its dual ([`crate::control::fractions`]), on columns scaled by
+/// `w` with scaled target `b`; None when the columns are not grouped by bin or Newton's
+/// method does not converge (the caller falls back to Clarabel).
+fn solve_in_dual(
+    cols: &[(usize, usize, [f64; 5])],
+    nb: usize,
+    capacity: &[f64],
+    w: &[f64; 5],
+    b: &[f64; 5],
+    settings: &PlannerSettings,
+    scale: f64,
+) -> Option<Vec<f64>> {
+    let a: Vec<[f64; 5]> = cols
+        .iter()
+        .map(|(_, _, g)| std::array::from_fn(|e| w[e] * g[e]))
+        .collect();
+    let mut bins: Vec<(usize, usize, f64)> = Vec::with_capacity(nb);
+    for (j, (bin, _, _)) in cols.iter().enumerate() {
+        match bins.last_mut() {
+            Some(last) if cols[last.0].0 == *bin => last.1 = j + 1,
+            Some(_) if cols[j - 1].0 > *bin => return None,
+            _ => bins.push((j, j + 1, capacity[*bin])),
+        }
+    }
+    let problem = crate::control::fractions::Problem {
+        a: &a,
+        bins: &bins,
+        b: *b,
+        c: settings.usage_weight / (scale * scale),
+    };
+    crate::control::fractions::solve(&problem).map(|(x, _)| x)
 }
 
 /// Solves the fractions' QP with Clarabel: `Ok(Ok((x, status, text)))` with the first `n`

@@ -1,0 +1,311 @@
+//! The planner's per-revolution problem solved in its dual: five multipliers instead of one
+//! variable per (bin, normal) column.
+//!
+//! The planner asks for fractions x of its columns (bin, candidate normal) that minimise
+//!
+//! 1/2 |A x - b|² + c sum(x) + delta/2 |x|²   subject to  x >= 0,  sum over a bin's x <= cap_b,
+//!
+//! with A the weighted (and scaled) sensitivities, five rows, and delta a tiny regularisation
+//! that makes the problem strictly convex. Its Lagrange dual in the five multipliers lambda of
+//! z = A x - b is smooth and strongly convex (Boyd & Vandenberghe, *Convex Optimization*,
+//! ch. 5):
+//!
+//! phi(lambda) = 1/2 |lambda|² + lambda . b - sum_j (q_j x_j + delta/2 x_j²),
+//! q = c + A^T lambda,  x(lambda) = Proj_X(-q / delta),
+//!
+//! whose gradient is lambda - (A x(lambda) - b) and whose generalised Hessian is
+//! I + A J A^T / delta, with J the Jacobian of the projection onto the product of the bins'
+//! capped simplices (identity on the bin's positive fractions, minus their mean when the bin is
+//! full). A semismooth Newton method with a backtracking line search finds the minimiser in a
+//! few steps, each costing one pass over the columns and a 5 x 5 Cholesky solve; at the optimum
+//! z = lambda and x is the primal solution. The projection gives exact zeros and exactly full
+//! bins, so the profile needs no polish; a bin's fractions are spread over the columns that
+//! tie for the lowest reduced cost q_j, which is where the optimum is not unique.
+
+use nalgebra::{Matrix5, Vector5};
+
+/// The regularisation delta, in the problem's scaled units (columns of order 1): small
+/// enough that it moves the optimum's residual by well under a millimetre, large enough that
+/// the fractions, which move by (change of lambda) / delta, are resolved to 1e-7 at double
+/// precision.
+pub(crate) const DELTA: f64 = 1e-9;
+
+/// Newton iterations before giving up (the caller then falls back to an interior-point
+/// solver).
+const MAX_ITER: usize = 200;
+
+/// The columns of one problem, grouped by bin.
+pub(crate) struct Problem<'a> {
+    /// Scaled sensitivities, one per column.
+    pub a: &'a [[f64; 5]],
+    /// The column ranges of each bin: `bins[k] = (start, end, cap)`.
+    pub bins: &'a [(usize, usize, f64)],
+    /// Scaled target.
+    pub b: [f64; 5],
+    /// Price per unit fraction (the same for every column).
+    pub c: f64,
+}
+
+/// The fractions at `lambda` (written into `x`), and phi and its gradient there; also the
+/// generalised Hessian when `hess` is given.
+fn evaluate(
+    p: &Problem,
+    delta: f64,
+    lambda: &Vector5<f64>,
+    x: &mut [f64],
+    scratch: &mut Vec<f64>,
+    hess: Option<&mut Matrix5<f64>>,
+) -> (f64, Vector5<f64>) {
+    let mut ax = Vector5::zeros();
+    let mut inner = 0.0;
+    let mut h = Matrix5::identity();
+    let want_h = hess.is_some();
+    for &(s, e, cap) in p.bins {
+        // v_j = -q_j / delta; the projection onto {x >= 0, sum x <= cap}.
+        scratch.clear();
+        let mut pos_sum = 0.0;
+        for j in s..e {
+            let q = p.c + dot(&p.a[j], lambda);
+            let v = -q / delta;
+            x[j] = v;
+            if v > 0.0 {
+                pos_sum += v;
+                scratch.push(v);
+            }
+        }
+        let tau = if pos_sum <= cap {
+            0.0
+        } else {
+            // Largest tau with sum max(v - tau, 0) = cap (sort-based; a bin has few columns).
+            scratch.sort_unstable_by(|a, b| b.total_cmp(a));
+            let mut cum = 0.0;
+            let mut tau = 0.0;
+            for (k, v) in scratch.iter().enumerate() {
+                cum += v;
+                let t = (cum - cap) / (k + 1) as f64;
+                if k + 1 == scratch.len() || scratch[k + 1] <= t {
+                    tau = t;
+                    break;
+                }
+            }
+            tau
+        };
+        let full = pos_sum > cap;
+        let mut sum_a = Vector5::zeros();
+        let mut n_free = 0usize;
+        // v - tau loses the digits of v (of order 1 / delta): a full bin's fractions are
+        // rescaled to sum to its capacity exactly (one column alone is then exactly full).
+        let mut sum_x = 0.0;
+        if full {
+            for j in s..e {
+                sum_x += (x[j] - tau).max(0.0);
+            }
+        }
+        let rescale = if full && sum_x > 0.0 {
+            cap / sum_x
+        } else {
+            1.0
+        };
+        for j in s..e {
+            let v = x[j];
+            let xi = (v - tau).max(0.0) * rescale;
+            x[j] = xi;
+            if xi > 0.0 {
+                let q = -v * delta;
+                inner += q * xi + 0.5 * delta * xi * xi;
+                let aj = Vector5::from(p.a[j]);
+                ax += aj * xi;
+                if want_h {
+                    h += aj * aj.transpose() / delta;
+                    sum_a += aj;
+                    n_free += 1;
+                }
+            }
+        }
+        if want_h && full && n_free > 0 {
+            h -= sum_a * sum_a.transpose() / (delta * n_free as f64);
+        }
+    }
+    let bv = Vector5::from(p.b);
+    let phi = 0.5 * lambda.norm_squared() + lambda.dot(&bv) - inner;
+    if let Some(out) = hess {
+        *out = h;
+    }
+    (phi, lambda + bv - ax)
+}
+
+fn dot(a: &[f64; 5], l: &Vector5<f64>) -> f64 {
+    a[0] * l[0] + a[1] * l[1] + a[2] * l[2] + a[3] * l[3] + a[4] * l[4]
+}
+
+/// Newton's method for one delta from `lambda`; the number of iterations, or None.
+fn newton(
+    p: &Problem,
+    delta: f64,
+    lambda: &mut Vector5<f64>,
+    x: &mut [f64],
+    trial: &mut [f64],
+    scratch: &mut Vec<f64>,
+    tol: f64,
+) -> Option<usize> {
+    let mut h = Matrix5::zeros();
+    let (mut phi, mut g) = evaluate(p, delta, lambda, x, scratch, Some(&mut h));
+    for it in 0..MAX_ITER {
+        if g.norm() <= tol {
+            return Some(it);
+        }
+        let d = h.cholesky()?.solve(&(-g));
+        let slope = g.dot(&d);
+        if !(slope < 0.0) {
+            return None;
+        }
+        let mut t = 1.0;
+        let mut accepted = false;
+        for _ in 0..40 {
+            let cand = *lambda + d * t;
+            let (phi_c, _) = evaluate(p, delta, &cand, trial, scratch, None);
+            // Armijo, with room for round-off once phi has converged to its last digits.
+            if phi_c <= phi + 1e-4 * t * slope + 1e-15 * (1.0 + phi.abs()) {
+                *lambda = cand;
+                accepted = true;
+                break;
+            }
+            t *= 0.5;
+        }
+        if !accepted {
+            return None;
+        }
+        (phi, g) = evaluate(p, delta, lambda, x, scratch, Some(&mut h));
+    }
+    None
+}
+
+/// The fractions minimising the problem, and the multipliers at the optimum; None if
+/// Newton's method does not converge.
+///
+/// Newton's method on phi takes tiny steps when delta is tiny and far from the optimum (the
+/// Hessian at a point is stiff in directions where the active set is about to change), so
+/// delta is lowered from 1 to [`DELTA`] by factors of 10, each solve starting from the last
+/// one's multipliers (a continuation); each stage then needs a few steps.
+pub(crate) fn solve(p: &Problem) -> Option<(Vec<f64>, [f64; 5])> {
+    let n = p.a.len();
+    let mut x = vec![0.0; n];
+    let mut trial = vec![0.0; n];
+    let mut scratch = Vec::with_capacity(64);
+    let bv = Vector5::from(p.b);
+    let mut lambda = -bv;
+    // The fractions move by (change of lambda) / delta, so at double precision the gradient
+    // lambda - (A x - b) is resolved to about 1e-16 / delta (measured: it stalls at 5e-10).
+    let tol = 1e-8 * (1.0 + bv.norm());
+    let mut delta = 1.0;
+    loop {
+        let stage_tol = if delta <= DELTA {
+            tol
+        } else {
+            1e-6 * (1.0 + bv.norm())
+        };
+        newton(
+            p,
+            delta,
+            &mut lambda,
+            &mut x,
+            &mut trial,
+            &mut scratch,
+            stage_tol,
+        )?;
+        if delta <= DELTA {
+            return Some((x, lambda.into()));
+        }
+        delta = if delta * 0.1 < 1.5 * DELTA {
+            DELTA
+        } else {
+            delta * 0.1
+        };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A brute-force check on a tiny problem: two bins of two columns in 5 rows; the optimum
+    /// found by projected gradient descent run to convergence (an independent method).
+    #[test]
+    fn matches_projected_gradient_on_a_small_problem() {
+        let a = [
+            [1.0, 0.2, 0.0, 0.1, 0.0],
+            [0.3, 1.0, 0.2, 0.0, 0.0],
+            [0.0, 0.1, 1.0, 0.3, 0.2],
+            [0.2, 0.0, 0.4, 1.0, 0.1],
+        ];
+        let bins = [(0, 2, 1.0), (2, 4, 0.7)];
+        for b in [
+            [0.5, 0.4, 0.3, 0.2, 0.1],
+            [3.0, 3.0, 3.0, 3.0, 3.0],
+            [-1.0, 0.2, 0.3, -0.2, 0.0],
+        ] {
+            let p = Problem {
+                a: &a,
+                bins: &bins,
+                b,
+                c: 1e-3,
+            };
+            let (x, _) = solve(&p).unwrap();
+            // Projected gradient with a step 1 / L.
+            let mut y = vec![0.0; 4];
+            let obj = |y: &[f64]| {
+                let mut z = [0.0; 5];
+                for (j, yj) in y.iter().enumerate() {
+                    for e in 0..5 {
+                        z[e] += a[j][e] * yj;
+                    }
+                }
+                let r: f64 = (0..5).map(|e| (z[e] - b[e]).powi(2)).sum();
+                0.5 * r + 1e-3 * y.iter().sum::<f64>()
+            };
+            for _ in 0..200_000 {
+                let mut z = [0.0; 5];
+                for (j, yj) in y.iter().enumerate() {
+                    for e in 0..5 {
+                        z[e] += a[j][e] * yj;
+                    }
+                }
+                let grad: Vec<f64> = (0..4)
+                    .map(|j| (0..5).map(|e| a[j][e] * (z[e] - b[e])).sum::<f64>() + 1e-3)
+                    .collect();
+                for &(s, e, cap) in &bins {
+                    let mut v: Vec<f64> = (s..e).map(|j| y[j] - 0.2 * grad[j]).collect();
+                    for vi in &mut v {
+                        *vi = vi.max(0.0);
+                    }
+                    let sum: f64 = v.iter().sum();
+                    if sum > cap {
+                        // Bisection for tau.
+                        let (mut lo, mut hi) = (0.0, v.iter().cloned().fold(0.0, f64::max));
+                        for _ in 0..100 {
+                            let m = 0.5 * (lo + hi);
+                            let s2: f64 = v.iter().map(|vi| (vi - m).max(0.0)).sum();
+                            if s2 > cap { lo = m } else { hi = m }
+                        }
+                        for vi in &mut v {
+                            *vi = (*vi - hi).max(0.0);
+                        }
+                    }
+                    for (k, j) in (s..e).enumerate() {
+                        y[j] = v[k];
+                    }
+                }
+            }
+            assert!(
+                (obj(&x) - obj(&y)).abs() < 1e-8,
+                "{b:?}: {} vs {} {x:?} {y:?}",
+                obj(&x),
+                obj(&y)
+            );
+            for &(s, e, cap) in &bins {
+                assert!(x[s..e].iter().all(|v| *v >= 0.0));
+                assert!(x[s..e].iter().sum::<f64>() <= cap + 1e-12);
+            }
+        }
+    }
+}
