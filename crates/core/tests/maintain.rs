@@ -63,7 +63,10 @@ fn the_observer_keeps_the_equal_time_separation_on_its_designed_orbit() {
             .fold(0.0, f64::max)
     };
     let (none, with, bare) = (worst(0), worst(1), worst(2));
-    assert!(with < 1.1 * bare + 1.0, "observer {with} m vs none {bare} m");
+    assert!(
+        with < 1.1 * bare + 1.0,
+        "observer {with} m vs none {bare} m"
+    );
     // The 50 m bound, with the no-sail drift (kilometres) for scale.
     assert!(with < 50.0 && none > 1000.0, "{with} m, no sail {none} m");
 }

@@ -187,41 +187,50 @@ fn newton(
 /// Hessian at a point is stiff in directions where the active set is about to change), so
 /// delta is lowered from 1 to [`DELTA`] by factors of 10, each solve starting from the last
 /// one's multipliers (a continuation); each stage then needs a few steps.
-pub(crate) fn solve(p: &Problem) -> Option<(Vec<f64>, [f64; 5])> {
+pub(crate) fn solve(p: &Problem, warm: Option<[f64; 5]>) -> Option<(Vec<f64>, [f64; 5])> {
     let n = p.a.len();
     let mut x = vec![0.0; n];
     let mut trial = vec![0.0; n];
     let mut scratch = Vec::with_capacity(64);
     let bv = Vector5::from(p.b);
-    let mut lambda = -bv;
     // The fractions move by (change of lambda) / delta, so at double precision the gradient
     // lambda - (A x - b) is resolved to about 1e-16 / delta (measured: it stalls at 5e-10).
     let tol = 1e-8 * (1.0 + bv.norm());
-    let mut delta = 1.0;
-    loop {
-        let stage_tol = if delta <= DELTA {
-            tol
-        } else {
-            1e-6 * (1.0 + bv.norm())
-        };
-        newton(
-            p,
-            delta,
-            &mut lambda,
-            &mut x,
-            &mut trial,
-            &mut scratch,
-            stage_tol,
-        )?;
-        if delta <= DELTA {
-            return Some((x, lambda.into()));
+    let run = |start: Vector5<f64>,
+               mut delta: f64,
+               x: &mut [f64],
+               trial: &mut [f64],
+               scratch: &mut Vec<f64>|
+     -> Option<Vector5<f64>> {
+        let mut lambda = start;
+        loop {
+            let stage_tol = if delta <= DELTA {
+                tol
+            } else {
+                1e-6 * (1.0 + bv.norm())
+            };
+            newton(p, delta, &mut lambda, x, trial, scratch, stage_tol)?;
+            if delta <= DELTA {
+                return Some(lambda);
+            }
+            delta = if delta * 0.1 < 1.5 * DELTA {
+                DELTA
+            } else {
+                delta * 0.1
+            };
         }
-        delta = if delta * 0.1 < 1.5 * DELTA {
-            DELTA
-        } else {
-            delta * 0.1
-        };
+    };
+    // From multipliers near the answer (the last solve's), the last stages suffice.
+    if let Some(w) = warm {
+        let w = Vector5::from(w);
+        if w.iter().all(|v| v.is_finite())
+            && let Some(l) = run(w, 1e3 * DELTA, &mut x, &mut trial, &mut scratch)
+        {
+            return Some((x, l.into()));
+        }
     }
+    let l = run(-bv, 1.0, &mut x, &mut trial, &mut scratch)?;
+    Some((x, l.into()))
 }
 
 #[cfg(test)]
@@ -250,7 +259,8 @@ mod tests {
                 b,
                 c: 1e-3,
             };
-            let (x, _) = solve(&p).unwrap();
+            let (x, _) = solve(&p, None).unwrap();
+            let (xw, _) = solve(&p, Some([0.1; 5])).unwrap();
             // Projected gradient with a step 1 / L.
             let mut y = vec![0.0; 4];
             let obj = |y: &[f64]| {
@@ -302,6 +312,8 @@ mod tests {
                 obj(&x),
                 obj(&y)
             );
+            // From other multipliers (a warm start) to the same optimum.
+            assert!((obj(&xw) - obj(&x)).abs() < 1e-9);
             for &(s, e, cap) in &bins {
                 assert!(x[s..e].iter().all(|v| *v >= 0.0));
                 assert!(x[s..e].iter().sum::<f64>() <= cap + 1e-12);

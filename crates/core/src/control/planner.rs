@@ -828,10 +828,19 @@ impl Corrected<'_> {
         let mut pass = 0;
         let mut best: Option<(f64, Solved)> = None;
         let mut mask = active.to_vec();
+        // The dual multipliers [m] of the last solve: each pass starts from the last one's.
+        let mut warm: Option<[f64; 5]> = None;
         let mut cur_cols = used_cols.to_vec();
         loop {
-            let (xu, status) =
-                solve_polished(&cur_cols, nb, wts, &goal, settings, sail.area_to_mass)?;
+            let (xu, status) = solve_polished(
+                &cur_cols,
+                nb,
+                wts,
+                &goal,
+                settings,
+                sail.area_to_mass,
+                &mut warm,
+            )?;
             let mut it = xu.iter();
             let x: Vec<f64> = mask
                 .iter()
@@ -1088,9 +1097,11 @@ fn solve_polished(
     target: &[f64; 5],
     settings: &PlannerSettings,
     area_to_mass: f64,
+    warm: &mut Option<[f64; 5]>,
 ) -> Result<(Vec<f64>, QpEnd), PlanError> {
     let ones = vec![1.0; nb];
-    let (mut x, status) = solve_fractions(cols, nb, &ones, wts, target, settings, area_to_mass)?;
+    let (mut x, status) =
+        solve_fractions(cols, nb, &ones, wts, target, settings, area_to_mass, warm)?;
     if status.status == PlanStatus::QpFailed {
         return Ok((x, status));
     }
@@ -1132,7 +1143,16 @@ fn solve_polished(
     for c in &mut capacity {
         *c = c.max(0.0);
     }
-    let (xf, st) = solve_fractions(&free, nb, &capacity, wts, &rest, settings, area_to_mass)?;
+    let (xf, st) = solve_fractions(
+        &free,
+        nb,
+        &capacity,
+        wts,
+        &rest,
+        settings,
+        area_to_mass,
+        warm,
+    )?;
     if st.status == PlanStatus::QpFailed {
         // Keep the first solution, snapped.
         return Ok((x, status));
@@ -1163,6 +1183,7 @@ fn solve_fractions(
     target: &[f64; 5],
     settings: &PlannerSettings,
     area_to_mass: f64,
+    warm: &mut Option<[f64; 5]>,
 ) -> Result<(Vec<f64>, QpEnd), PlanError> {
     let n = cols.len();
     let mut x = vec![0.0; n];
@@ -1198,7 +1219,7 @@ fn solve_fractions(
         let b_scaled: [f64; 5] = std::array::from_fn(|e| {
             (wts[e] * target[e]).clamp(-2.0 * reach[e], 2.0 * reach[e]) / scale
         });
-        if let Some(xs) = solve_in_dual(cols, nb, capacity, &w, &b_scaled, settings, scale) {
+        if let Some(xs) = solve_in_dual(cols, nb, capacity, &w, &b_scaled, settings, scale, warm) {
             return Ok((
                 xs,
                 QpEnd {
@@ -1280,6 +1301,7 @@ fn solve_in_dual(
     b: &[f64; 5],
     settings: &PlannerSettings,
     scale: f64,
+    warm: &mut Option<[f64; 5]>,
 ) -> Option<Vec<f64>> {
     let a: Vec<[f64; 5]> = cols
         .iter()
@@ -1299,7 +1321,10 @@ fn solve_in_dual(
         b: *b,
         c: settings.usage_weight / (scale * scale),
     };
-    crate::control::fractions::solve(&problem).map(|(x, _)| x)
+    let start = warm.map(|l| l.map(|v| v / scale));
+    let (x, lambda) = crate::control::fractions::solve(&problem, start)?;
+    *warm = Some(lambda.map(|v| v * scale));
+    Some(x)
 }
 
 /// Solves the fractions' QP with Clarabel: `Ok(Ok((x, status, text)))` with the first `n`
