@@ -950,8 +950,8 @@ def _suffix(fmt: str) -> str:
 
 
 PNG_COMPRESS_LEVEL = 1
-"""zlib level of written PNGs: 1 encodes several times faster than the default 6 for files
-about a quarter larger (the pixels are the same)."""
+"""zlib level of written PNGs: against the default 6, a figure such as Fig. 6 at 150 dpi
+saves in about 15 % less time for a file about 13 % larger (the pixels are the same)."""
 
 
 def save_figure(fig: Figure, path: str | os.PathLike[str], *, dpi: int = DEFAULT_DPI) -> Path:
