@@ -18,11 +18,12 @@ use serde_json::Value;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
+use crate::control::design::DesignReport;
 use crate::dynamics::batch::{PoolError, in_pool};
 use crate::forces::attitude::Attitude;
 use crate::io::scenario::{MaintainFile, Scenario, ScenarioError, parse_error};
 use crate::simulation::formation::{
-    Formation, Run, RunSpec, Strategy, Trajectory, col, compare, simulate_runs,
+    Comparison, Formation, Run, RunSpec, Strategy, Trajectory, col, compare, simulate_runs,
 };
 
 /// One axis of a grid: a scenario field (dotted path as in the file, e.g. `deputy.inc_deg`)
@@ -642,6 +643,60 @@ fn b2f(b: bool) -> f64 {
     if b { 1.0 } else { 0.0 }
 }
 
+/// The [`DESIGN_COLUMNS`] of a row.
+fn design_values(design: &DesignReport) -> [f64; 14] {
+    [
+        b2f(design.feasible),
+        design.required_area_to_mass,
+        design.sail_acceleration,
+        design.on_arc[0],
+        design.conditions.sun_normal_angle,
+        b2f(design.shadow_free),
+        design.sail_suffices.map_or(f64::NAN, b2f),
+        design.drift_no_sail.raan,
+        design.drift_with_sail.raan,
+        design.drift_sail.p,
+        design.drift_sail.q,
+        design.drift_sail.k,
+        design.along_track_equal_time_per_rev,
+        design.along_track_equal_u_no_sail_per_rev,
+    ]
+}
+
+/// The [`STRATEGY_COLUMNS`] of one run of a row, with the comparison `cmp` of its runs.
+fn strategy_values(run: &Run, cmp: &Comparison) -> [f64; 14] {
+    let m = &run.metrics;
+    let ratio = if run.strategy == "no_sail" {
+        cmp.j2_raan_ratio
+    } else {
+        cmp.sail_raan_ratio
+            .iter()
+            .find(|(s, _)| *s == run.strategy)
+            .and_then(|x| x.1)
+    };
+    let worse = cmp
+        .first_worse_than_no_sail
+        .iter()
+        .find(|(s, _)| *s == run.strategy)
+        .and_then(|x| x.1);
+    [
+        m.equal_time.mean_change_per_period[0],
+        m.equal_time.mean_change_per_period[1],
+        m.equal_time.mean_change_per_period[2],
+        m.equal_u.mean_change_per_period[0],
+        m.equal_u.mean_change_per_period[1],
+        m.equal_u.mean_change_per_period[2],
+        m.equal_time.max_deviation,
+        m.equal_u.max_deviation,
+        m.raan_drift_per_rev,
+        m.element_diff_change_per_rev[2],
+        ratio.unwrap_or(f64::NAN),
+        m.first_eclipse.unwrap_or(f64::NAN),
+        worse.unwrap_or(f64::NAN),
+        (m.chief_stats.n_evals + m.deputy_stats.n_evals) as f64,
+    ]
+}
+
 fn run_one(
     index: usize,
     scenario: &Scenario,
@@ -674,22 +729,7 @@ fn run_one(
         Err(e) => return fail(e.to_string()),
     };
     let mut values = Vec::with_capacity(width);
-    values.extend([
-        b2f(design.feasible),
-        design.required_area_to_mass,
-        design.sail_acceleration,
-        design.on_arc[0],
-        design.conditions.sun_normal_angle,
-        b2f(design.shadow_free),
-        design.sail_suffices.map_or(f64::NAN, b2f),
-        design.drift_no_sail.raan,
-        design.drift_with_sail.raan,
-        design.drift_sail.p,
-        design.drift_sail.q,
-        design.drift_sail.k,
-        design.along_track_equal_time_per_rev,
-        design.along_track_equal_u_no_sail_per_rev,
-    ]);
+    values.extend(design_values(&design));
     let specs: Result<Vec<RunSpec>, ScenarioError> = opts
         .strategies
         .iter()
@@ -735,36 +775,7 @@ fn run_one(
     let cmp = compare(&runs, f.samples_per_rev);
     let mut reason_codes = Vec::with_capacity(n_texts);
     for (run, strategy) in runs.iter().zip(&opts.strategies) {
-        let m = &run.metrics;
-        let ratio = if run.strategy == "no_sail" {
-            cmp.j2_raan_ratio
-        } else {
-            cmp.sail_raan_ratio
-                .iter()
-                .find(|(s, _)| *s == run.strategy)
-                .and_then(|x| x.1)
-        };
-        let worse = cmp
-            .first_worse_than_no_sail
-            .iter()
-            .find(|(s, _)| *s == run.strategy)
-            .and_then(|x| x.1);
-        values.extend([
-            m.equal_time.mean_change_per_period[0],
-            m.equal_time.mean_change_per_period[1],
-            m.equal_time.mean_change_per_period[2],
-            m.equal_u.mean_change_per_period[0],
-            m.equal_u.mean_change_per_period[1],
-            m.equal_u.mean_change_per_period[2],
-            m.equal_time.max_deviation,
-            m.equal_u.max_deviation,
-            m.raan_drift_per_rev,
-            m.element_diff_change_per_rev[2],
-            ratio.unwrap_or(f64::NAN),
-            m.first_eclipse.unwrap_or(f64::NAN),
-            worse.unwrap_or(f64::NAN),
-            (m.chief_stats.n_evals + m.deputy_stats.n_evals) as f64,
-        ]);
+        values.extend(strategy_values(run, &cmp));
         if strategy.is_loop() {
             let hold = Hold::of(run, f.samples_per_rev, f.duration, opts.limit_m);
             values.extend(hold.values);
