@@ -427,10 +427,14 @@ class MaintainResult:
 def _limit_code(limit: Mapping[str, Any]) -> str:
     """A planner limit's kind: its ``code``, with the element for a missed target."""
     code = str(limit["code"])
+    if "cause" in limit:
+        return f"{code}:{limit['cause']}"
     return f"{code}:{limit['channel']}" if "channel" in limit else code
 
 
-def _most_reported(history: SailHistory, until: float | None = None) -> tuple[str, int, int]:
+def _most_reported(
+    history: SailHistory, until: float | None = None, prefix: str = ""
+) -> tuple[str, int, int]:
     """The planner's explanation reported in the most revolutions up to time ``until`` [s]
     (all when None; at least the first), in its latest wording then, how many revolutions
     reported it and how many were counted; ("", 0, n) when there was none."""
@@ -442,7 +446,8 @@ def _most_reported(history: SailHistory, until: float | None = None) -> tuple[st
     for codes, texts in zip(history.limit_codes[:n], history.limits[:n], strict=True):
         # Each kind once per revolution, in the order reported (ties go to the first seen).
         for key in dict.fromkeys(codes):
-            counts[key] += 1
+            if key.startswith(prefix):
+                counts[key] += 1
         for key, t in zip(codes, texts, strict=True):
             latest[key] = t
     if not counts:
@@ -512,7 +517,11 @@ def _geometry_then(history: SailHistory, first: float | None, run: Run | None = 
 
 
 def _failure_cause(label: str, history: SailHistory, first: float | None) -> str:
-    text, k, n = _most_reported(history, first)
+    # A plan that missed its target (a shortfall) names the limit that set the failure;
+    # otherwise the explanation most often reported.
+    text, k, n = _most_reported(history, first, prefix="shortfall")
+    if not text:
+        text, k, n = _most_reported(history, first)
     if text:
         when = "" if first is None else " up to the first exceedance"
         return f"{text} (the planner's explanation in {k} of {n} revolutions{when})"

@@ -48,6 +48,10 @@ pub(crate) struct Problem<'a> {
 
 /// The fractions at `lambda` (written into `x`), and phi and its gradient there; also the
 /// generalised Hessian when `hess` is given.
+#[expect(
+    clippy::needless_range_loop,
+    reason = "a bin's columns and fractions are indexed together"
+)]
 fn evaluate(
     p: &Problem,
     delta: f64,
@@ -156,7 +160,7 @@ fn newton(
         }
         let d = h.cholesky()?.solve(&(-g));
         let slope = g.dot(&d);
-        if !(slope < 0.0) {
+        if slope.is_nan() || slope >= 0.0 {
             return None;
         }
         let mut t = 1.0;

@@ -135,6 +135,43 @@ impl std::fmt::Display for Channel {
     }
 }
 
+/// The smallest miss of a plan reported as a [`PlanLimit::Shortfall`] [m per revolution of
+/// weighted residual]: the loop's excursions of tens of metres grew from revolutions that
+/// missed by 0.5-1.5 m, and a 0.2 m miss in a alone takes a day (15 revolutions) to drift
+/// 3 m along-track.
+pub const SHORTFALL_M: f64 = 0.2;
+
+/// What kept a plan from its target ([`PlanLimit::Shortfall`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ShortfallCause {
+    /// Every lit bin is in use: the sail is too small.
+    SailTooSmall,
+    /// Every lit bin is in use and part of the orbit is in shadow.
+    Shadow,
+    /// Most of the on-time flies at the largest tilt (`max_tilt`): the cone of normals is too
+    /// narrow.
+    TiltLimit,
+    /// A black sail with the Sun off the orbit normal: its force is always along -S.
+    BlackSailCoupling,
+    /// The per-revolution slew limit narrowed the normals.
+    SlewLimit,
+}
+
+impl std::fmt::Display for ShortfallCause {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            ShortfallCause::SailTooSmall => "the sail is too small (every lit bin in use)",
+            ShortfallCause::Shadow => "shadow (every lit bin in use, part of the orbit dark)",
+            ShortfallCause::TiltLimit => "the tilt limit (most on-time at the largest tilt)",
+            ShortfallCause::BlackSailCoupling => {
+                "black-sail coupling (the force is along -S, the Sun off the normal)"
+            }
+            ShortfallCause::SlewLimit => "the slew limit (normals narrowed to fit the turns)",
+        })
+    }
+}
+
 /// Why a plan's residual is what it is: each limit has a snake_case `code` and its numbers;
 /// its [`Display`](std::fmt::Display) is the explanation in words.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -177,6 +214,21 @@ pub enum PlanLimit {
         achieved: f64,
         /// The miss in metres (weights W).
         residual_m: f64,
+    },
+    /// The plan misses its target by more than [`SHORTFALL_M`] metres per revolution (the
+    /// weighted residual's norm: for a, the along-track drift the miss adds in one
+    /// revolution), for the reason `cause`.
+    Shortfall {
+        /// The miss [m per revolution].
+        miss_m: f64,
+        /// Why the sail could not do more.
+        cause: ShortfallCause,
+        /// Fraction of the revolution the sail is on.
+        duty: f64,
+        /// Fraction of the revolution lit.
+        lit_fraction: f64,
+        /// Fraction of the on-time flown at the largest tilt.
+        at_max_tilt: f64,
     },
     /// The QP failed and the sail stays off.
     QpFailed {
@@ -236,6 +288,20 @@ impl std::fmt::Display for PlanLimit {
                 target,
                 achieved
             ),
+            PlanLimit::Shortfall {
+                miss_m,
+                cause,
+                duty,
+                lit_fraction,
+                at_max_tilt,
+            } => write!(
+                f,
+                "the plan misses by {miss_m:.2} m per revolution: {cause} (on {:.0}% of the \
+                 revolution, {:.0}% lit, {:.0}% of the on-time at the largest tilt)",
+                100.0 * duty,
+                100.0 * lit_fraction,
+                100.0 * at_max_tilt
+            ),
             PlanLimit::QpFailed { solver } => write!(
                 f,
                 "the QP solver failed ({solver}): the sail stays off this revolution"
@@ -284,6 +350,13 @@ pub struct PlannerSettings {
     /// best profile turns more, the plan is re-solved with the normals restricted to a cone
     /// about its dominant normal, halved until the profile fits (a single normal turns 0).
     pub max_slew: Option<f64>,
+    /// Factor on the weight of the change of a in the objective (1: a metre of a counts as
+    /// the 3 pi m of along-track drift it causes in one revolution). A miss in a is
+    /// integrated twice, into a and then into the along-track position, while a miss in
+    /// Omega, i, q or k only once: counting it over the `a_weight` revolutions the loop takes
+    /// to make it up makes the plan give up those elements first when the sail cannot do
+    /// everything.
+    pub a_weight: f64,
 }
 
 impl PlannerSettings {
@@ -311,6 +384,9 @@ impl PlannerSettings {
         }
         if !(self.max_tilt.is_finite() && (0.0..PI / 2.0).contains(&self.max_tilt)) {
             return bad("max_tilt", self.max_tilt, "must be in [0, pi/2) rad");
+        }
+        if !(self.a_weight.is_finite() && self.a_weight >= 1.0 && self.a_weight <= 1e4) {
+            return bad("a_weight", self.a_weight, "must be in [1, 1e4]");
         }
         if self.tilts > Self::MAX_TILTS {
             return bad("tilts", self.tilts as f64, "must be in [0, 90]");
@@ -367,6 +443,7 @@ impl Default for PlannerSettings {
             azimuths: 8,
             usage_weight: 1e-3,
             max_slew: None,
+            a_weight: 1.0,
         }
     }
 }
@@ -658,6 +735,9 @@ pub fn plan_on(
     let cands = candidates(settings, sail.reflectivity);
     let nb = settings.bins;
     let wts = weights(el);
+    // The QP's weights: the change of a counted `a_weight` times (see the field).
+    let mut qp_wts = wts;
+    qp_wts[2] *= settings.a_weight;
     let Columns {
         cols,
         lit_parts,
@@ -699,7 +779,7 @@ pub fn plan_on(
             cands: &cands,
             cols: &cols,
             lit_parts: &lit_parts,
-            wts: &wts,
+            wts: &qp_wts,
         }
         .solve(&active, &used_cols, target)?;
         let slew = slew_travel(&arcs, &s0);
@@ -730,6 +810,42 @@ pub fn plan_on(
         duty,
         1.0 - lit_total / TAU,
     );
+    let miss_m = residual_m.iter().map(|r| r * r).sum::<f64>().sqrt();
+    if miss_m > SHORTFALL_M {
+        let lit = lit_total / TAU;
+        let cos_max = settings.max_tilt.cos();
+        let on: f64 = schedule.arcs().iter().map(|a| a.u_end - a.u_start).sum();
+        let at_tilt: f64 = schedule
+            .arcs()
+            .iter()
+            .filter(|a| match a.attitude {
+                Attitude::SunCone { cos_beta, .. } => cos_beta <= cos_max + 1e-9,
+                _ => false,
+            })
+            .map(|a| a.u_end - a.u_start)
+            .sum();
+        let g = SunGeometry::new(&sun.at(0.0), el.raan, el.inc);
+        let cause = if sail.reflectivity == 0.0 && g.a.hypot(g.b) > 1e-3 {
+            ShortfallCause::BlackSailCoupling
+        } else if allowed.is_some() {
+            ShortfallCause::SlewLimit
+        } else if duty >= 0.95 * lit && lit < 0.99 {
+            ShortfallCause::Shadow
+        } else if duty >= 0.95 * lit {
+            ShortfallCause::SailTooSmall
+        } else if sail.reflectivity > 0.0 && settings.max_tilt > 0.0 && at_tilt > 0.25 * on {
+            ShortfallCause::TiltLimit
+        } else {
+            ShortfallCause::SailTooSmall
+        };
+        limits.push(PlanLimit::Shortfall {
+            miss_m,
+            cause,
+            duty,
+            lit_fraction: lit,
+            at_max_tilt: if on > 0.0 { at_tilt / on } else { 0.0 },
+        });
+    }
     if status.status == PlanStatus::QpFailed {
         limits.push(PlanLimit::QpFailed {
             solver: status.solver,
@@ -1203,6 +1319,10 @@ fn solve_polished(
 
 /// Solves the weighted least-squares QP over the columns `cols` (bin, candidate, sensitivity)
 /// and returns the fractions and the solver status.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the QP's data, its settings and the warm start"
+)]
 fn solve_fractions(
     cols: &[(usize, usize, [f64; 5])],
     nb: usize,
@@ -1321,6 +1441,10 @@ fn solve_fractions(
 /// The fractions' QP solved in its dual ([`crate::control::fractions`]), on columns scaled by
 /// `w` with scaled target `b`; None when the columns are not grouped by bin or Newton's
 /// method does not converge (the caller falls back to Clarabel).
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the QP's data, its settings and the warm start"
+)]
 fn solve_in_dual(
     cols: &[(usize, usize, [f64; 5])],
     nb: usize,

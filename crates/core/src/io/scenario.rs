@@ -428,6 +428,9 @@ pub struct MaintainFile {
     pub tau_along_revs: Option<f64>,
     /// Gain of the disturbance observer in [0, 1] (default 0.5; 0 turns it off).
     pub observer_gain: Option<f64>,
+    /// Revolutions over which the planner counts a miss in a (the weight of a in its
+    /// objective, [`crate::control::planner::PlannerSettings::a_weight`]; default as there).
+    pub a_horizon_revs: Option<f64>,
     /// Re-initialise the deputy's mean a at t = 0 to match the along-track rates (default
     /// true).
     pub match_along_track: Option<bool>,
@@ -466,6 +469,7 @@ impl MaintainFile {
         p.tilts = self.tilts.unwrap_or(p.tilts);
         p.azimuths = self.azimuths.unwrap_or(p.azimuths);
         p.usage_weight = self.usage_weight.unwrap_or(p.usage_weight);
+        p.a_weight = self.a_horizon_revs.unwrap_or(p.a_weight);
         if let Some(r) = self.max_slew_deg_per_rev {
             p.max_slew = Some(finite("maintain.max_slew_deg_per_rev", r)? * D2R);
         }
@@ -480,6 +484,11 @@ impl MaintainFile {
                 self.max_tilt_deg.unwrap_or(value.to_degrees()),
                 "must be in [0, 90) deg",
             ),
+            PlanError::Invalid {
+                field: "a_weight",
+                value,
+                requirement,
+            } => invalid("maintain.a_horizon_revs", value, requirement),
             PlanError::Invalid {
                 field: "max_slew",
                 value,
