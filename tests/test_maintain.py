@@ -339,3 +339,35 @@ def test_cli_ctrl_c_exits_130(
     ok = str(SCENARIOS / "maintain-paper.toml")
     assert main(["maintain", ok, "--out", str(tmp_path), "--quiet"]) == 130
     assert "interrupted" in capsys.readouterr().err
+
+
+def _loop_only(name: str, days: float, area_to_mass: float) -> dict[str, Any]:
+    """A shipped scenario with the reflective closed loop alone, ``days`` days long, with a
+    sail of ``area_to_mass`` [m^2/kg]."""
+    d = short(name, days)
+    d["simulation"]["strategies"] = ["maintain"]
+    d["maintain"]["sails"] = ["reflective"]
+    d["sail"]["area_to_mass"] = area_to_mass
+    return d
+
+
+def test_the_paper_orbit_holds_within_50_m_for_10_days_at_30_m2_per_kg() -> None:
+    # The requirement: the paper's orbit with the Sun moving, a 30 m^2/kg sail, within 50 m
+    # (the issue's bound is 25 days; 10 days is its CI-length part). Without a sail the same
+    # formation leaves 50 m within hours (the differential J2 drift).
+    r = sailform.maintain(_loop_only("maintain-paper.toml", 10.0, 30.0))
+    o = r.outcomes["maintain_reflective"]
+    assert o.within_limit, o.verdict
+    assert o.max_deviation < 50.0
+
+
+def test_a_sail_too_small_fails_and_its_verdict_names_the_shortfall() -> None:
+    # 1 m^2/kg on the SSO cannot cancel the differential node drift (the requirement LP needs
+    # several m^2/kg there): every plan misses by far more than the 0.2 m reporting threshold,
+    # and the verdict names that limit and its cause.
+    r = sailform.maintain(_loop_only("maintain-sso.toml", 0.5, 1.0))
+    o = r.outcomes["maintain_reflective"]
+    assert not o.within_limit
+    assert "the plan misses by" in o.reason and "the sail is too small" in o.reason
+    codes = [c for row in o.history.limit_codes for c in row]
+    assert "shortfall:sail_too_small" in codes

@@ -145,7 +145,7 @@ pub const SHORTFALL_M: f64 = 0.2;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ShortfallCause {
-    /// Every lit bin is in use: the sail is too small.
+    /// The sail is too small: every lit bin in use, or no other limit at work.
     SailTooSmall,
     /// Every lit bin is in use and part of the orbit is in shadow.
     Shadow,
@@ -161,7 +161,7 @@ pub enum ShortfallCause {
 impl std::fmt::Display for ShortfallCause {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(match self {
-            ShortfallCause::SailTooSmall => "the sail is too small (every lit bin in use)",
+            ShortfallCause::SailTooSmall => "the sail is too small",
             ShortfallCause::Shadow => "shadow (every lit bin in use, part of the orbit dark)",
             ShortfallCause::TiltLimit => "the tilt limit (most on-time at the largest tilt)",
             ShortfallCause::BlackSailCoupling => {
