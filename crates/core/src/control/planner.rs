@@ -843,7 +843,8 @@ pub fn plan_on(
             cause,
             duty,
             lit_fraction: lit,
-            at_max_tilt: if on > 0.0 { at_tilt / on } else { 0.0 },
+            // (+ 0.0: an empty sum is -0.0, printed "-0%".)
+            at_max_tilt: if on > 0.0 { at_tilt / on + 0.0 } else { 0.0 },
         });
     }
     if status.status == PlanStatus::QpFailed {
