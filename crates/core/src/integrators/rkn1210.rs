@@ -323,34 +323,48 @@ where
     let mut k = [Vector::<N>::zeros(); STAGES];
     k[0] = *f0;
     for i in 1..STAGES {
+        // sum_j a_ij k_j, accumulated stage by stage over all components at once (the inner
+        // loop over the components unrolls; the skipped zeros are exact).
+        let mut s = Vector::<N>::zeros();
+        for (aj, kj) in A[i].iter().zip(&k[..i]) {
+            if *aj != 0.0 {
+                for d in m..N {
+                    s[d] += aj * kj[d];
+                }
+            }
+        }
         let mut yi = *y;
         let ch = C[i] * h;
         for d in 0..m {
-            let mut s = 0.0;
-            for (aj, kj) in A[i].iter().zip(&k[..i]) {
-                s += aj * kj[m + d];
-            }
-            yi[d] = y[d] + ch * y[m + d] + h2 * s;
+            yi[d] = y[d] + ch * y[m + d] + h2 * s[m + d];
         }
         k[i] = f(x + ch, &yi);
     }
     let mut y1 = *y;
     let mut err = 0.0;
-    for d in 0..m {
-        let (mut ph, mut pl, mut vh, mut vl) = (0.0, 0.0, 0.0, 0.0);
-        for j in 0..STAGES {
-            let a = k[j][m + d];
-            ph += BHAT[j] * a;
-            pl += B[j] * a;
-            vh += BPHAT[j] * a;
-            vl += BP[j] * a;
+    let (mut ph, mut pl, mut vh, mut vl) = (
+        Vector::<N>::zeros(),
+        Vector::<N>::zeros(),
+        Vector::<N>::zeros(),
+        Vector::<N>::zeros(),
+    );
+    for (j, kj) in k.iter().enumerate() {
+        for d in m..N {
+            let a = kj[d];
+            ph[d] += BHAT[j] * a;
+            pl[d] += B[j] * a;
+            vh[d] += BPHAT[j] * a;
+            vl[d] += BP[j] * a;
         }
-        y1[d] = y[d] + h * y[m + d] + h2 * ph;
-        y1[m + d] = y[m + d] + h * vh;
+    }
+    for d in 0..m {
+        let e = m + d;
+        y1[d] = y[d] + h * y[e] + h2 * ph[e];
+        y1[e] = y[e] + h * vh[e];
         let sr = atol + rtol * y[d].abs().max(y1[d].abs());
-        let sv = atol + rtol * y[m + d].abs().max(y1[m + d].abs());
-        let er = h2 * (ph - pl) / sr;
-        let ev = h * (vh - vl) / sv;
+        let sv = atol + rtol * y[e].abs().max(y1[e].abs());
+        let er = h2 * (ph[e] - pl[e]) / sr;
+        let ev = h * (vh[e] - vl[e]) / sv;
         err += er * er + ev * ev;
     }
     (y1, (err / N.max(1) as f64).sqrt())
