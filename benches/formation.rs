@@ -1,11 +1,12 @@
 //! The paper's 5-period formation (chief and deputy, the deputy's sail on half of each orbit,
 //! both views sampled every 5 deg) at tolerances 1e-9 and 1e-12, and a sweep of 1,000
-//! scenarios on 1 and 2 threads.
+//! scenarios on 1 and 2 threads, and on 1 thread sampling only the node passages
+//! ([`Sampling::Nodes`]).
 //!
 //! Run with `cargo bench -p sailform-core --bench formation` (or `cargo bench` from the root).
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use sailform_core::formation::{Strategy, simulate};
+use sailform_core::formation::{Sampling, Strategy, simulate};
 use sailform_core::scenario::Scenario;
 use sailform_core::sweep::{Axis, Grid, SweepOptions, sweep};
 use std::hint::black_box;
@@ -75,13 +76,18 @@ fn bench_sweep(c: &mut Criterion) {
     group
         .sample_size(10)
         .measurement_time(Duration::from_secs(10));
-    for threads in [1, 2] {
+    for (threads, sampling, name) in [
+        (1, Sampling::Grid, "threads_1"),
+        (2, Sampling::Grid, "threads_2"),
+        (1, Sampling::Nodes, "threads_1_nodes"),
+    ] {
         let opts = SweepOptions {
             threads,
             strategies: vec![Strategy::Kept],
             time_limit: None,
+            sampling,
         };
-        group.bench_function(format!("threads_{threads}"), |b| {
+        group.bench_function(name, |b| {
             b.iter(|| {
                 let res = sweep(
                     black_box(&scenarios),

@@ -20,7 +20,7 @@ use sailform_core::dynamics::{
     Dynamics, Environment, propagate_cowell, propagate_cowell_nystrom, propagate_gauss_t,
     propagate_gauss_u,
 };
-use sailform_core::formation::{Strategy, simulate};
+use sailform_core::formation::{Sampling, Strategy, simulate_all_sampled};
 use sailform_core::integrators::Settings;
 use sailform_core::perturbations::{Force, J2};
 use sailform_core::scenario::Scenario;
@@ -102,14 +102,17 @@ fn run_case(name: &str, tol: f64) -> (u64, u64) {
     (end.stats.n_evals, end.stats.n_accepted)
 }
 
-/// The paper's 5-period formation (kept design) at tolerance 1e-10, metrics only.
-fn run_formation() -> u64 {
+/// The paper's 5-period formation (kept design) at tolerance 1e-10, no trajectory kept,
+/// sampled on the grid or at the nodes only.
+fn run_formation(sampling: Sampling) -> u64 {
     let mut f = Scenario::paper().resolve().expect("paper").formation;
     f.integrator.rtol = 1e-10;
     f.integrator.atol = 1e-10;
-    let run = simulate(&f, &Strategy::Kept, false, &mut |_| true).expect("simulate");
-    black_box(run.metrics.equal_u.mean_change_per_period);
-    run.metrics.chief_stats.n_evals + run.metrics.deputy_stats.n_evals
+    let runs = simulate_all_sampled(&f, &[Strategy::Kept], sampling, false, &mut |_| true)
+        .expect("simulate");
+    let m = &runs[0].metrics;
+    black_box(m.equal_u.mean_change_per_period);
+    m.chief_stats.n_evals + m.deputy_stats.n_evals
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -191,7 +194,9 @@ fn main() {
         let n: usize = args[i + 2].parse().expect("a count");
         for _ in 0..n {
             if name == "formation" {
-                run_formation();
+                run_formation(Sampling::Grid);
+            } else if name == "formation_nodes" {
+                run_formation(Sampling::Nodes);
             } else {
                 let tol = CASES.iter().find(|c| c.name == name).expect("a case").tol;
                 run_case(name, tol);
@@ -251,16 +256,22 @@ fn main() {
             ct * 1e6
         );
     }
-    let ev = run_formation();
-    let tf = time_it(200, || {
-        run_formation();
-    });
-    println!(
-        "paper formation, 5 periods, kept, tol 1e-10, metrics only: {:.0} us, {ev} evals: \
-         {:.0} formations per second per core (target >= 5000)",
-        tf * 1e6,
-        1.0 / tf
-    );
+    for (sampling, what) in [
+        (Sampling::Grid, "72 samples/rev"),
+        (Sampling::Nodes, "nodes only   "),
+    ] {
+        let ev = run_formation(sampling);
+        let tf = time_it(200, || {
+            run_formation(sampling);
+        });
+        let verdict = if 1.0 / tf >= 5000.0 { "met" } else { "MISSED" };
+        println!(
+            "paper formation, 5 periods, kept, tol 1e-10, {what}: {:5.0} us, {ev} evals: \
+             {:5.0} formations per second per core (target >= 5000) {verdict}",
+            tf * 1e6,
+            1.0 / tf
+        );
+    }
     println!("(wall times: affected by the machine's load; the instruction counts below are not)");
     if !quick {
         count_instructions(exe.as_ref(), c_tol);
@@ -304,10 +315,12 @@ fn count_instructions(exe: Option<&PathBuf>, c_tol: f64) {
             println!();
         }
     }
-    if let (Some(a), Some(b)) = (count("formation", 1), count("formation", 3)) {
-        println!(
-            "  paper formation (kept, tol 1e-10): {:.0} instructions per run",
-            (b - a) / 2.0
-        );
+    for name in ["formation", "formation_nodes"] {
+        if let (Some(a), Some(b)) = (count(name, 1), count(name, 3)) {
+            println!(
+                "  paper {name} (kept, tol 1e-10): {:.0} instructions per run",
+                (b - a) / 2.0
+            );
+        }
     }
 }

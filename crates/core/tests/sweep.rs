@@ -144,3 +144,87 @@ fn an_axis_over_the_sun_longitude_replaces_the_base_s_13a_longitude() {
         assert!(s.resolve().is_ok());
     }
 }
+
+/// A sweep that samples only the node passages gives, in every column that reports the same
+/// quantity, the same bits as the full grid: the per-period columns come from the same
+/// integration steps and the same dense-output evaluations at the same grid points (the
+/// expected values are the grid run's own, the reference implementation of these columns),
+/// while the columns that need every sample are NaN in the node run.
+#[test]
+fn node_sampling_gives_the_grid_rows_bit_for_bit_in_the_per_period_columns() {
+    use sailform_core::formation::{Sampling, Strategy};
+    let mut scenarios = grid();
+    // A longer run and a start off the node, so that partial revolutions and the stop at the
+    // duration are exercised.
+    scenarios[5].simulation.duration_periods = Some(13.7);
+    scenarios[6].deputy.u_deg = 37.0;
+    scenarios[6].chief.u_deg = 37.0;
+    let run = |sampling| {
+        let opts = SweepOptions {
+            threads: 2,
+            strategies: vec![Strategy::NoSail, Strategy::Kept, Strategy::Retargeted],
+            time_limit: None,
+            sampling,
+        };
+        sweep(
+            &scenarios,
+            &opts,
+            &AtomicUsize::new(0),
+            &AtomicBool::new(false),
+        )
+        .unwrap()
+    };
+    let grid_rows = run(Sampling::Grid);
+    let node_rows = run(Sampling::Nodes);
+    assert_eq!(grid_rows.columns, node_rows.columns);
+    let same = [
+        "et_along_per_rev",
+        "et_cross_per_rev",
+        "et_radial_per_rev",
+        "eu_along_per_rev",
+        "eu_cross_per_rev",
+        "eu_radial_per_rev",
+        "raan_drift_per_rev",
+        "p_drift_per_rev",
+        "raan_ratio",
+    ];
+    let not_computed = [
+        "et_max_deviation",
+        "eu_max_deviation",
+        "first_eclipse",
+        "first_worse_than_no_sail",
+    ];
+    let mut compared = 0;
+    for (a, b) in grid_rows.rows.iter().zip(&node_rows.rows) {
+        assert!(
+            a.error.is_none() && b.error.is_none(),
+            "{:?} {:?}",
+            a.error,
+            b.error
+        );
+        for (c, name) in grid_rows.columns.iter().enumerate() {
+            let short = name.rsplit('.').next().unwrap_or(name);
+            if !name.contains('.') || same.contains(&short) {
+                assert_eq!(
+                    a.values[c].to_bits(),
+                    b.values[c].to_bits(),
+                    "row {} column {name}: grid {} vs nodes {}",
+                    a.index,
+                    a.values[c],
+                    b.values[c]
+                );
+                compared += 1;
+            } else if not_computed.contains(&short) {
+                assert!(b.values[c].is_nan(), "row {} column {name}", a.index);
+            } else {
+                assert_eq!(short, "n_evals");
+                assert!(
+                    b.values[c] <= a.values[c],
+                    "row {}: fewer evaluations",
+                    a.index
+                );
+            }
+        }
+    }
+    assert!(compared > 12 * 30, "{compared} values compared");
+}

@@ -489,6 +489,7 @@ mod _native {
             threads,
             strategies: strategies_from_py(&strategies)?,
             time_limit,
+            ..SweepOptions::default()
         };
         let result = guarded(
             || format!("sweeping {} scenarios", scenarios.len()),

@@ -17,7 +17,7 @@ use std::time::Instant;
 
 use crate::dynamics::batch::{PoolError, in_pool};
 use crate::io::scenario::{Scenario, ScenarioError};
-use crate::simulation::formation::{Run, Strategy, compare, simulate_all};
+use crate::simulation::formation::{Run, Sampling, Strategy, compare, simulate_all_sampled};
 
 /// One axis of a grid: a scenario field (dotted path as in the file, e.g. `deputy.inc_deg`)
 /// and its values. Derived axes: `radius_m` sets both `chief.p_m` and `deputy.p_m`;
@@ -166,6 +166,11 @@ pub struct SweepOptions {
     /// stops within a few milliseconds of it and is a row with the error.
     #[serde(default)]
     pub time_limit: Option<f64>,
+    /// Which samples each run computes: [`Sampling::Nodes`] only what the per-period columns
+    /// need (the same values, bit for bit), with NaN in the columns that need every sample
+    /// (`*_max_deviation`, `first_eclipse`, `first_worse_than_no_sail`) and fewer `n_evals`.
+    #[serde(default)]
+    pub sampling: Sampling,
 }
 
 impl Default for SweepOptions {
@@ -174,6 +179,7 @@ impl Default for SweepOptions {
             threads: 0,
             strategies: vec![Strategy::NoSail, Strategy::Kept],
             time_limit: None,
+            sampling: Sampling::Grid,
         }
     }
 }
@@ -307,20 +313,21 @@ fn run_one(
     };
     // Trajectories are needed only for the "worse than no sail" comparison, and only while
     // this scenario runs.
-    let runs: Vec<Run> = match simulate_all(f, &opts.strategies, true, &mut progress) {
-        Ok(r) => r,
-        Err(e) => {
-            let msg = match opts.time_limit {
-                Some(limit) if timed_out => {
-                    format!("time limit of {limit} s per scenario exceeded ({e})")
-                }
-                _ => e.to_string(),
-            };
-            let mut row = fail(msg);
-            row.values[..DESIGN_COLUMNS.len()].copy_from_slice(&values);
-            return row;
-        }
-    };
+    let runs: Vec<Run> =
+        match simulate_all_sampled(f, &opts.strategies, opts.sampling, true, &mut progress) {
+            Ok(r) => r,
+            Err(e) => {
+                let msg = match opts.time_limit {
+                    Some(limit) if timed_out => {
+                        format!("time limit of {limit} s per scenario exceeded ({e})")
+                    }
+                    _ => e.to_string(),
+                };
+                let mut row = fail(msg);
+                row.values[..DESIGN_COLUMNS.len()].copy_from_slice(&values);
+                return row;
+            }
+        };
     let cmp = compare(&runs, f.samples_per_rev);
     for run in &runs {
         let m = &run.metrics;

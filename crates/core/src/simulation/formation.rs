@@ -405,10 +405,18 @@ fn grid_start(u0: f64, du: f64) -> f64 {
     base + ((u0 - base) / du - 1e-9).ceil().max(0.0) * du
 }
 
+/// Whether a grid point u [rad] is a node passage (a multiple of 2 pi, to the grid's rounding).
+fn is_node(u: f64) -> bool {
+    let x = u / TAU;
+    (x - x.round()).abs() < 1e-9
+}
+
 fn sample_chief(
     f: &Formation,
+    sampling: Sampling,
     progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<ChiefSamples, FormationError> {
+    let nodes = sampling == Sampling::Nodes;
     let forces = f.forces(false);
     let dynamics = Dynamics {
         env: &f.env,
@@ -438,10 +446,23 @@ fn sample_chief(
     let mut j = 0usize;
     let mut rev_end = (u_first / TAU).floor() * TAU + TAU;
     if el.u == u_first {
-        out.u.push(el.u);
-        out.y.push(y0);
+        if !nodes || is_node(el.u) {
+            out.u.push(el.u);
+            out.y.push(y0);
+        }
         j = 1;
     }
+    let mu = f.env.body.mu;
+    let finish = |mut out: ChiefSamples, stats: Stats| {
+        out.stats = stats;
+        out.state = out
+            .u
+            .iter()
+            .zip(&out.y)
+            .map(|(&u, y)| elements_of(y, u).to_state(mu))
+            .collect();
+        out
+    };
     let mut work = 0usize;
     loop {
         let step: DenseStep<6> = solver.step(&mut rhs, rev_end)?;
@@ -457,22 +478,23 @@ fn sample_chief(
             if uj > step.x1 + 1e-12 * uj.abs().max(1.0) {
                 break;
             }
+            if nodes && !is_node(uj) {
+                j += 1;
+                continue;
+            }
             let y = step.eval(uj);
             if y[5] > f.duration * (1.0 + 1e-12) {
-                out.stats = solver.stats();
-                let mu = f.env.body.mu;
-                out.state = out
-                    .u
-                    .iter()
-                    .zip(&out.y)
-                    .map(|(&u, y)| elements_of(y, u).to_state(mu))
-                    .collect();
-                return Ok(out);
+                return Ok(finish(out, solver.stats()));
             }
             out.u.push(uj);
             work += 1;
             out.y.push(y);
             j += 1;
+        }
+        // The next grid point (and so the next node) is past this step, where t(u) has
+        // passed the duration: the grid would stop there too, with the same nodes.
+        if nodes && step.y1[5] > f.duration * (1.0 + 1e-12) {
+            return Ok(finish(out, solver.stats()));
         }
         if solver.x() >= rev_end {
             rev_end += TAU;
@@ -526,6 +548,24 @@ fn time_to_u(step: &DenseStep<6>, tc: f64) -> f64 {
     find_root(step, |_, y| y[5] - tc, step.x0, step.x1, tol).unwrap_or(step.x1)
 }
 
+/// Which samples a run computes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Sampling {
+    /// Both views at every point of the grid of [`Formation::samples_per_rev`] samples per
+    /// revolution of the chief's u: every metric, and the trajectory if kept.
+    #[default]
+    Grid,
+    /// Both views at the chief's node passages only (the grid's points at u = 2 pi n, the same
+    /// values as [`Sampling::Grid`] computes there, bit for bit): the per-period metrics
+    /// (node positions, their change per period and its mean, the element differences at the
+    /// nodes and their drift) and nothing that needs the samples in between. [`ViewMetrics`]'s
+    /// `range`, `max_separation` and `max_deviation` are NaN, its `deviation_envelope` is
+    /// empty, [`Metrics::first_eclipse`] is None and `eclipse_fraction` NaN, no trajectory is
+    /// kept, and the integrations end at the last node (so the counters differ).
+    Nodes,
+}
+
 /// Simulates one strategy.
 ///
 /// # Errors
@@ -538,8 +578,15 @@ pub fn simulate(
     progress: Progress<'_>,
 ) -> Result<Run, FormationError> {
     f.validate()?;
-    let chief = sample_chief(f, progress)?;
-    simulate_with_chief(f, strategy, keep_trajectory, &chief, progress)
+    let chief = sample_chief(f, Sampling::Grid, progress)?;
+    simulate_with_chief(
+        f,
+        strategy,
+        keep_trajectory,
+        Sampling::Grid,
+        &chief,
+        progress,
+    )
 }
 
 /// Simulates several strategies sharing one chief propagation, and fills the comparisons.
@@ -561,6 +608,29 @@ pub fn simulate_all(
         })
         .collect();
     simulate_runs(f, &specs, keep_trajectory, progress)
+}
+
+/// Like [`simulate_all`] with the samples of `sampling`: [`Sampling::Nodes`] computes only
+/// what per-period metrics need (a sweep's row) and keeps no trajectory.
+///
+/// # Errors
+/// As [`simulate`].
+pub fn simulate_all_sampled(
+    f: &Formation,
+    strategies: &[Strategy],
+    sampling: Sampling,
+    keep_trajectory: bool,
+    progress: Progress<'_>,
+) -> Result<Vec<Run>, FormationError> {
+    let specs: Vec<RunSpec> = strategies
+        .iter()
+        .map(|s| RunSpec {
+            label: s.label().to_string(),
+            strategy: s.clone(),
+            sail: f.sail,
+        })
+        .collect();
+    simulate_runs_sampled(f, &specs, sampling, keep_trajectory, progress)
 }
 
 /// One run of a comparison: a strategy, the sail it flies and its label in the results. It
@@ -586,12 +656,27 @@ pub fn simulate_runs(
     keep_trajectory: bool,
     progress: Progress<'_>,
 ) -> Result<Vec<Run>, FormationError> {
+    simulate_runs_sampled(f, runs, Sampling::Grid, keep_trajectory, progress)
+}
+
+/// [`simulate_runs`] with the samples of `sampling` (no trajectory with [`Sampling::Nodes`]).
+///
+/// # Errors
+/// As [`simulate`].
+pub fn simulate_runs_sampled(
+    f: &Formation,
+    runs: &[RunSpec],
+    sampling: Sampling,
+    keep_trajectory: bool,
+    progress: Progress<'_>,
+) -> Result<Vec<Run>, FormationError> {
     f.validate()?;
+    let keep_trajectory = keep_trajectory && sampling == Sampling::Grid;
     let n = runs.len().max(1) as f64;
     let mut done = 0.0;
     let chief = {
         let mut p = |x: f64| progress(x / n);
-        sample_chief(f, &mut p)?
+        sample_chief(f, sampling, &mut p)?
     };
     let mut out = Vec::with_capacity(runs.len());
     for spec in runs {
@@ -602,7 +687,14 @@ pub fn simulate_runs(
         fs.validate()?;
         let started = std::time::Instant::now();
         let mut p = |x: f64| progress((done + x) / n);
-        let mut run = simulate_with_chief(&fs, &spec.strategy, keep_trajectory, &chief, &mut p)?;
+        let mut run = simulate_with_chief(
+            &fs,
+            &spec.strategy,
+            keep_trajectory,
+            sampling,
+            &chief,
+            &mut p,
+        )?;
         run.wall_time = started.elapsed().as_secs_f64();
         run.strategy.clone_from(&spec.label);
         out.push(run);
@@ -793,6 +885,7 @@ fn simulate_with_chief(
     f: &Formation,
     strategy: &Strategy,
     keep_trajectory: bool,
+    sampling: Sampling,
     chief: &ChiefSamples,
     progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<Run, FormationError> {
@@ -865,7 +958,10 @@ fn simulate_with_chief(
         n_rows: n,
         data: flight.pass.data,
     };
-    let mut metrics = compute_metrics(f, chief, &traj);
+    let mut metrics = match sampling {
+        Sampling::Grid => compute_metrics(f, chief, &traj),
+        Sampling::Nodes => node_metrics(chief, &traj),
+    };
     metrics.chief_stats = chief.stats;
     metrics.deputy_stats = flight.solver.stats();
     metrics.raan_drift_predicted_per_rev = raan_drift_predicted_per_rev;
@@ -977,6 +1073,13 @@ fn view_metrics(traj: &Trajectory, c: usize, node_rows: &[usize], spr: usize) ->
             f64::NAN
         };
     }
+    node_part(&mut m, traj, c, node_rows);
+    m
+}
+
+/// The node-based part of [`ViewMetrics`]: positions at `node_rows`, their change per period
+/// and its mean.
+fn node_part(m: &mut ViewMetrics, traj: &Trajectory, c: usize, node_rows: &[usize]) {
     m.node_positions = node_rows.iter().map(|&r| traj.vec3(r, c).into()).collect();
     m.change_per_period = m
         .node_positions
@@ -995,23 +1098,10 @@ fn view_metrics(traj: &Trajectory, c: usize, node_rows: &[usize], spr: usize) ->
             (b[2] - a[2]) / per,
         ];
     }
-    m
 }
 
-fn compute_metrics(f: &Formation, chief: &ChiefSamples, traj: &Trajectory) -> Metrics {
-    let spr = f.samples_per_rev;
-    // Chief node passages: grid points with u a multiple of 2 pi.
-    let node_rows: Vec<usize> = (0..traj.n_rows)
-        .filter(|&r| {
-            let x = chief.u[r] / TAU;
-            (x - x.round()).abs() < 1e-9
-        })
-        .collect();
-    let mut m = Metrics {
-        equal_time: view_metrics(traj, col::REL_ET, &node_rows, spr),
-        equal_u: view_metrics(traj, col::REL_EU, &node_rows, spr),
-        ..Metrics::default()
-    };
+/// The element differences at `node_rows` and their drift per revolution.
+fn element_part(m: &mut Metrics, traj: &Trajectory, node_rows: &[usize]) {
     m.element_diffs_at_nodes = node_rows
         .iter()
         .map(|&r| {
@@ -1032,6 +1122,41 @@ fn compute_metrics(f: &Formation, chief: &ChiefSamples, traj: &Trajectory) -> Me
         m.raan_drift_per_rev = m.element_diff_change_per_rev[0];
     }
     m.revolutions = node_rows.len().saturating_sub(1);
+}
+
+/// The metrics of a [`Sampling::Nodes`] run, whose rows are the node passages only.
+fn node_metrics(chief: &ChiefSamples, traj: &Trajectory) -> Metrics {
+    let node_rows: Vec<usize> = (0..traj.n_rows).filter(|&r| is_node(chief.u[r])).collect();
+    let view = |c: usize| {
+        let mut v = ViewMetrics {
+            range: [f64::NAN; 3],
+            max_separation: f64::NAN,
+            max_deviation: f64::NAN,
+            ..ViewMetrics::default()
+        };
+        node_part(&mut v, traj, c, &node_rows);
+        v
+    };
+    let mut m = Metrics {
+        equal_time: view(col::REL_ET),
+        equal_u: view(col::REL_EU),
+        eclipse_fraction: f64::NAN,
+        ..Metrics::default()
+    };
+    element_part(&mut m, traj, &node_rows);
+    m
+}
+
+fn compute_metrics(f: &Formation, chief: &ChiefSamples, traj: &Trajectory) -> Metrics {
+    let spr = f.samples_per_rev;
+    // Chief node passages: grid points with u a multiple of 2 pi.
+    let node_rows: Vec<usize> = (0..traj.n_rows).filter(|&r| is_node(chief.u[r])).collect();
+    let mut m = Metrics {
+        equal_time: view_metrics(traj, col::REL_ET, &node_rows, spr),
+        equal_u: view_metrics(traj, col::REL_EU, &node_rows, spr),
+        ..Metrics::default()
+    };
+    element_part(&mut m, traj, &node_rows);
     // Eclipses (conical model, geometric).
     let mut in_shadow = 0usize;
     let mut counted = 0usize;
