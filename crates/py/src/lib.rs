@@ -498,8 +498,12 @@ mod _native {
     /// sweep promptly (running scenarios stop at their next revolution) and returns the rows
     /// finished so far with `cancelled = True`; any other exception raised by `progress`
     /// stops it too and is re-raised.
+    ///
+    /// `sampling` is `"grid"` (every sample of `samples_per_rev`) or `"nodes"` (only the
+    /// node passages: the same per-period columns, bit for bit, with NaN in the columns that
+    /// need every sample; `sailform_core::formation::Sampling`).
     #[pyfunction]
-    #[pyo3(signature = (scenarios_json, threads, strategies, progress = None, time_limit = None))]
+    #[pyo3(signature = (scenarios_json, threads, strategies, progress = None, time_limit = None, sampling = "grid"))]
     fn sweep<'py>(
         py: Python<'py>,
         scenarios_json: Vec<String>,
@@ -507,13 +511,23 @@ mod _native {
         strategies: Vec<String>,
         progress: Option<Py<PyAny>>,
         time_limit: Option<f64>,
+        sampling: &str,
     ) -> PyResult<SweepOut<'py>> {
         let scenarios = scenarios_from_py(&scenarios_json)?;
+        let sampling = match sampling {
+            "grid" => sailform_core::formation::Sampling::Grid,
+            "nodes" => sailform_core::formation::Sampling::Nodes,
+            other => {
+                return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                    "sampling = {other:?} is invalid: use \"grid\" or \"nodes\""
+                )));
+            }
+        };
         let opts = SweepOptions {
             threads,
             strategies: strategies_from_py(&strategies)?,
             time_limit,
-            ..SweepOptions::default()
+            sampling,
         };
         let result = guarded(
             || format!("sweeping {} scenarios", scenarios.len()),
