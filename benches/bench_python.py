@@ -3,8 +3,8 @@
 
 Usage (from a venv with sailform installed)::
 
-    python benches/bench_python.py            # about 2-4 minutes on 2 cores
-    python benches/bench_python.py --quick    # fewer repeats and smaller sweeps
+    python benches/bench_python.py            # under 2 minutes on 2 cores
+    python benches/bench_python.py --full     # finer tolerance scans and larger samples (~4 min)
 
 The baselines, SciPy and brahe, are not dependencies of sailform: if they are missing the script
 installs them into the current environment with pip (``pip install scipy brahe``, or
@@ -20,17 +20,25 @@ about 0.2 s; rates and ratios are derived from those medians):
    against ``sailform.simulate`` with the ``kept`` strategy, at matched accuracy: each code's
    tolerance is the loosest of a scan whose final position error (both satellites, against the
    same code at tolerance 1e-13) is at most 1 mm, and again 1 m.
-2. **Peer.** brahe (Rust with Python bindings, RKN12(10), Earth zonal J2 only) for one J2-only
-   satellite over 5 periods (r = 7400 km, i = 69.8 deg) at <= 1 mm, against sailform's
-   single-satellite propagator (``sailform._native.propagate``) on the same orbit with brahe's
-   constants; then 1,000 such orbits on 2 threads each way.
+2. **Peer and limit.** brahe (Rust with Python bindings, RKN12(10), Earth zonal J2 only) for
+   one J2-only satellite over 5 periods (r = 7400 km, i = 69.8 deg) at <= 1 mm, against
+   sailform's single-satellite propagator (``sailform._native.propagate``: Gauss in t, Cowell
+   with DOP853 and Cowell with sailform's RKN12(10), ``cowell_rkn``) on the same orbit with
+   brahe's constants; then 1,000 such orbits on 2 threads each way. The limit is the same
+   RKN12(10) loop in plain C (``benches/c/rkn_j2.c``, built here with ``gcc -O3
+   -march=native`` if gcc is installed), run in the same process's time window: its time per
+   orbit and per force evaluation against sailform's.
 3. **Sweep.** 1,000 paper-like formations (10 radii x 10 inclination differences x 10 Sun
-   longitudes, ``kept``) with ``sailform.sweep`` on 1 and 2 threads; SciPy extrapolated from a
-   measured subset.
+   longitudes, ``kept``) with ``sailform.sweep`` on 1 and 2 threads, and on 1 thread with
+   ``sampling="nodes"`` (only the node passages: the per-period columns, bit for bit); SciPy
+   extrapolated from a measured subset.
 4. **Cost growth.** The paper's formation over 1, 10 and 100 days, and sweeps of 100, 1,000 and
    10,000 scenarios (10,000 extrapolated from 1,000 if that would take over a minute).
 
-Then a table of every ratio against the project's performance targets.
+Then a table of every ratio against the project's performance targets. Every time is wall
+time and so depends on the machine's load (printed at the start and the end); ratios of two
+codes measured in the same run are much less affected. Load-independent instruction counts per
+force evaluation come from ``cargo bench -p sailform-core --bench kernel`` (callgrind).
 """
 
 from __future__ import annotations
@@ -43,6 +51,7 @@ import os
 import platform
 import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -473,7 +482,9 @@ def bench_peer(bh: Any, quick: bool) -> dict[str, Any]:
     assert best_b is not None
     t_b = best_b[0]
     best_s: tuple[float, str, float] | None = None
-    for form in ("gauss_t", "cowell"):
+    per_eval: dict[str, float] = {}
+    picked: dict[str, float] = {}
+    for form in ("gauss_t", "cowell", "cowell_rkn"):
         ref = sf_run(form, REF_TOL)[0][0]
         errs = {}
         for tol in tols:
@@ -482,14 +493,26 @@ def bench_peer(bh: Any, quick: bool) -> dict[str, Any]:
         t = timed(lambda form=form, tol=tol: sf_run(form, tol))
         evals = int(sf_run(form, tol)[2][0])
         steps = int(sf_run(form, tol)[3][0])
+        per_eval[form] = t / evals
+        picked[form] = tol
         print(
             f"  sailform {form:<23}       tol {tol:7.0e}  error {fmt_m(errs[tol]):>9}  "
-            f"{steps:4d} steps  {fmt_t(t):>9}  ({evals} evals; brahe / this {t_b / t:.1f}x)"
+            f"{steps:4d} steps  {fmt_t(t):>9}  ({evals} evals, {t / evals * 1e9:.0f} ns each; "
+            f"brahe / this {t_b / t:.1f}x)"
         )
         if best_s is None or t < best_s[0]:
             best_s = (t, form, tol)
     assert best_s is not None
     t_s, form, tol_s = best_s
+    c_loop = run_c_loop(picked["cowell_rkn"], (mu, radius, j2))
+    if c_loop is not None:
+        t_rkn = timed(lambda: sf_run("cowell_rkn", picked["cowell_rkn"]))
+        print(
+            f"  C loop, the same RKN12(10) (benches/c/rkn_j2.c), tol {picked['cowell_rkn']:7.0e}: "
+            f"{c_loop['steps']} steps, {fmt_t(c_loop['s'])} per orbit, "
+            f"{c_loop['s'] / c_loop['evals'] * 1e9:.0f} ns per evaluation; sailform cowell_rkn / C "
+            f"{t_rkn / c_loop['s']:.2f}x (one orbit through Python, so the call's overhead is in)"
+        )
 
     header("   1,000 such orbits (inclinations 60-80 deg) on 2 threads")
     n = 1000
@@ -506,12 +529,23 @@ def bench_peer(bh: Any, quick: bool) -> dict[str, Any]:
     t_bn = timed(brahe_many, repeat=3)
     t_sn = timed(lambda: sf_run(form, tol_s, rows, threads=2), repeat=3)
     t_sn1 = timed(lambda: sf_run(form, tol_s, rows, threads=1), repeat=3)
+    evals_1000 = int(sf_run(form, tol_s, rows, threads=1)[2].sum())
+    per_eval[f"{form}_1000"] = t_sn1 / evals_1000
+    if c_loop is not None:
+        # The C loop again, right after, so that both see the same load.
+        c_loop = run_c_loop(picked["cowell_rkn"], (mu, radius, j2)) or c_loop
+        print(
+            f"  1,000 orbits on 1 thread: {t_sn1 / evals_1000 * 1e9:.0f} ns per evaluation "
+            f"({evals_1000} evaluations); the C loop {c_loop['s'] / c_loop['evals'] * 1e9:.0f} ns"
+        )
     print(f"  brahe par_propagate_to (building the propagators included): {fmt_t(t_bn)}")
     print(
         f"  sailform propagate ({form}), 2 threads: {fmt_t(t_sn)}  (1 thread: {fmt_t(t_sn1)}; "
         f"brahe / this {t_bn / t_sn:.1f}x)"
     )
     return {
+        "per_eval": per_eval,
+        "c_loop": c_loop,
         "brahe_one": t_b,
         "brahe_cfg": best_b[1:],
         "sailform_one": t_s,
@@ -521,6 +555,26 @@ def bench_peer(bh: Any, quick: bool) -> dict[str, Any]:
         "sailform_1000": t_sn,
         "sailform_1000_1thread": t_sn1,
     }
+
+
+def run_c_loop(tol: float, constants: tuple[float, float, float]) -> dict[str, Any] | None:
+    """Build and run the C loop (benches/c/rkn_j2.c) at ``tol``: evals, steps, seconds per orbit."""
+    src = os.path.join(os.path.dirname(os.path.abspath(__file__)), "c", "rkn_j2.c")
+    exe = os.path.join(tempfile.mkdtemp(prefix="sailform_bench_"), "rkn_j2")
+    try:
+        subprocess.run(
+            ["gcc", "-O3", "-march=native", "-o", exe, src, "-lm"], check=True, capture_output=True
+        )
+    except (OSError, subprocess.CalledProcessError) as e:
+        print(f"  (no C loop: gcc could not build {src}: {e})")
+        return None
+    mu, radius, j2 = constants
+    args = [exe, f"{tol:e}", "2000", repr(mu), repr(radius), repr(j2)]
+    samples = []
+    for _ in range(3):
+        out = subprocess.run(args, check=True, capture_output=True, text=True).stdout.split()
+        samples.append(float(out[2]))
+    return {"evals": int(out[0]), "steps": int(out[1]), "s": float(np.median(samples))}
 
 
 # --------------------------------------------------------------------------------------------
@@ -537,6 +591,12 @@ def sweep_grid(tol: float, n: int = 1000) -> tuple[dict[str, np.ndarray], sailfo
         "sun.longitude_deg": np.linspace(55.0, 65.0, n // 100),
     }
     return grid, base
+
+
+def sweep_scenarios(grid: dict[str, np.ndarray], base: sailform.Scenario) -> list[str]:
+    """The scenarios of a grid (JSON texts), as sailform.sweep expands them."""
+    axes = [{"field": k, "values": [float(x) for x in v]} for k, v in grid.items()]
+    return _native.expand_grid(json.dumps({"base": json.loads(base.to_json()), "axes": axes}))
 
 
 def bench_sweep(scipy: Any, tol_sf: float, tol_sp: float, quick: bool) -> dict[str, Any]:
@@ -580,6 +640,13 @@ def bench_sweep(scipy: Any, tol_sf: float, tol_sp: float, quick: bool) -> dict[s
         f"SciPy / sailform on 2 threads {t_sp / times[2]:.0f}x"
     )
     per_core = 1000 / times[1]
+    scen = sweep_scenarios(grid, base)
+    t_nodes = timed(lambda: _native.sweep(scen, 1, ["kept"], None, None, "nodes"), min_time=0.1)
+    t_grid_native = timed(lambda: _native.sweep(scen, 1, ["kept"]), min_time=0.1)
+    print(
+        f"the same on 1 thread through _native.sweep: {fmt_t(t_grid_native)} with every sample, "
+        f"{fmt_t(t_nodes)} with sampling='nodes' (the per-period columns only, bit for bit)"
+    )
     g9, b9 = sweep_grid(1e-9)
     t9 = timed(
         lambda: sailform.sweep(grid=g9, base=b9, threads=1, strategies=["kept"], progress=False),
@@ -590,6 +657,7 @@ def bench_sweep(scipy: Any, tol_sf: float, tol_sp: float, quick: bool) -> dict[s
         f"{tol_sf:g} (the 1 mm match), {1000 / t9:,.0f} at tol 1e-9 (the criterion bench's)"
     )
     return {
+        "per_core_nodes": 1000 / t_nodes,
         "t1": times[1],
         "t2": times[2],
         "scipy_1000": t_sp,
@@ -615,9 +683,9 @@ def bench_growth(tol: float, quick: bool) -> dict[str, Any]:
             sailform.sweep(grid=grid, base=base, strategies=["kept"], progress=False)
 
         note = ""
-        if n == 10_000 and out["sweeps"][1000] * 10 > 60.0:
+        if n == 10_000 and (quick or out["sweeps"][1000] * 10 > 60.0):
             t = out["sweeps"][1000] * 10
-            note = "  (extrapolated from 1,000: it would take over a minute)"
+            note = "  (extrapolated from 1,000; --full runs it)"
         elif n == 10_000 or quick:
             t0 = time.perf_counter()
             run()
@@ -637,10 +705,11 @@ def bench_growth(tol: float, quick: bool) -> dict[str, Any]:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--quick", action="store_true", help="coarser scans and smaller samples")
+    ap.add_argument("--full", action="store_true", help="finer scans and larger samples")
     ap.add_argument("--no-install", action="store_true", help="do not pip install baselines")
     ap.add_argument("--json", default=None, help="also write the numbers to this JSON file")
     args = ap.parse_args()
+    args.quick = not args.full
     mods = ensure_baselines(not args.no_install)
     print(
         f"sailform {sailform.__version__}; numpy {np.__version__}; Python {sys.version.split()[0]}"
@@ -718,9 +787,53 @@ def main() -> int:
                 5,
             )
         )
+        pe = peer["per_eval"]
+        best = peer["sailform_form"]
+        rows.append(
+            (
+                f"ns per evaluation, {best}, 1,000 orbits, 1 thread",
+                pe[f"{best}_1000"] * 1e9,
+                "<=",
+                40,
+            )
+        )
+        rows.append(
+            ("ns per evaluation, Cowell RKN12(10), one orbit", pe["cowell_rkn"] * 1e9, "<=", 40)
+        )
+        rows.append(("ns per evaluation, Cowell DOP853, one orbit", pe["cowell"] * 1e9, "<=", 40))
+        rows.append(("ns per evaluation, Gauss in t, one orbit", pe["gauss_t"] * 1e9, "<=", 80))
+        c = peer["c_loop"]
+        if c is not None:
+            c_eval = c["s"] / c["evals"]
+            if best == "cowell_rkn":
+                rows.append(
+                    (
+                        "  per evaluation / the C loop's (same method)",
+                        pe["cowell_rkn_1000"] / c_eval,
+                        "<=",
+                        1.3,
+                    )
+                )
+            if peer["sailform_form"] == "cowell_rkn":
+                rows.append(
+                    (
+                        "1,000 orbits on 1 thread / 1,000 x the C loop",
+                        peer["sailform_1000_1thread"] / (1000 * c["s"]),
+                        "<=",
+                        1.5,
+                    )
+                )
     sw = results.get("sweep")
     if sw:
         rows.append(("five-period formation sims per second per core", sw["per_core"], ">=", 5000))
+        rows.append(
+            (
+                "  the same with sampling='nodes' (per-period columns)",
+                sw["per_core_nodes"],
+                ">=",
+                5000,
+            )
+        )
         rows.append(("  the same at tolerance 1e-9", sw["per_core_1e-9"], ">=", 5000))
         rows.append(
             ("thread speed-up 1 -> 2 (1,000-formation sweep)", sw["t1"] / sw["t2"], ">=", 1.8)
@@ -753,6 +866,9 @@ def main() -> int:
         if op == ">=":
             verdict = "met" if value >= target else f"MISSED by {target / value:.2f}x"
             tgt = f">= {target:g}"
+        elif op == "<=":
+            verdict = "met" if value <= target else f"MISSED by {value / target:.2f}x"
+            tgt = f"<= {target:g}"
         elif op == "~":
             verdict = "linear" if 0.5 <= value <= 2.0 else "NOT linear"
             tgt = "~1"

@@ -221,6 +221,13 @@ pub fn propagate_many(elements: &[OrbitElements], batch: &Batch) -> Result<Vec<E
             None,
         ),
     };
+    if batch.threads == 1 || elements.len() == 1 {
+        // One thread: no pool to start (starting one costs more than a short propagation).
+        return Ok(elements
+            .iter()
+            .map(|el| propagate_one(el, batch, &env, schedule.as_ref()))
+            .collect::<Result<Vec<_>, _>>()?);
+    }
     let results: Vec<Result<End, PropagationError>> = in_pool(batch.threads, || {
         elements
             .par_iter()
