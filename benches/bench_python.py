@@ -641,7 +641,7 @@ def bench_sweep(scipy: Any, tol_sf: float, tol_sp: float, quick: bool) -> dict[s
     )
     per_core = 1000 / times[1]
     scen = sweep_scenarios(grid, base)
-    t_nodes = timed(lambda: _native.sweep(scen, 1, ["kept"], None, None, "nodes"), min_time=0.1)
+    t_nodes = timed(lambda: _native.sweep(scen, 1, ["kept"], sampling="nodes"), min_time=0.1)
     t_grid_native = timed(lambda: _native.sweep(scen, 1, ["kept"]), min_time=0.1)
     print(
         f"the same on 1 thread through _native.sweep: {fmt_t(t_grid_native)} with every sample, "

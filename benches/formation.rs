@@ -8,7 +8,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use sailform_core::formation::{Sampling, Strategy, simulate};
 use sailform_core::scenario::Scenario;
-use sailform_core::sweep::{Axis, Grid, SweepOptions, sweep};
+use sailform_core::sweep::{Axis, Grid, SweepOptions, SweepStrategy, sweep};
 use std::hint::black_box;
 use std::sync::atomic::{AtomicBool, AtomicUsize};
 use std::time::Duration;
@@ -83,9 +83,9 @@ fn bench_sweep(c: &mut Criterion) {
     ] {
         let opts = SweepOptions {
             threads,
-            strategies: vec![Strategy::Kept],
-            time_limit: None,
+            strategies: vec![SweepStrategy::Kept],
             sampling,
+            ..SweepOptions::default()
         };
         group.bench_function(name, |b| {
             b.iter(|| {
