@@ -121,6 +121,7 @@ def sweep(
     progress: Callable[[int, int], object] | None = None,
     time_limit: float | None = None,
     limit_m: float | None = None,
+    sampling: str = "grid",
 ) -> tuple[
     list[str],
     _F64Array,

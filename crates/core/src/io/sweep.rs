@@ -23,7 +23,8 @@ use crate::dynamics::batch::{PoolError, in_pool};
 use crate::forces::attitude::Attitude;
 use crate::io::scenario::{MaintainFile, Scenario, ScenarioError, parse_error};
 use crate::simulation::formation::{
-    Comparison, Formation, Run, RunSpec, Strategy, Trajectory, col, compare, simulate_runs,
+    Comparison, Formation, Run, RunSpec, Sampling, Strategy, Trajectory, col, compare,
+    simulate_runs_sampled,
 };
 
 /// One axis of a grid: a scenario field (dotted path as in the file, e.g. `deputy.inc_deg`)
@@ -311,6 +312,12 @@ pub struct SweepOptions {
     /// that the closed loop's `held_days` is judged against [m] (default 50).
     #[serde(default = "default_limit")]
     pub limit_m: f64,
+    /// Which samples each run computes: [`Sampling::Nodes`] only what the per-period columns
+    /// need (the same values, bit for bit), with NaN in the columns that need every sample
+    /// (`*_max_deviation`, `first_eclipse`, `first_worse_than_no_sail`) and fewer `n_evals`.
+    /// Rows with a closed-loop strategy keep the grid (their hold columns judge every sample).
+    #[serde(default)]
+    pub sampling: Sampling,
 }
 
 impl Default for SweepOptions {
@@ -320,6 +327,7 @@ impl Default for SweepOptions {
             strategies: vec![SweepStrategy::NoSail, SweepStrategy::Kept],
             time_limit: None,
             limit_m: DEFAULT_LIMIT_M,
+            sampling: Sampling::Grid,
         }
     }
 }
@@ -758,7 +766,13 @@ fn run_one(
     };
     // Trajectories are needed only for the "worse than no sail" comparison and the closed
     // loop's first exceedance, and only while this scenario runs.
-    let runs: Vec<Run> = match simulate_runs(f, &specs, true, &mut progress) {
+    // The closed loop's hold columns judge every sample: a row with a loop keeps the grid.
+    let sampling = if opts.strategies.iter().any(|s| s.is_loop()) {
+        Sampling::Grid
+    } else {
+        opts.sampling
+    };
+    let runs: Vec<Run> = match simulate_runs_sampled(f, &specs, sampling, true, &mut progress) {
         Ok(r) => r,
         Err(e) => {
             let msg = match opts.time_limit {
