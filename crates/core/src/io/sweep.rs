@@ -719,9 +719,11 @@ fn run_one(
         .collect();
     let width = SweepRow::column_names(&opts.strategies).len();
     let n_texts = SweepRow::text_column_names(&opts.strategies).len();
-    let fail = |e: String| SweepRow {
+    // A failed row reports its error as the text of its `error` column: the one place where a
+    // typed error becomes a message, since the row goes out as a table cell.
+    let fail = |e: &dyn std::fmt::Display| SweepRow {
         index,
-        error: Some(e),
+        error: Some(e.to_string()),
         strategies: labels.clone(),
         values: vec![f64::NAN; width],
         reason_codes: vec![String::new(); n_texts],
@@ -729,12 +731,12 @@ fn run_one(
     };
     let resolved = match scenario.resolve() {
         Ok(r) => r,
-        Err(e) => return fail(e.to_string()),
+        Err(e) => return fail(&e),
     };
     let f = &resolved.formation;
     let design = match f.design() {
         Ok(d) => d,
-        Err(e) => return fail(e.to_string()),
+        Err(e) => return fail(&e),
     };
     let mut values = Vec::with_capacity(width);
     values.extend(design_values(&design));
@@ -746,7 +748,7 @@ fn run_one(
     let specs = match specs {
         Ok(s) => s,
         Err(e) => {
-            let mut row = fail(e.to_string());
+            let mut row = fail(&e);
             row.values[..DESIGN_COLUMNS.len()].copy_from_slice(&values);
             return row;
         }
@@ -781,7 +783,7 @@ fn run_one(
                 }
                 _ => e.to_string(),
             };
-            let mut row = fail(msg);
+            let mut row = fail(&msg);
             row.values[..DESIGN_COLUMNS.len()].copy_from_slice(&values);
             return row;
         }
