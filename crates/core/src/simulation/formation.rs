@@ -25,6 +25,7 @@ use std::f64::consts::TAU;
 pub use crate::control::policy::{DesignEvent, Strategy};
 pub use crate::forces::SailSpec;
 
+use super::states::{STATE_COLUMN_UNITS, STATE_COLUMNS};
 use crate::control::design::{DesignError, DesignInput, DesignReport, design};
 use crate::control::maintain::PlanEvent;
 use crate::control::policy::{ControlError, Flight, NodeState, Setup};
@@ -61,7 +62,13 @@ pub struct Formation {
 /// Names of the columns of [`Trajectory::data`], in order, with units. The last 19 are
 /// [`crate::simulation::states::STATE_COLUMNS`]: the absolute epoch, both satellites' ECI states and the
 /// deputy's RTN state relative to the chief, at equal time.
-pub const COLUMNS: [&str; 40] = [
+pub const COLUMNS: [&str; 40] = concat_columns(&FORMATION_COLUMNS, &STATE_COLUMNS);
+
+/// Units of [`COLUMNS`].
+pub const COLUMN_UNITS: [&str; 40] = concat_columns(&FORMATION_COLUMN_UNITS, &STATE_COLUMN_UNITS);
+
+/// The first 21 columns, those the formation computes itself (the rest are the states').
+const FORMATION_COLUMNS: [&str; 21] = [
     "t",
     "u_chief",
     "rel_equal_time_x1",
@@ -83,33 +90,32 @@ pub const COLUMNS: [&str; 40] = [
     "d_p",
     "d_q",
     "d_k",
-    "jd_tt",
-    "chief_x",
-    "chief_y",
-    "chief_z",
-    "chief_vx",
-    "chief_vy",
-    "chief_vz",
-    "deputy_x",
-    "deputy_y",
-    "deputy_z",
-    "deputy_vx",
-    "deputy_vy",
-    "deputy_vz",
-    "rel_rtn_r",
-    "rel_rtn_t",
-    "rel_rtn_n",
-    "rel_rtn_vr",
-    "rel_rtn_vt",
-    "rel_rtn_vn",
 ];
 
-/// Units of [`COLUMNS`].
-pub const COLUMN_UNITS: [&str; 40] = [
+/// Units of [`FORMATION_COLUMNS`].
+const FORMATION_COLUMN_UNITS: [&str; 21] = [
     "s", "rad", "m", "m", "m", "m", "m", "m", "s", "m/s^2", "m/s^2", "m/s^2", "m/s^2", "m/s^2",
-    "-", "rad", "rad", "rad", "m", "-", "-", "d", "m", "m", "m", "m/s", "m/s", "m/s", "m", "m",
-    "m", "m/s", "m/s", "m/s", "m", "m", "m", "m/s", "m/s", "m/s",
+    "-", "rad", "rad", "rad", "m", "-", "-",
 ];
+
+/// `a` followed by `b`, at compile time (a length mismatch fails the build).
+const fn concat_columns<const A: usize, const B: usize, const C: usize>(
+    a: &[&'static str; A],
+    b: &[&'static str; B],
+) -> [&'static str; C] {
+    assert!(A + B == C, "column count mismatch");
+    let mut out = [""; C];
+    let mut i = 0;
+    while i < A {
+        out[i] = a[i];
+        i += 1;
+    }
+    while i < C {
+        out[i] = b[i - A];
+        i += 1;
+    }
+    out
+}
 
 /// Column indices of [`COLUMNS`].
 #[allow(missing_docs)]
@@ -586,15 +592,7 @@ pub fn simulate_all(
     keep_trajectory: bool,
     progress: Progress<'_>,
 ) -> Result<Vec<Run>, FormationError> {
-    let specs: Vec<RunSpec> = strategies
-        .iter()
-        .map(|s| RunSpec {
-            label: s.label().to_string(),
-            strategy: s.clone(),
-            sail: f.sail,
-        })
-        .collect();
-    simulate_runs(f, &specs, keep_trajectory, progress)
+    simulate_all_sampled(f, strategies, Sampling::Grid, keep_trajectory, progress)
 }
 
 /// Like [`simulate_all`] with the samples of `sampling`: [`Sampling::Nodes`] computes only
