@@ -723,15 +723,7 @@ pub fn plan_on(
     settings: &PlannerSettings,
 ) -> Result<Plan, PlanError> {
     let el = &orbit.mean;
-    settings.validate()?;
-    sail.validate()?;
-    if target.iter().any(|t| !t.is_finite()) {
-        return Err(PlanError::Invalid {
-            field: "target",
-            value: f64::NAN,
-            requirement: "must be finite",
-        });
-    }
+    validate_inputs(settings, sail, target)?;
     let cands = candidates(settings, sail.reflectivity);
     let nb = settings.bins;
     let wts = weights(el);
@@ -795,10 +787,7 @@ pub fn plan_on(
         allowed = Some(shrunk_cone(&cols, &x, cands.len(), &normal_of, allowed));
     };
     let schedule = ArcSchedule::new(arcs)?;
-    let mut residual_m = [0.0; 5];
-    for e in 0..5 {
-        residual_m[e] = wts[e] * (achieved[e] - target[e]);
-    }
+    let residual_m: [f64; 5] = std::array::from_fn(|e| wts[e] * (achieved[e] - target[e]));
     let mut limits = explain(
         el,
         &sun.at(0.0),
@@ -812,40 +801,14 @@ pub fn plan_on(
     );
     let miss_m = residual_m.iter().map(|r| r * r).sum::<f64>().sqrt();
     if miss_m > SHORTFALL_M {
-        let lit = lit_total / TAU;
-        let cos_max = settings.max_tilt.cos();
-        let on: f64 = schedule.arcs().iter().map(|a| a.u_end - a.u_start).sum();
-        let at_tilt: f64 = schedule
-            .arcs()
-            .iter()
-            .filter(|a| match a.attitude {
-                Attitude::SunCone { cos_beta, .. } => cos_beta <= cos_max + 1e-9,
-                _ => false,
-            })
-            .map(|a| a.u_end - a.u_start)
-            .sum();
         let g = SunGeometry::new(&sun.at(0.0), el.raan, el.inc);
-        let cause = if sail.reflectivity == 0.0 && g.a.hypot(g.b) > 1e-3 {
-            ShortfallCause::BlackSailCoupling
-        } else if allowed.is_some() {
-            ShortfallCause::SlewLimit
-        } else if duty >= 0.95 * lit && lit < 0.99 {
-            ShortfallCause::Shadow
-        } else if duty >= 0.95 * lit {
-            ShortfallCause::SailTooSmall
-        } else if sail.reflectivity > 0.0 && settings.max_tilt > 0.0 && at_tilt > 0.25 * on {
-            ShortfallCause::TiltLimit
-        } else {
-            ShortfallCause::SailTooSmall
-        };
-        limits.push(PlanLimit::Shortfall {
+        let miss = Shortfall {
             miss_m,
-            cause,
             duty,
-            lit_fraction: lit,
-            // (+ 0.0: an empty sum is -0.0, printed "-0%".)
-            at_max_tilt: if on > 0.0 { at_tilt / on + 0.0 } else { 0.0 },
-        });
+            lit: lit_total / TAU,
+            slew_limited: allowed.is_some(),
+        };
+        limits.push(miss.limit(&schedule, &g, sail, settings));
     }
     if status.status == PlanStatus::QpFailed {
         limits.push(PlanLimit::QpFailed {
@@ -864,6 +827,84 @@ pub fn plan_on(
         limits,
         status: status.status,
     })
+}
+
+/// The planner's settings, the sail's limits and a finite target.
+fn validate_inputs(
+    settings: &PlannerSettings,
+    sail: &SailLimits,
+    target: &[f64; 5],
+) -> Result<(), PlanError> {
+    settings.validate()?;
+    sail.validate()?;
+    if target.iter().any(|t| !t.is_finite()) {
+        return Err(PlanError::Invalid {
+            field: "target",
+            value: f64::NAN,
+            requirement: "must be finite",
+        });
+    }
+    Ok(())
+}
+
+/// A plan that misses its target by more than [`SHORTFALL_M`], before its cause is named.
+struct Shortfall {
+    /// The weighted miss [m].
+    miss_m: f64,
+    /// Fraction of the revolution the sail is on.
+    duty: f64,
+    /// Fraction of the revolution in sunlight.
+    lit: f64,
+    /// The slew limit shrank the cone of normals.
+    slew_limited: bool,
+}
+
+impl Shortfall {
+    /// The reported limit, with the most likely cause: a black sail whose Sun is off the
+    /// orbit normal, the slew limit, shadow (on whenever lit, with part of the orbit dark), a
+    /// sail too small (on whenever lit), or the tilt limit (a quarter of the on-time or more
+    /// at the largest tilt); a sail too small otherwise.
+    fn limit(
+        &self,
+        schedule: &ArcSchedule,
+        g: &SunGeometry,
+        sail: &SailLimits,
+        settings: &PlannerSettings,
+    ) -> PlanLimit {
+        let (duty, lit) = (self.duty, self.lit);
+        let cos_max = settings.max_tilt.cos();
+        let on: f64 = schedule.arcs().iter().map(|a| a.u_end - a.u_start).sum();
+        let at_tilt: f64 = schedule
+            .arcs()
+            .iter()
+            .filter(|a| match a.attitude {
+                Attitude::SunCone { cos_beta, .. } => cos_beta <= cos_max + 1e-9,
+                _ => false,
+            })
+            .map(|a| a.u_end - a.u_start)
+            .sum();
+        let cause = if sail.reflectivity == 0.0 && g.a.hypot(g.b) > 1e-3 {
+            ShortfallCause::BlackSailCoupling
+        } else if self.slew_limited {
+            ShortfallCause::SlewLimit
+        } else if duty >= 0.95 * lit && lit < 0.99 {
+            ShortfallCause::Shadow
+        } else if duty >= 0.95 * lit {
+            ShortfallCause::SailTooSmall
+        } else if sail.reflectivity > 0.0 && settings.max_tilt > 0.0 && at_tilt > 0.25 * on {
+            ShortfallCause::TiltLimit
+        } else {
+            ShortfallCause::SailTooSmall
+        };
+        PlanLimit::Shortfall {
+            miss_m: self.miss_m,
+            cause,
+            duty,
+            lit_fraction: lit,
+            // (+ 0.0: an empty sum is -0.0, printed "-0%".)
+            at_max_tilt: if on > 0.0 { at_tilt / on + 0.0 } else { 0.0 },
+        }
+    }
 }
 
 /// One column of the QP: (bin, candidate normal, the per-revolution change of the five
