@@ -30,6 +30,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .maintain import format_length
+from .maps import _axis
 from .scenario import Scenario, ScenarioLike, as_scenario
 from .sweeps import STRATEGIES, column_unit, sweep
 
@@ -142,18 +143,6 @@ class HoldMap:
 
 def _unit(strategy: str, column: str) -> str:
     return column_unit(f"{strategy}.{column}")
-
-
-def _axis(name: str, values: Any, *, positive: bool) -> _F64:
-    arr = np.atleast_1d(np.asarray(values, dtype=np.float64))
-    if arr.ndim != 1 or arr.size == 0:
-        raise ValueError(f"`{name}` must be a non-empty 1-D array of values, got shape {arr.shape}")
-    bad = np.flatnonzero(~np.isfinite(arr) | ((arr <= 0) if positive else False))
-    if bad.size:
-        j = int(bad[0])
-        need = "finite and > 0" if positive else "finite"
-        raise ValueError(f"`{name}` value {arr[j]} at position {j} is invalid: must be {need}")
-    return arr
 
 
 def hold_map(
