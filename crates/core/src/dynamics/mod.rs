@@ -13,6 +13,7 @@
 //! dense output.
 
 pub mod batch;
+pub mod trig;
 
 use nalgebra::{Matrix3, SVector, Vector3};
 use serde::{Deserialize, Serialize};
@@ -27,7 +28,7 @@ use crate::integrators::{DenseStep, IntegrationError, Settings, Solver, Stats, f
 use crate::orbit::elements::{ElementsError, OrbitElements, State, wrap_pi};
 use crate::orbit::frames::{osc_matrix_of_state, osc_matrix_trig};
 
-/// sin and cos of the inclination and of the argument of latitude.
+/// sin and cos of the inclination and of the argument of latitude ([`trig::sin_cos`]).
 #[derive(Debug, Clone, Copy)]
 struct Trig {
     inc: f64,
@@ -40,8 +41,8 @@ struct Trig {
 impl Trig {
     #[inline]
     fn new(inc: f64, u: f64) -> Self {
-        let (si, ci) = inc.sin_cos();
-        let (su, cu) = u.sin_cos();
+        let (si, ci) = trig::sin_cos(inc);
+        let (su, cu) = trig::sin_cos(u);
         Trig {
             inc,
             si,
@@ -206,7 +207,8 @@ impl<C: SailControl + ?Sized> Dynamics<'_, C> {
     ) -> (Vector3<f64>, Option<Context>) {
         let Trig { si, ci, su, cu, .. } = *trig;
         let w = 1.0 + q * cu + k * su;
-        let r = p / w;
+        // As gauss_rates computes it (one reciprocal shared by both).
+        let r = p * (1.0 / w);
         let mut f = Vector3::zeros();
         let mut ctx = None;
         let mut geo = None;
@@ -236,7 +238,9 @@ impl<C: SailControl + ?Sized> Dynamics<'_, C> {
         (f, ctx)
     }
 
-    #[inline]
+    // Out of line: inlined, LLVM hoists its sin and cos of Omega out of the loop over the
+    // forces, so that a run without a sail computed them at every evaluation too.
+    #[inline(never)]
     #[expect(
         clippy::too_many_arguments,
         reason = "the Gauss state unpacked with its sines and cosines, in the hot loop"
@@ -255,7 +259,7 @@ impl<C: SailControl + ?Sized> Dynamics<'_, C> {
         w: f64,
     ) -> (Context, OscGeometry) {
         let mu = self.env.body.mu;
-        let (so, co) = raan.sin_cos();
+        let (so, co) = trig::sin_cos(raan);
         let Trig { si, ci, su, cu, .. } = *trig;
         let osc = osc_matrix_trig(so, co, si, ci, su, cu);
         let x1 = Vector3::new(osc[(0, 0)], osc[(0, 1)], osc[(0, 2)]);
@@ -290,14 +294,19 @@ impl<C: SailControl + ?Sized> Dynamics<'_, C> {
         let (f, _) = self.perturbation_osc_trig(seg, t, raan, &trig, p, q, k, u, false);
         let (f1, f2, f3) = (f.x, f.y, f.z);
         let Trig { si, ci, su, cu, .. } = trig;
-        let cot = ci / si;
-        let r = p / (1.0 + q * cu + k * su);
-        let r2_mu = r * r / mu;
-        let r3_mup = r2_mu * r / p;
-        let rp = r / p;
+        // Four reciprocals, off each other's paths, in place of eight divisions in a chain:
+        // r / p = 1 / w, so r^3 / (mu p) = (r^2 / mu) / w.
+        let inv_w = 1.0 / (1.0 + q * cu + k * su);
+        let inv_si = 1.0 / si;
+        let inv_mu = 1.0 / mu;
+        let cot = ci * inv_si;
+        let r = p * inv_w;
+        let r2_mu = r * r * inv_mu;
+        let r3_mup = r2_mu * inv_w;
+        let rp = inv_w;
         let gamma = 1.0 - r3_mup * f2 * su * cot;
         let g = 1.0 / gamma;
-        let d_raan = g * r3_mup * su / si * f2;
+        let d_raan = g * r3_mup * su * inv_si * f2;
         let d_inc = g * r3_mup * f2 * cu;
         let d_p = g * 2.0 * r2_mu * r * f1;
         let d_q = g * r2_mu * (f3 * su + f1 * ((1.0 + rp) * cu + rp * q) + f2 * rp * k * su * cot);
@@ -421,6 +430,11 @@ impl ShadowStops {
     fn values(&self, r: &Vector3<f64>, t: f64) -> [f64; 2] {
         self.model
             .switching_functions(r, &self.sun.position(t), self.radius)
+    }
+
+    /// Whether the stops are watched (a sail is flown and a shadow model is set).
+    pub fn active(&self) -> bool {
+        self.active
     }
 
     /// The pending stop, if a crossing was found.
