@@ -220,6 +220,12 @@ pub struct Solver<const N: usize> {
     reject: bool,
     /// Whether the solver integrates with the Runge-Kutta-Nyström pair ([`Solver::nystrom`]).
     nystrom: bool,
+    /// Whether DOP853's dense output is computed on request only ([`Solver::lazy_dense`]).
+    lazy: bool,
+    /// DOP853's stages of the last attempt; with `lazy`, those of the last accepted step.
+    stages: dop853::Stages<N>,
+    /// With `lazy`: (x0, x1, h) of the last accepted step, whose stages `stages` holds.
+    lazy_step: Option<(f64, f64, f64)>,
 }
 
 impl<const N: usize> Solver<N> {
@@ -245,7 +251,60 @@ impl<const N: usize> Solver<N> {
             facold: 1e-4,
             reject: false,
             nystrom: false,
+            lazy: false,
+            stages: [Vector::<N>::zeros(); 16],
+            lazy_step: None,
         })
+    }
+
+    /// The same solver with DOP853's dense output computed only on request: each step
+    /// comes back with the cubic Hermite interpolant, and [`Solver::densify`] turns the last
+    /// accepted step into the 7th-order one, the same coefficients bit for bit as with
+    /// `settings.dense` (they are computed by the same code from the same stages), at the same
+    /// cost of 3 evaluations. The steps themselves are those of `settings.dense` either way.
+    /// For a caller that needs the interpolant on a few steps only (samples at the node
+    /// passages). Other methods ignore it.
+    #[must_use]
+    pub fn lazy_dense(mut self) -> Self {
+        if self.settings.method == Method::Dop853 && !self.nystrom {
+            self.lazy = true;
+            self.settings.dense = false;
+        }
+        self
+    }
+
+    /// Gives `step`, the last step [`Solver::step`] returned, the DOP853 dense output of a
+    /// [`Solver::lazy_dense`] solver (3 evaluations of `f`, the right-hand side the step was
+    /// taken with). A step that already has its dense output is left as it is.
+    ///
+    /// # Errors
+    /// [`IntegrationError::InvalidSettings`] with field `densify` when `step` is not the last
+    /// accepted step of a lazy solver; [`IntegrationError::NonFinite`] when the extra stages
+    /// are not finite (the eager path rejects such a step instead).
+    pub fn densify<F>(&mut self, f: &mut F, step: &mut DenseStep<N>) -> Result<(), IntegrationError>
+    where
+        F: FnMut(f64, &Vector<N>) -> Vector<N>,
+    {
+        if step.kind != DenseKind::Hermite || step.x0 == step.x1 {
+            return Ok(());
+        }
+        let h = match self.lazy_step {
+            Some((x0, x1, h)) if self.lazy && x0 == step.x0 && x1 == step.x1 => h,
+            _ => {
+                return Err(IntegrationError::InvalidSettings {
+                    field: "densify",
+                    value: step.x1,
+                });
+            }
+        };
+        let c = dop853::dense(f, step.x0, &step.y0, &step.y1, h, &mut self.stages);
+        self.stats.n_evals = self.stats.n_evals.saturating_add(dop853::EVALS_PER_DENSE);
+        if !c.iter().all(all_finite) {
+            return Err(IntegrationError::NonFinite { x: step.x0 });
+        }
+        step.coeffs = c;
+        step.kind = DenseKind::Dop853;
+        Ok(())
     }
 
     /// A solver at (x0, y0 = (r, v)) for a second-order equation with the Runge-Kutta-Nyström
@@ -837,11 +896,13 @@ impl<const N: usize> Solver<N> {
             dop853::ORDER,
             kind,
             |s, f, h, x1| {
-                let mut k: dop853::Stages<N> = [Vector::<N>::zeros(); 16];
+                // This attempt overwrites the stages of the last accepted step.
+                s.lazy_step = None;
+                let k = &mut s.stages;
                 k[0] = s.f;
-                let y1 = dop853::attempt(f, s.x, x1, &s.y, h, &mut k);
+                let y1 = dop853::attempt(f, s.x, x1, &s.y, h, k);
                 s.stats.n_evals = s.stats.n_evals.saturating_add(dop853::EVALS_PER_ATTEMPT);
-                let err = dop853::error_norm(&s.y, &y1, h, &k, s.settings.rtol, s.settings.atol);
+                let err = dop853::error_norm(&s.y, &y1, h, k, s.settings.rtol, s.settings.atol);
                 if !err.is_finite() || !all_finite(&y1) {
                     return Err(Failure::NonFinite);
                 }
@@ -855,13 +916,16 @@ impl<const N: usize> Solver<N> {
                     return Err(Failure::NonFinite);
                 }
                 let coeffs = if s.settings.dense {
-                    let c = dop853::dense(f, s.x, &s.y, &y1, h, &mut k);
+                    let c = dop853::dense(f, s.x, &s.y, &y1, h, k);
                     s.stats.n_evals = s.stats.n_evals.saturating_add(dop853::EVALS_PER_DENSE);
                     if !c.iter().all(all_finite) {
                         return Err(Failure::NonFinite);
                     }
                     c
                 } else {
+                    if s.lazy {
+                        s.lazy_step = Some((s.x, x1, h));
+                    }
                     [Vector::<N>::zeros(); 8]
                 };
                 Ok((y1, k[12], err, coeffs))

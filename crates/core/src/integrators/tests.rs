@@ -355,3 +355,52 @@ fn rkn1210_adaptive_kepler_meets_its_tolerance_in_few_steps() {
         Err(IntegrationError::InvalidSettings { field: "N", .. })
     ));
 }
+
+/// A lazy solver takes the eager solver's steps, and a densified step carries the eager
+/// step's DOP853 coefficients bit for bit (the reference is the eager path, which the dense
+/// order tests above check against the exact Kepler orbit); densifying anything but the last
+/// accepted step is refused.
+#[test]
+fn lazy_dense_output_equals_the_eager_one() {
+    let settings = Settings {
+        rtol: 1e-10,
+        atol: 1e-10,
+        ..Settings::default()
+    };
+    let y0 = kepler_exact(0.6, 0.0);
+    let mut f: fn(f64, &Vector<4>) -> Vector<4> = kepler;
+    let mut eager = Solver::new(settings, 0.0, y0).expect("solver");
+    let mut lazy = Solver::new(settings, 0.0, y0).expect("solver").lazy_dense();
+    let mut densified = 0;
+    for j in 0..60 {
+        let e = eager.step(&mut f, 4.0 * PI).expect("eager step");
+        let mut l = lazy.step(&mut f, 4.0 * PI).expect("lazy step");
+        assert_eq!((e.x0, e.x1, e.y1), (l.x0, l.x1, l.y1));
+        assert_eq!(l.kind, DenseKind::Hermite);
+        if j % 3 == 0 {
+            lazy.densify(&mut f, &mut l).expect("densify");
+            densified += 1;
+            assert_eq!(l.kind, DenseKind::Dop853);
+            assert_eq!(l.coeffs, e.coeffs);
+            let x = 0.5 * (l.x0 + l.x1);
+            assert_eq!(l.eval(x), e.eval(x));
+        }
+        if eager.x() >= 4.0 * PI {
+            break;
+        }
+    }
+    assert_eq!(
+        lazy.stats().n_evals + (eager.stats().n_accepted - densified) * 3,
+        eager.stats().n_evals
+    );
+    // A step that is not the last one.
+    let mut old = lazy.step(&mut f, 8.0 * PI).expect("step");
+    lazy.step(&mut f, 8.0 * PI).expect("step");
+    assert!(matches!(
+        lazy.densify(&mut f, &mut old),
+        Err(IntegrationError::InvalidSettings {
+            field: "densify",
+            ..
+        })
+    ));
+}

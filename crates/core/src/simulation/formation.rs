@@ -434,6 +434,10 @@ fn sample_chief(
     settings.dense = true;
     let y0 = el.to_gauss(0.0);
     let mut solver = Solver::new(settings, el.u, y0)?;
+    if nodes {
+        // A node sample falls in one step of about fifteen a revolution.
+        solver = solver.lazy_dense();
+    }
     let period = f.env.body.period(el.a());
     let cap = crate::environment::limits::reserve_rows(f.duration, period, f.samples_per_rev);
     let mut out = ChiefSamples {
@@ -469,7 +473,7 @@ fn sample_chief(
     };
     let mut work = 0usize;
     loop {
-        let step: DenseStep<6> = solver.step(&mut rhs, rev_end)?;
+        let mut step: DenseStep<6> = solver.step(&mut rhs, rev_end)?;
         work += 1;
         if work >= WORK_PER_CHECK {
             work = 0;
@@ -486,6 +490,7 @@ fn sample_chief(
                 j += 1;
                 continue;
             }
+            solver.densify(&mut rhs, &mut step)?;
             let y = step.eval(uj);
             if y[5] > f.duration * (1.0 + 1e-12) {
                 return Ok(finish(out, solver.stats()));
@@ -709,6 +714,13 @@ impl DeputyPass<'_> {
         self.ju >= n && self.jt >= n
     }
 
+    /// Whether the step serves a sample of either view.
+    fn wants(&self, step: &DenseStep<6>) -> bool {
+        let chief = self.chief;
+        (self.ju < chief.u.len() && chief.u[self.ju] <= step.x1)
+            || (self.jt < chief.u.len() && chief.y[self.jt][5] <= step.y1[5])
+    }
+
     /// Fills the equal-u samples whose chief u the step covers.
     fn serve_equal_u(&mut self, step: &DenseStep<6>) {
         let (chief, mu, nc) = (self.chief, self.f.env.body.mu, COLUMNS.len());
@@ -822,7 +834,12 @@ impl DeputyFlight<'_> {
             let mut rhs = |u: f64, y: &State| dynamics.gauss_u(&seg, u, y);
             while self.solver.x() < seg.u_end {
                 let stop = self.shadow.stop().unwrap_or(seg.u_end);
-                let step = self.solver.step(&mut rhs, stop)?;
+                let mut step = self.solver.step(&mut rhs, stop)?;
+                // A lazy solver (node sampling) gives the dense output to the steps that
+                // serve a sample or that the shadow stops search.
+                if self.shadow.active() || self.pass.wants(&step) {
+                    self.solver.densify(&mut rhs, &mut step)?;
+                }
                 if self.shadow.check(&mut self.solver, &step, shadow_pos) {
                     continue;
                 }
@@ -897,7 +914,10 @@ fn simulate_with_chief(
     let mut settings = f.integrator;
     settings.dense = true;
     let y0 = el.to_gauss(0.0);
-    let solver = Solver::new(settings, el.u, y0)?;
+    let mut solver = Solver::new(settings, el.u, y0)?;
+    if sampling == Sampling::Nodes {
+        solver = solver.lazy_dense();
+    }
     let r0 = gauss_u_position(env.body.mu, el.u, &y0).0;
     let mut pass = DeputyPass {
         f,
