@@ -298,6 +298,32 @@ def test_another_exception_from_progress_propagates() -> None:
         sailform.sweep(varied(300), progress=progress)
 
 
+def test_node_sampling_gives_the_grids_per_period_columns_bit_for_bit(
+    local: sailform.SweepResult, scenarios: list[Any]
+) -> None:
+    # The reference is the grid run itself: the node passages are grid points, so the
+    # per-period columns must be the same numbers; the columns that need the samples in
+    # between are NaN; both on the local threads and on an executor.
+    nodes = sailform.sweep(scenarios, threads=1, progress=False, sampling="nodes")
+    with ThreadPoolExecutor(2) as pool:
+        chunked = sailform.sweep(
+            scenarios, executor=pool, chunk_size=5, progress=False, sampling="nodes"
+        )
+    assert_rows_identical(nodes, chunked)
+    assert nodes.errors == local.errors
+    ok = np.array([e is None for e in local.errors])
+    assert ok.sum() >= 20
+    for name, col in local.columns.items():
+        if name.endswith(("_max_deviation", "first_eclipse", "first_worse_than_no_sail")):
+            assert np.isnan(nodes[name][ok]).all(), name
+        elif name.endswith("n_evals"):
+            assert (nodes[name][ok] < col[ok]).all(), name
+        elif name != "wall_time" and col.dtype == np.float64:
+            np.testing.assert_array_equal(nodes[name].view(np.uint64), col.view(np.uint64), name)
+    with pytest.raises(ValueError, match="sampling = 'every'"):
+        sailform.sweep([paper()], progress=False, sampling="every")
+
+
 def test_thread_pool_executor_equals_the_local_sweep(
     local: sailform.SweepResult, scenarios: list[Any]
 ) -> None:

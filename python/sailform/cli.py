@@ -390,6 +390,7 @@ def _sweep(args: argparse.Namespace) -> int:
             progress=not args.quiet,
             executor=client,
             limit_m=args.limit_m,
+            sampling=args.sampling,
         )
     except RuntimeError as e:
         if client is None:
@@ -919,6 +920,15 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="M",
         help="the limit [m] a closed loop's held_days is judged against: each component of "
         "the equal-time deviation from the first revolution (default: %(default)s)",
+    )
+    p.add_argument(
+        "--sampling",
+        choices=("grid", "nodes"),
+        default="grid",
+        help="grid: both views at every sample (every column); nodes: at the chief's node "
+        "passages only, the same per-period columns and NaN in the *_max_deviation, "
+        "first_eclipse and first_worse_than_no_sail columns, about a third faster "
+        "(default: %(default)s)",
     )
     p.add_argument(
         "--scheduler",

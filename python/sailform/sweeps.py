@@ -419,9 +419,10 @@ def _sweep_chunk(
     strategies: list[str],
     time_limit: float | None = None,
     limit_m: float = 50.0,
+    sampling: str = "grid",
 ) -> _Native:
     """Run one chunk natively (on an executor's worker): the raw result of ``_native.sweep``."""
-    return _native.sweep(texts, threads, strategies, None, time_limit, limit_m)
+    return _native.sweep(texts, threads, strategies, None, time_limit, limit_m, sampling)
 
 
 def _workers(executor: Any, is_dask: bool) -> int:
@@ -464,6 +465,7 @@ def _run_executor(
     time_limit: float | None = None,
     limit_m: float = 50.0,
     n_texts: int = 0,
+    sampling: str = "grid",
 ) -> list[tuple[int, _Native]]:
     """Chunks of ``texts`` run on ``executor``; (chunk start, raw result) in input order.
 
@@ -489,7 +491,7 @@ def _run_executor(
     def submit(k: int) -> Any:
         chunk = texts[starts[k] : starts[k] + size]
         return executor.submit(
-            _sweep_chunk, chunk, per_chunk, strategies, time_limit, limit_m, **extra
+            _sweep_chunk, chunk, per_chunk, strategies, time_limit, limit_m, sampling, **extra
         )
 
     futures = {k: submit(k) for k in range(len(starts))}
@@ -550,6 +552,7 @@ def sweep(
     retries: int = 0,
     time_limit: float | None = None,
     limit_m: float = 50.0,
+    sampling: str = "grid",
 ) -> SweepResult:
     """Run many scenarios natively, in parallel, one row of metrics each.
 
@@ -603,6 +606,15 @@ def sweep(
         The limit on each component of the equal-time deviation from the first revolution
         that a closed loop's ``held_days`` is judged against [m] (default 50, as
         :func:`sailform.maintain`).
+    sampling : {"grid", "nodes"}
+        Which samples each run computes. ``"grid"`` (default): both views at every sample of
+        the scenario's grid (``samples_per_rev`` per revolution of the chief's u [rad]), every
+        column. ``"nodes"``: both views at the chief's node passages u = 2 pi n only, the
+        same values there bit for bit: the per-period columns (``*_per_rev`` [m/period,
+        rad/rev, m/rev], ``raan_ratio``) equal the grid's, the columns that need the samples
+        in between (``*_max_deviation`` [m], ``first_eclipse``, ``first_worse_than_no_sail``
+        [s]) are NaN and ``n_evals`` is smaller. Rows with a closed-loop strategy keep the
+        grid (their hold columns judge every sample).
 
     Returns
     -------
@@ -616,8 +628,8 @@ def sweep(
         A ``ValueError`` for an unknown or repeated strategy, a bad grid axis (not a
         scenario field, not finite) or a bad base scenario.
     ValueError
-        ``threads``, ``retries``, ``time_limit``, ``chunk_size`` or ``limit_m`` out of range,
-        naming the argument and the value.
+        ``threads``, ``retries``, ``time_limit``, ``chunk_size``, ``limit_m`` or
+        ``sampling`` out of range, naming the argument and the value.
     """
     if (scenarios is None) == (grid is None):
         raise ValueError("sweep() needs either scenarios or grid=, not both")
@@ -643,6 +655,8 @@ def sweep(
     ):
         raise ValueError(f"limit_m = {limit_m!r} must be finite and > 0 m")
     limit = float(limit_m)
+    if sampling not in ("grid", "nodes"):
+        raise ValueError(f'sampling = {sampling!r} must be "grid" or "nodes"')
     labels = [str(s) for s in strategies]
     # Checks the strategies natively and gives the column names.
     empty = _native.sweep([], 1, labels, None)
@@ -672,7 +686,9 @@ def sweep(
     callback = report if (bar is not None or user is not None) else None
     try:
         if executor is None:
-            chunks = [(0, _native.sweep(texts, threads, labels, callback, time_limit, limit))]
+            chunks = [
+                (0, _native.sweep(texts, threads, labels, callback, time_limit, limit, sampling))
+            ]
         else:
             chunks = _run_executor(
                 executor,
@@ -686,6 +702,7 @@ def sweep(
                 time_limit,
                 limit,
                 len(text_names),
+                sampling,
             )
     finally:
         if bar is not None:
