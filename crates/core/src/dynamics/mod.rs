@@ -215,6 +215,8 @@ impl<C: SailControl + ?Sized> Dynamics<'_, C> {
         for force in self.forces {
             match force {
                 Force::J2(j2) => f += j2_acceleration_osc_trig(&j2.body, r, si, ci, su, cu),
+                // An off sail adds zero: its geometry is not needed.
+                Force::Sail(_) if self.control.off_throughout(seg) => {}
                 other => {
                     if ctx.is_none() {
                         let (c, g) =

@@ -66,6 +66,13 @@ pub trait SailControl {
         sun_dir: &Vector3<f64>,
         osc: &Matrix3<f64>,
     ) -> SailCommand;
+
+    /// Whether [`SailControl::command`] is [`SailCommand::OFF`] (or has no area) throughout
+    /// `segment`, whatever the time, position and Sun: the right-hand side then skips the
+    /// sail's geometry there. The default, false, is always correct.
+    fn off_throughout(&self, _segment: &Segment) -> bool {
+        false
+    }
 }
 
 /// No sail at all.
@@ -86,6 +93,10 @@ impl SailControl for NoSail {
         _: &Matrix3<f64>,
     ) -> SailCommand {
         SailCommand::OFF
+    }
+
+    fn off_throughout(&self, _: &Segment) -> bool {
+        true
     }
 }
 
@@ -330,6 +341,10 @@ impl SailControl for ArcSchedule {
             },
             _ => SailCommand::OFF,
         }
+    }
+
+    fn off_throughout(&self, segment: &Segment) -> bool {
+        !matches!(self.arc_at(segment.mid()), Some(a) if a.area_to_mass > 0.0)
     }
 }
 
