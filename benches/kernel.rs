@@ -20,7 +20,7 @@ use sailform_core::dynamics::{
     Dynamics, Environment, propagate_cowell, propagate_cowell_nystrom, propagate_gauss_t,
     propagate_gauss_u,
 };
-use sailform_core::formation::{Sampling, Strategy, simulate_all_sampled};
+use sailform_core::formation::{Formation, Sampling, Strategy, simulate_all_sampled};
 use sailform_core::integrators::Settings;
 use sailform_core::perturbations::{Force, J2};
 use sailform_core::scenario::Scenario;
@@ -28,6 +28,7 @@ use std::f64::consts::PI;
 use std::hint::black_box;
 use std::path::PathBuf;
 use std::process::Command;
+use std::sync::OnceLock;
 use std::time::Instant;
 
 /// The orbit of the C loop and of the Python benchmark's peer comparison.
@@ -102,13 +103,23 @@ fn run_case(name: &str, tol: f64) -> (u64, u64) {
     (end.stats.n_evals, end.stats.n_accepted)
 }
 
+/// The paper's formation at tolerance 1e-10, read once (a sweep reads each scenario once
+/// too, but that is not the simulation's cost).
+fn paper_formation() -> &'static Formation {
+    static F: OnceLock<Formation> = OnceLock::new();
+    F.get_or_init(|| {
+        let mut f = Scenario::paper().resolve().expect("paper").formation;
+        f.integrator.rtol = 1e-10;
+        f.integrator.atol = 1e-10;
+        f
+    })
+}
+
 /// The paper's 5-period formation (kept design) at tolerance 1e-10, no trajectory kept,
 /// sampled on the grid or at the nodes only.
 fn run_formation(sampling: Sampling) -> u64 {
-    let mut f = Scenario::paper().resolve().expect("paper").formation;
-    f.integrator.rtol = 1e-10;
-    f.integrator.atol = 1e-10;
-    let runs = simulate_all_sampled(&f, &[Strategy::Kept], sampling, false, &mut |_| true)
+    let f = paper_formation();
+    let runs = simulate_all_sampled(f, &[Strategy::Kept], sampling, false, &mut |_| true)
         .expect("simulate");
     let m = &runs[0].metrics;
     black_box(m.equal_u.mean_change_per_period);
