@@ -80,7 +80,7 @@ fn the_maintain_table_maps_to_settings_in_radians() {
     let text = with_maintain(
         "[maintain]\nbins = 36\nmax_tilt_deg = 45\ntilts = 2\nazimuths = 6\nusage_weight = 0.01\n\
          max_slew_deg_per_rev = 10\ntau_revs = 20\ntau_a_revs = 5\ntau_along_revs = 40\n\
-         match_along_track = false\n",
+         match_along_track = false\nmax_slew_rate_deg_s = 0.05\n",
     );
     let r = Scenario::from_toml_str(&text).unwrap().resolve().unwrap();
     let Strategy::Maintain(m) = &r.strategies[1] else {
@@ -96,6 +96,7 @@ fn the_maintain_table_maps_to_settings_in_radians() {
         (20.0, 5.0, 40.0)
     );
     assert!(!m.match_along_track);
+    assert!((m.max_slew_rate - 0.05f64.to_radians()).abs() < 1e-18);
     // Without sails, one run labelled `maintain` with the scenario's sail.
     assert_eq!(r.runs[1].label, "maintain");
     assert_eq!(r.runs[1].sail, r.formation.sail);
@@ -166,6 +167,18 @@ fn bad_maintain_input_names_the_field_and_the_value() {
             "`maintain.observer_gain` = 1.5",
         ),
         ("[maintain]\ntau_revs = 0\n", "`maintain.tau_revs` = 0"),
+        (
+            "[maintain]\nmax_slew_rate_deg_s = -0.01\n",
+            "`maintain.max_slew_rate_deg_s` = -0.01",
+        ),
+        (
+            "[maintain]\nmax_slew_rate_deg_s = 50\n",
+            "`maintain.max_slew_rate_deg_s` = 50",
+        ),
+        (
+            "[maintain]\nmax_slew_rate_deg_s = nan\n",
+            "`maintain.max_slew_rate_deg_s` = NaN",
+        ),
         (
             "[maintain]\ntau_a_revs = -3\n",
             "`maintain.tau_a_revs` = -3",

@@ -52,6 +52,10 @@ pub struct MaintainSettings {
     /// revolution's prediction error (measured change minus J2 drift minus the plan) taken
     /// into the running estimate of what the averaged theory misses. 0 turns it off.
     pub observer_gain: f64,
+    /// Largest angular rate of the sail normal [rad/s]: the normal turns along a great circle
+    /// at this rate between the attitudes the plan holds. 0 turns
+    /// it instantly at the arc edges.
+    pub max_slew_rate: f64,
 }
 
 impl Default for MaintainSettings {
@@ -63,6 +67,7 @@ impl Default for MaintainSettings {
             tau_along_revs: 15.0,
             match_along_track: true,
             observer_gain: 0.5,
+            max_slew_rate: 0.0,
         }
     }
 }

@@ -428,6 +428,9 @@ pub struct MaintainFile {
     pub tau_along_revs: Option<f64>,
     /// Gain of the disturbance observer in [0, 1] (default 0.5; 0 turns it off).
     pub observer_gain: Option<f64>,
+    /// Largest angular rate of the sail normal [deg/s] (default 0: instantaneous turns at the
+    /// arc edges; at most [`MAX_SLEW_RATE_DEG_S`]).
+    pub max_slew_rate_deg_s: Option<f64>,
     /// Revolutions over which the planner counts a miss in a (the weight of a in its
     /// objective, [`crate::control::planner::PlannerSettings::a_weight`]; default as there).
     pub a_horizon_revs: Option<f64>,
@@ -437,6 +440,10 @@ pub struct MaintainFile {
     /// Sails to fly the loop with: `"black"`, `"reflective"` (each at most once).
     pub sails: Option<Vec<String>>,
 }
+
+/// Largest `maintain.max_slew_rate_deg_s` [deg/s]: a quarter turn in 9 s, faster than any
+/// sail's attitude control (a larger value is almost certainly a unit slip).
+pub const MAX_SLEW_RATE_DEG_S: f64 = 10.0;
 
 /// The `[maintain]` table, with serde's "unknown field `x`" turned into the dotted
 /// "unknown field `maintain.x`".
@@ -529,6 +536,16 @@ impl MaintainFile {
                 return Err(invalid("maintain.observer_gain", g, "must be in [0, 1]"));
             }
             m.observer_gain = g;
+        }
+        if let Some(r) = self.max_slew_rate_deg_s {
+            if !(r.is_finite() && (0.0..=MAX_SLEW_RATE_DEG_S).contains(&r)) {
+                return Err(invalid(
+                    "maintain.max_slew_rate_deg_s",
+                    r,
+                    "must be finite and in [0, 10] deg/s (0: instantaneous turns)",
+                ));
+            }
+            m.max_slew_rate = r * D2R;
         }
         Ok(m)
     }
