@@ -19,7 +19,9 @@
 //! [`RequirementSettings::tolerance`] times max_e |W_e t_e|. The node, the drift being
 //! cancelled, is held exactly (a tolerance on it would only shrink the sail by that
 //! fraction); the others within tol, since a black sail meets them exactly only on a set of
-//! Sun directions of measure zero (see below). Solved with Clarabel (an LP is its QP with P = 0).
+//! Sun directions of measure zero (see below). Solved by the dense simplex method of
+//! [`crate::control::simplex`], exact to rounding; by Clarabel's interior-point method (an LP is
+//! its QP with P = 0) if that ever stops without an answer it can vouch for.
 //!
 //! ## What a black sail cannot do
 //! A black sail's force is -P (A/m0) cos(beta) S whatever its tilt (eq. 7), so with S's
@@ -423,6 +425,10 @@ enum Hold {
 
 /// The minimal peak per-bin sum s and the y of the LP over `cols` with the elements held to
 /// `target` as `hold` says, within `tol_m` metres (weights `wts`); None if infeasible.
+///
+/// Solved by the dense simplex method of [`crate::control::simplex`] (a few dozen rows: some
+/// hundred times faster than setting up an interior-point solver for each), and by Clarabel
+/// when that stops without an answer it can vouch for.
 fn min_peak(
     cols: &[Column],
     bins: usize,
@@ -430,6 +436,74 @@ fn min_peak(
     target: &[f64; 5],
     hold: &[Hold; 5],
     tol_m: f64,
+) -> Result<Option<(f64, Vec<f64>)>, RequirementError> {
+    use crate::control::simplex::{Outcome, Row, solve};
+    let n = cols.len();
+    let nv = n + 1;
+    // Bins with columns get a row each.
+    let mut bin_row = vec![usize::MAX; bins];
+    let mut nbr = 0;
+    for (b, _) in cols {
+        if bin_row[*b] == usize::MAX {
+            bin_row[*b] = nbr;
+            nbr += 1;
+        }
+    }
+    // Rows: the exact elements, two per element held within the tolerance (upper and lower
+    // bound), then the bin sums - s <= 0; variables y, then s.
+    let mut a = Vec::new();
+    let mut kind = Vec::new();
+    let mut rhs = Vec::new();
+    for e in 0..5 {
+        let coeffs = cols.iter().map(|(_, g)| wts[e] * g[e]);
+        let wt = wts[e] * target[e];
+        match hold[e] {
+            Hold::Free => {}
+            Hold::Exact => {
+                a.extend(coeffs.chain([0.0]));
+                kind.push(Row::Eq);
+                rhs.push(wt);
+            }
+            Hold::Within => {
+                a.extend(coeffs.clone().chain([0.0]));
+                a.extend(coeffs.map(|v| -v).chain([0.0]));
+                kind.extend([Row::Le, Row::Le]);
+                rhs.extend([wt + tol_m, -wt + tol_m]);
+            }
+        }
+    }
+    let first_bin = a.len();
+    a.resize(first_bin + nbr * nv, 0.0);
+    for (j, (b, _)) in cols.iter().enumerate() {
+        a[first_bin + bin_row[*b] * nv + j] = 1.0;
+    }
+    for r in 0..nbr {
+        a[first_bin + r * nv + n] = -1.0;
+    }
+    kind.resize(kind.len() + nbr, Row::Le);
+    rhs.resize(rhs.len() + nbr, 0.0);
+    let mut c = vec![0.0; nv];
+    c[n] = 1.0;
+    match solve(&c, &a, &kind, &rhs) {
+        Outcome::Optimal(mut x) => {
+            let s = x.pop().unwrap_or(0.0);
+            Ok(Some((s, x)))
+        }
+        Outcome::Infeasible => Ok(None),
+        Outcome::Failed => min_peak_clarabel(cols, bins, wts, target, hold, tol_m, None),
+    }
+}
+
+/// [`min_peak`] by Clarabel's interior-point method (an LP is its QP with P = 0), to its
+/// default accuracy or with its gap and feasibility tolerances at `accuracy`.
+fn min_peak_clarabel(
+    cols: &[Column],
+    bins: usize,
+    wts: &[f64; 5],
+    target: &[f64; 5],
+    hold: &[Hold; 5],
+    tol_m: f64,
+    accuracy: Option<f64>,
 ) -> Result<Option<(f64, Vec<f64>)>, RequirementError> {
     let n = cols.len();
     let exact: Vec<usize> = (0..5).filter(|&e| hold[e] == Hold::Exact).collect();
@@ -495,12 +569,20 @@ fn min_peak(
     }
     bvec.resize(m, 0.0);
     let cones = [ZeroConeT(me), NonnegativeConeT(m - me)];
-    let lp_settings = DefaultSettingsBuilder::default()
-        .verbose(false)
-        .max_iter(200)
+    let mut builder = DefaultSettingsBuilder::default();
+    builder.verbose(false).max_iter(200);
+    match accuracy {
         // The KKT systems here are well conditioned (the variables are metres of drift per
         // m²/kg): refinement only triples the time, and the paper case's A/m0 agrees to 1e-10.
-        .iterative_refinement_enable(false)
+        None => builder.iterative_refinement_enable(false),
+        Some(tol) => builder
+            .tol_gap_abs(tol)
+            .tol_gap_rel(tol)
+            .tol_feas(tol)
+            .tol_ktratio(tol)
+            .max_iter(400),
+    };
+    let lp_settings = builder
         .build()
         .map_err(|e| RequirementError::LpSettings(Shared::new(e)))?;
     let mut solver = DefaultSolver::new(&p_csc, &q, &a_csc, &bvec, &cones, lp_settings)
@@ -726,7 +808,7 @@ pub fn dawn_dusk_formation(
 mod tests {
     use super::*;
     use crate::control::design::{DesignInput, design, inc_from_13b, raan_from_13a};
-    use crate::environment::body::{OBLIQUITY_PAPER, SOLAR_PRESSURE};
+    use crate::environment::body::{OBLIQUITY_J2000, OBLIQUITY_PAPER, SOLAR_PRESSURE};
     use crate::environment::sun::direction_from_longitude;
     use std::f64::consts::PI;
 
@@ -822,6 +904,111 @@ mod tests {
 
     fn d_normal(d: &OrbitElements) -> Vector3<f64> {
         sun_at_normal_angle(d.raan, d.inc, 0.0, 0.0)
+    }
+
+    /// The LPs `requirement` solves for `inp`: its columns, weights and target, and the
+    /// holds (the node alone for black sails, all five elements), each with its tolerance [m].
+    type Lps = (Vec<Column>, [f64; 5], [f64; 5], Vec<([Hold; 5], f64)>);
+
+    fn lps(inp: &RequirementInput) -> Lps {
+        let period = inp.body.period(inp.chief.a());
+        let j2 = j2_mean_drift(&inp.body, &inp.chief, &inp.deputy, period);
+        let target = [-j2[0], 0.0, 0.0, -j2[3], -j2[4]];
+        let wts = weights(&inp.deputy);
+        let settings = RequirementSettings::default();
+        let scale = (0..5)
+            .map(|e| (wts[e] * target[e]).abs())
+            .fold(0.0, f64::max);
+        let (cols, _) = columns(inp, &settings.planner);
+        let (f, x, w) = (Hold::Free, Hold::Exact, Hold::Within);
+        let mut out = vec![([x, w, w, w, w], settings.tolerance * scale)];
+        if inp.reflectivity == 0.0 {
+            out.push((
+                [x, w, f, f, f],
+                settings.tolerance * (wts[0] * target[0]).abs(),
+            ));
+        }
+        (cols, wts, target, out)
+    }
+
+    #[test]
+    fn the_simplex_agrees_with_clarabel_on_map_cells() {
+        // An independent solver of the same LP: Clarabel's interior-point method with its gap
+        // and feasibility tolerances tightened to 1e-11, on cells of the dawn-dusk
+        // Sun-synchronous map (seasons, radii, inclination differences, black and reflective
+        // sails, cylindrical shadow) and of the paper orbit's Sun-angle curve.
+        let body = Body::EARTH;
+        let mut inputs = Vec::new();
+        for day in [79.615, 172.35, 355.868] {
+            for radius in [7.0e6, 7.45e6, 8.0e6] {
+                for dinc in [0.005 * DEG, 0.04 * DEG, 0.2 * DEG] {
+                    let (th, jd) = sun_on_day(2026, day);
+                    let s0 = direction_from_longitude(th, OBLIQUITY_J2000);
+                    let s1 = direction_from_longitude(
+                        analytic_sun(jd, body.period(radius)).0,
+                        OBLIQUITY_J2000,
+                    );
+                    let (c, d) = dawn_dusk_formation(&body, radius, dinc, &s0).unwrap();
+                    for refl in [0.0, 0.9] {
+                        inputs.push(RequirementInput::new(
+                            body,
+                            c,
+                            d,
+                            SunPath { start: s0, end: s1 },
+                            SOLAR_PRESSURE,
+                            refl,
+                            ShadowModel::Cylindrical,
+                        ));
+                    }
+                }
+            }
+        }
+        let (c, d, _) = on_normal_pair(0.1 * DEG);
+        for angle in [0.0, 0.5, 10.0, 30.0, 45.0, 60.0] {
+            for azimuth in [0.0, 90.0] {
+                let s = sun_at_normal_angle(d.raan, d.inc, angle * DEG, azimuth * DEG);
+                for refl in [0.0, 0.9, 1.0] {
+                    inputs.push(input(c, d, s, refl));
+                }
+            }
+        }
+        let nb = RequirementSettings::default().planner.bins;
+        let (mut feasible, mut infeasible) = (0, 0);
+        for inp in &inputs {
+            let (cols, wts, target, holds) = lps(inp);
+            for (hold, tol) in holds {
+                let fast = min_peak(&cols, nb, &wts, &target, &hold, tol).unwrap();
+                let slow =
+                    min_peak_clarabel(&cols, nb, &wts, &target, &hold, tol, Some(1e-11)).unwrap();
+                match (fast, slow) {
+                    (Some((s, y)), Some((s_ref, _))) => {
+                        feasible += 1;
+                        assert!((s / s_ref - 1.0).abs() < 1e-8, "{s} vs {s_ref} at {inp:?}");
+                        // The simplex's y flies the target within the tolerance, each bin at
+                        // most s.
+                        let g = achieved(&cols, &y);
+                        for e in 0..5 {
+                            let miss = (wts[e] * (g[e] - target[e])).abs();
+                            let allowed = match hold[e] {
+                                Hold::Free => f64::INFINITY,
+                                Hold::Exact => 1e-9 * tol,
+                                Hold::Within => tol * (1.0 + 1e-9),
+                            };
+                            assert!(miss <= allowed, "element {e}: {miss} > {allowed}");
+                        }
+                        let mut per_bin = vec![0.0; nb];
+                        for ((b, _), yj) in cols.iter().zip(&y) {
+                            per_bin[*b] += yj;
+                        }
+                        assert!(per_bin.iter().all(|&v| v <= s * (1.0 + 1e-12)));
+                    }
+                    (None, None) => infeasible += 1,
+                    (fast, slow) => panic!("{fast:?} vs {slow:?} at {inp:?}"),
+                }
+            }
+        }
+        // Both kinds of answer were met.
+        assert!(feasible > 40 && infeasible > 10, "{feasible} {infeasible}");
     }
 
     #[test]
