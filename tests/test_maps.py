@@ -38,6 +38,24 @@ def test_map_columns_have_the_grid_shape(small_map: sailform.RequirementMap) -> 
     assert small_map.units["dinc"] == "rad"
 
 
+def test_a_map_with_progress_is_the_same_map(small_map: sailform.RequirementMap) -> None:
+    # Each point is its own LP: computing the map slice by slice, to report progress between
+    # slices, must give the very same bits as one call.
+    calls: list[tuple[int, int]] = []
+    m = sailform.required_area_map(
+        radii=small_map.radii,
+        dincs=small_map.dincs,
+        days=small_map.days,
+        progress=lambda done, total: calls.append((done, total)),
+    )
+    for name in small_map.columns:
+        assert np.array_equal(m[name], small_map[name], equal_nan=True), name
+    n = small_map["area_to_mass"].size
+    assert calls[-1] == (n, n)
+    assert [d for d, _ in calls] == sorted(d for d, _ in calls)
+    assert len(calls) == small_map.days.size * small_map.radii.size
+
+
 def test_black_cannot_hold_and_reflective_grows_with_the_inclination_difference(
     small_map: sailform.RequirementMap,
 ) -> None:

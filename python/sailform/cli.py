@@ -610,7 +610,12 @@ def _maps(args: argparse.Namespace) -> int:
         try:
             started = time.perf_counter()
             progress.stage(0)(0.0)
-            m = maps.required_area_map(year=args.year, shadow=args.shadow, threads=args.threads)
+            m = maps.required_area_map(
+                year=args.year,
+                shadow=args.shadow,
+                threads=args.threads,
+                progress=progress.counted(0),
+            )
             progress.stage(1)(0.0)
             c = maps.required_area_vs_sun_angle(
                 reflectivities=(0.0, 0.9, 1.0), threads=args.threads

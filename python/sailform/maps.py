@@ -31,7 +31,7 @@ import importlib
 import json
 import math
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -410,6 +410,7 @@ def required_area_map(
     normal_azimuths: int | None = None,
     max_tilt: float | None = None,
     threads: int = 0,
+    progress: Callable[[int, int], object] | None = None,
 ) -> RequirementMap:
     """Map the required sail A/m0 [m^2/kg] of dawn-dusk Sun-synchronous formations.
 
@@ -436,6 +437,10 @@ def required_area_map(
         As :func:`required_area_to_mass`.
     threads : int
         Threads (0: one per core).
+    progress : callable, optional
+        ``progress(done, total)`` [points] after each (day, radius) slice of the map, each
+        computed by one native call (the values are the same as in one call: every point is
+        its own LP).
 
     Raises
     ------
@@ -457,16 +462,29 @@ def required_area_map(
     if not (isinstance(threads, int) and threads >= 0):
         raise ValueError(f"`threads` = {threads} is invalid: must be an integer >= 0")
     started = time.perf_counter()
-    names, values = _native.requirement_map(
-        d.tolist(),
-        r.tolist(),
-        di.tolist(),
-        e.tolist(),
-        year,
-        shadow,
-        threads=threads,
-        **lp,
-    )
+    names: list[str] = []
+    parts = []
+    if progress is None:
+        names, values = _native.requirement_map(
+            d.tolist(), r.tolist(), di.tolist(), e.tolist(), year, shadow, threads=threads, **lp
+        )
+    else:
+        total = d.size * r.size * di.size * e.size
+        for day in d:
+            for radius in r:
+                names, part = _native.requirement_map(
+                    [float(day)],
+                    [float(radius)],
+                    di.tolist(),
+                    e.tolist(),
+                    year,
+                    shadow,
+                    threads=threads,
+                    **lp,
+                )
+                parts.append(part)
+                progress(len(parts) * di.size * e.size, total)
+        values = np.concatenate(parts)
     wall = time.perf_counter() - started
     return RequirementMap(
         days=d,
