@@ -577,6 +577,32 @@ def run_c_loop(tol: float, constants: tuple[float, float, float]) -> dict[str, A
     return {"evals": int(out[0]), "steps": int(out[1]), "s": float(np.median(samples))}
 
 
+def c_loop_scaling() -> float | None:
+    """Time per run of the C loop in two processes at once over one alone (1.0: two
+    independent cores), or None without gcc."""
+    src = os.path.join(os.path.dirname(os.path.abspath(__file__)), "c", "rkn_j2.c")
+    exe = os.path.join(tempfile.mkdtemp(prefix="sailform_bench_"), "rkn_j2")
+    try:
+        subprocess.run(
+            ["gcc", "-O3", "-march=native", "-o", exe, src, "-lm"], check=True, capture_output=True
+        )
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    c = _native.constants()
+    tol = 3.1622776601683794e-10
+    args = [exe, f"{tol:e}", "4000", repr(c["earth_mu"]), repr(c["earth_radius"])]
+    args.append(repr(c["earth_j2"]))
+
+    def per_run(n: int) -> float:
+        procs = [subprocess.Popen(args, stdout=subprocess.PIPE, text=True) for _ in range(n)]
+        outs = [p.communicate()[0].split() for p in procs]
+        return float(np.mean([float(o[2]) for o in outs]))
+
+    one = float(np.median([per_run(1) for _ in range(3)]))
+    two = float(np.median([per_run(2) for _ in range(3)]))
+    return two / one
+
+
 # --------------------------------------------------------------------------------------------
 # Sweeps and cost growth
 
@@ -605,18 +631,35 @@ def bench_sweep(scipy: Any, tol_sf: float, tol_sp: float, quick: bool) -> dict[s
     )
     grid, base = sweep_grid(tol_sf)
     times = {}
+    cpu = {}
     for threads in (1, 2):
-        times[threads] = timed(
-            lambda th=threads: sailform.sweep(
-                grid=grid, base=base, threads=th, strategies=["kept"], progress=False
-            ),
-            min_time=0.1,
-        )
+
+        def run(th: int = threads) -> None:
+            sailform.sweep(grid=grid, base=base, threads=th, strategies=["kept"], progress=False)
+
+        c0 = time.process_time()
+        w0 = time.perf_counter()
+        run()
+        cpu[threads] = (time.process_time() - c0, time.perf_counter() - w0)
+        times[threads] = timed(run, min_time=0.1)
     r = sailform.sweep(grid=grid, base=base, threads=2, strategies=["kept"], progress=False)
     failed = int(r.failed.sum())
     print(
         f"sailform.sweep, kept, tol {tol_sf:g}: 1 thread {fmt_t(times[1])}, 2 threads "
         f"{fmt_t(times[2])} (speed-up {times[1] / times[2]:.2f}); {failed} of 1000 rows failed"
+    )
+    # Why two threads are not twice as fast: either a thread waits (busy cores below 2), or
+    # each thread computes slower beside the other (CPU time per run above 1: the cores
+    # share something, SMT, cache or a power budget); the C loop in one and then two
+    # processes at once, sharing no memory, measures the machine alone.
+    busy = cpu[2][0] / cpu[2][1]
+    cpu_growth = cpu[2][0] / cpu[1][0]
+    hw = c_loop_scaling()
+    hw_text = f"{hw:.2f}" if hw is not None else "n/a (no gcc)"
+    print(
+        f"  2 threads: {busy:.2f} cores busy on average; CPU time of the sweep 2 threads / "
+        f"1 thread {cpu_growth:.2f}; the machine alone: 2 C processes / 1, time per run "
+        f"{hw_text} (1.00: independent cores)"
     )
     # SciPy on a measured subset (every 100th scenario), extrapolated to 1,000.
     ok = np.flatnonzero(~r.failed)
@@ -640,12 +683,18 @@ def bench_sweep(scipy: Any, tol_sf: float, tol_sp: float, quick: bool) -> dict[s
         f"SciPy / sailform on 2 threads {t_sp / times[2]:.0f}x"
     )
     per_core = 1000 / times[1]
+    t_nodes = timed(
+        lambda: sailform.sweep(
+            grid=grid, base=base, threads=1, strategies=["kept"], progress=False, sampling="nodes"
+        ),
+        min_time=0.1,
+    )
     scen = sweep_scenarios(grid, base)
-    t_nodes = timed(lambda: _native.sweep(scen, 1, ["kept"], sampling="nodes"), min_time=0.1)
     t_grid_native = timed(lambda: _native.sweep(scen, 1, ["kept"]), min_time=0.1)
     print(
-        f"the same on 1 thread through _native.sweep: {fmt_t(t_grid_native)} with every sample, "
-        f"{fmt_t(t_nodes)} with sampling='nodes' (the per-period columns only, bit for bit)"
+        f"the same on 1 thread with sampling='nodes' (the per-period columns only, bit for "
+        f"bit): {fmt_t(t_nodes)}; with every sample through _native.sweep (no Python around "
+        f"it): {fmt_t(t_grid_native)}"
     )
     g9, b9 = sweep_grid(1e-9)
     t9 = timed(
@@ -657,6 +706,9 @@ def bench_sweep(scipy: Any, tol_sf: float, tol_sp: float, quick: bool) -> dict[s
         f"{tol_sf:g} (the 1 mm match), {1000 / t9:,.0f} at tol 1e-9 (the criterion bench's)"
     )
     return {
+        "busy_cores": busy,
+        "cpu_growth": cpu_growth,
+        "hw_scaling": hw,
         "per_core_nodes": 1000 / t_nodes,
         "t1": times[1],
         "t2": times[2],
@@ -838,6 +890,17 @@ def main() -> int:
         rows.append(
             ("thread speed-up 1 -> 2 (1,000-formation sweep)", sw["t1"] / sw["t2"], ">=", 1.8)
         )
+        rows.append(("  cores busy on 2 threads", sw["busy_cores"], "(info)", 0))
+        rows.append(("  CPU time, 2 threads / 1 thread", sw["cpu_growth"], "(info)", 0))
+        if sw["hw_scaling"] is not None:
+            rows.append(
+                (
+                    "  the C loop alone, 2 processes / 1 (time per run)",
+                    sw["hw_scaling"],
+                    "(info)",
+                    0,
+                )
+            )
         rows.append(
             (
                 "SciPy / sailform, 1,000-formation sweep on 2 threads",
