@@ -6,6 +6,7 @@ from __future__ import annotations
 import _thread
 import csv
 import json
+import math
 import multiprocessing
 import sys
 import threading
@@ -414,6 +415,25 @@ def test_cli_sweep_writes_csv_and_json(tmp_path: Path, capsys: pytest.CaptureFix
     data = json.loads(doc.read_text())
     assert data["n_rows"] == 6 and data["units"]["kept.et_along_per_rev"] == "m/period"
     assert data["columns"]["dinc_deg"] == [0.05] * 3 + [0.1] * 3
+
+
+def test_cli_sweep_sampling_nodes(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # The grid run is the reference: the node rows repeat its per-period columns exactly.
+    grid = tmp_path / "grid.toml"
+    grid.write_text(GRID)
+    cols = {}
+    for sampling in ("grid", "nodes"):
+        doc = tmp_path / f"{sampling}.json"
+        args = ["sweep", str(grid), "--out", str(tmp_path / f"{sampling}.csv"), "--quiet"]
+        assert main([*args, "--json", str(doc), "--sampling", sampling]) == 0
+        cols[sampling] = json.loads(doc.read_text())["columns"]
+    assert cols["nodes"]["kept.et_along_per_rev"] == cols["grid"]["kept.et_along_per_rev"]
+    assert all(x is None or math.isnan(x) for x in cols["nodes"]["kept.et_max_deviation"])
+    assert not any(x is None or math.isnan(x) for x in cols["grid"]["kept.et_max_deviation"])
+    capsys.readouterr()
+    with pytest.raises(SystemExit):
+        main(["sweep", str(grid), "--quiet", "--sampling", "every"])
+    assert "--sampling" in capsys.readouterr().err
 
 
 def test_cli_sweep_threads_and_strategies(

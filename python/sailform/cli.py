@@ -932,7 +932,7 @@ def build_parser() -> argparse.ArgumentParser:
         default="grid",
         help="grid: both views at every sample (every column); nodes: at the chief's node "
         "passages only, the same per-period columns and NaN in the *_max_deviation, "
-        "first_eclipse and first_worse_than_no_sail columns, about a third faster "
+        "first_eclipse and first_worse_than_no_sail columns, in about half the time "
         "(default: %(default)s)",
     )
     p.add_argument(
