@@ -234,15 +234,13 @@ fn main() {
             run_case(case.name, case.tol);
         });
         let ns = t / evals as f64 * 1e9;
-        let vs_c = match (&exe, case.name) {
-            (Some(exe), "cowell_rkn") => {
-                let (ce, _, ct) = run_c(exe, c_tol, 2000);
-                let cns = ct / ce as f64 * 1e9;
-                c_ns = Some((cns, ce, ct));
-                format!("{:.2}x", ns / cns)
-            }
-            _ => String::new(),
-        };
+        // Every form against the C loop's cost per evaluation, measured right after the
+        // first case so that both see about the same load.
+        if let (Some(exe), None) = (&exe, c_ns) {
+            let (ce, _, ct) = run_c(exe, c_tol, 2000);
+            c_ns = Some((ct / ce as f64 * 1e9, ce, ct));
+        }
+        let vs_c = c_ns.map_or_else(String::new, |(cns, _, _)| format!("{:.2}x", ns / cns));
         let verdict = if ns <= case.target_ns {
             "met"
         } else {
