@@ -123,6 +123,19 @@ def _new_axes(projection: str | None = None) -> Axes:
     return fig.add_subplot(projection=projection)
 
 
+def _set_title(ax: Axes, text: str, **kw: Any) -> None:
+    """The Axes title, at the top of the Axes (y = 1 plus the title padding).
+
+    Given no ``y``, matplotlib works out at every draw whether tick labels or an offset text
+    on top push the title up, which measures every tick label of the Axes and took up to half
+    of a figure's drawing time. None of these Axes puts tick labels or an axis label on top,
+    and an offset text (a power of ten, only for values beyond ``axes.formatter.limits``)
+    sits at the left end, clear of the centred title: the title goes where matplotlib would
+    have put it, and the figures are pixel for pixel the same.
+    """
+    ax.set_title(text, y=1.0, **kw)
+
+
 def _spr(run: Run, samples_per_rev: int | None) -> int:
     spr = int(samples_per_rev or run.samples_per_rev)
     if spr <= 0:
@@ -329,7 +342,7 @@ def plot_projection(
     ax.set_xlabel(f"{_NAMES[h]} [{uh}]")
     ax.set_ylabel(f"{_NAMES[v]} [{uv}]")
     _few_ticks(ax)
-    ax.set_title(VIEW_TITLES[view] + _stride_note(k))
+    _set_title(ax, VIEW_TITLES[view] + _stride_note(k))
     ax.grid(True, alpha=0.3)
     if legend:
         ax.legend(loc="best")
@@ -355,7 +368,7 @@ def _draw_small(zoom: Axes, x: np.ndarray, dev: np.ndarray, small: list[int], in
     zoom.axhline(0.0, color="grey", linewidth=0.6)
     zoom.grid(True, alpha=0.3)
     if inset:
-        zoom.set_title(f"{names} zoomed [{unit}]", fontsize=9)
+        _set_title(zoom, f"{names} zoomed [{unit}]", fontsize=9)
         zoom.tick_params(labelsize=8)
     else:
         zoom.set_ylabel(f"{names} zoomed\n[{unit}]")
@@ -443,7 +456,7 @@ def plot_deviation(
     _mark_lost(ax, formation_lost_at(run), ts, tu)
     ax.set_xlabel(f"time [{tu}]")
     ax.set_ylabel(f"deviation from revolution 1 [{lu}]")
-    ax.set_title(f"drift, {VIEW_TITLES[view]}")
+    _set_title(ax, f"drift, {VIEW_TITLES[view]}")
     if ylim is not None:
         ax.set_ylim(*(y * ls for y in ylim))
     ax.grid(True, alpha=0.3)
@@ -743,7 +756,7 @@ def plot_trajectory_3d(
     ax.set_xlabel(f"{_NAMES[0]} [{scales[0][1]}]", labelpad=8)
     ax.set_ylabel(f"{_NAMES[1]} [{scales[1][1]}]", labelpad=8)
     ax.set_zlabel(f"{_NAMES[2]} [{scales[2][1]}]", labelpad=8)  # type: ignore[attr-defined]
-    ax.set_title(VIEW_TITLES[view] + _stride_note(k))
+    ax.set_title(VIEW_TITLES[view] + _stride_note(k))  # a 3-D Axes places its own
     if legend:
         ax.legend(loc="upper left")
     return ax
@@ -1255,7 +1268,7 @@ def plot_envelopes(outcome: StrategyOutcome, ax: Axes | None = None) -> Axes:
     ax.set_yscale("log")
     ax.set_xlabel("time [days]")
     ax.set_ylabel("largest |deviation| per\nrevolution [m]")
-    ax.set_title("equal-time separation: deviation from revolution 1")
+    _set_title(ax, "equal-time separation: deviation from revolution 1")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(loc="lower right", ncol=2)
     return ax
@@ -1296,9 +1309,10 @@ def plot_sail_use(outcome: StrategyOutcome, ax: Axes | None = None) -> Axes:
     twin.step(x, np.append(am, am[-1]), where="post", color="C1", linewidth=1.1)
     twin.set_ylabel("revolution-mean\nA cos(beta)/m0 [m²/kg]", color="C1")
     twin.set_ylim(bottom=0.0)
-    ax.set_title(
+    _set_title(
+        ax,
         f"sail use: mean A cos(beta)/m0 {outcome.mean_area_to_mass:.2f} m²/kg, largest on an "
-        f"arc {outcome.max_area_to_mass:.2f} m²/kg"
+        f"arc {outcome.max_area_to_mass:.2f} m²/kg",
     )
     ax.grid(True, alpha=0.3)
     return ax
@@ -1369,7 +1383,7 @@ def plot_attitude(outcome: StrategyOutcome, ax: Axes | None = None) -> Axes:
         twin.set_ylabel("eclipse: fraction of\nthe revolution [-]")
         ax.set_zorder(twin.get_zorder() + 1)
         ax.patch.set_visible(False)
-    ax.set_title("Sun geometry, sail attitude and eclipses")
+    _set_title(ax, "Sun geometry, sail attitude and eclipses")
     if lines:
         top = max((float(np.nanmax(ln.get_ydata())) for ln in ax.get_lines()), default=1.0)
         ax.set_ylim(0.0, 1.5 * max(top, 1.0))  # headroom for the legend above the data
@@ -1454,7 +1468,7 @@ def figure_maintain_comparison(result: MaintainResult, *, title: str | None = No
     ax.set_yscale("log")
     ax.set_xlabel("time [days]")
     ax.set_ylabel("largest |deviation| component per revolution [m]")
-    ax.set_title("equal-time separation: deviation from revolution 1")
+    _set_title(ax, "equal-time separation: deviation from revolution 1")
     ax.grid(True, which="both", alpha=0.3)
     fig.legend(loc="outside right upper")
     default = (
@@ -1607,7 +1621,8 @@ def plot_requirement_map(
     ang = np.degrees(m["sun_normal_angle"][day_index, :, :, sail_index])
     shadow = m["shadow_fraction"][day_index, :, :, sail_index]
     season = _season_name(float(m.days[day_index]))
-    ax.set_title(
+    _set_title(
+        ax,
         f"{season}, {_sail_name(float(m.reflectivities[sail_index]))}"
         f"\nSun {ang.min():.1f}-{ang.max():.1f} deg off the normal, "
         f"shadow up to {100 * shadow.max():.0f}% of the orbit" + (f"\n{cannot}" if cannot else ""),
@@ -1625,7 +1640,22 @@ def figure_requirement_map(m: RequirementMap, *, title: str | None = None) -> Fi
     from matplotlib.figure import Figure
 
     nd, ne = m.days.size, m.reflectivities.size
-    fig = Figure(figsize=(5.4 * ne + 1.4, 4.0 * nd + 1.0), layout="constrained")
+    width, height = 5.4 * ne + 1.4, 4.0 * nd + 1.0
+    fig = Figure(figsize=(width, height))
+    # A fixed layout [in] (constrained layout took half of the figure's time): room for the
+    # suptitle and four lines of panel title above each row, the tick labels and axis labels
+    # left and below, and the colour bar with its label on the right.
+    top, bottom, left, right, gap_h, gap_w = 1.3, 0.55, 0.8, 1.5, 0.95, 0.45
+    panel_h = (height - top - bottom - (nd - 1) * gap_h) / nd
+    panel_w = (width - left - right - (ne - 1) * gap_w) / ne
+    fig.subplots_adjust(
+        left=left / width,
+        right=1.0 - right / width,
+        top=1.0 - top / height,
+        bottom=bottom / height,
+        hspace=gap_h / panel_h,
+        wspace=gap_w / panel_w,
+    )
     axes = fig.subplots(nd, ne, squeeze=False, sharex=True, sharey=True)
     for i in range(nd):
         for j in range(ne):
@@ -1635,11 +1665,15 @@ def figure_requirement_map(m: RequirementMap, *, title: str | None = None) -> Fi
             if j > 0:
                 axes[i][j].set_ylabel("")
     norm = LogNorm(vmin=float(_AM_LEVELS[0]), vmax=float(_AM_LEVELS[-1]))
+    # Half the height of the panels, centred on them (as colorbar(shrink=0.5) places it).
+    span = height - top - bottom
+    cax = fig.add_axes(
+        (1.0 - 1.0 / width, (bottom + 0.25 * span) / height, 0.22 / width, 0.5 * span / height)
+    )
     fig.colorbar(
         ScalarMappable(norm=norm, cmap="viridis"),
-        ax=axes,
+        cax=cax,
         label="colour: required sail area-to-mass ratio A/m0 [m²/kg]",
-        shrink=0.5,
     )
     default = (
         f"Sail A/m0 that cancels the differential J2 drift, dawn-dusk Sun-synchronous "
@@ -1658,7 +1692,7 @@ def figure_requirement_vs_sun_angle(c: RequirementCurve, *, title: str | None = 
     thin grey lines are the A/m0 of real sails."""
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(10.0, 7.5), layout="constrained")
+    fig = Figure(figsize=(10.0, 7.5))
     ax = fig.add_subplot()
     ang = np.degrees(c.angles)
     styles = ["-", (0, (5, 2)), "-.", ":"]
@@ -1714,8 +1748,14 @@ def figure_requirement_vs_sun_angle(c: RequirementCurve, *, title: str | None = 
     ax.set_xlabel("angle between the Sun and the deputy's orbit normal [deg]")
     ax.set_ylabel("required A/m0 [m²/kg]")
     ax.grid(True, which="major", alpha=0.25)
+    # A fixed layout [in]: the legend's rows (two columns, a title) below the axes.
+    rows = -(-len(ax.get_legend_handles_labels()[1]) // 2) + 1
+    fig.subplots_adjust(
+        left=0.08, right=0.985, top=1.0 - 0.5 / 7.5, bottom=(0.65 + 0.2 * rows) / 7.5
+    )
     fig.legend(
-        loc="outside lower center",
+        loc="lower center",
+        bbox_to_anchor=(0.5, 0.005),
         ncol=2,
         title="sail (eps': specular reflectivity; black: eps' = 0, absorbs all light) and "
         "the azimuth of the Sun's in-plane part from the node",
