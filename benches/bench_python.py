@@ -34,6 +34,8 @@ about 0.2 s; rates and ratios are derived from those medians):
    extrapolated from a measured subset.
 4. **Cost growth.** The paper's formation over 1, 10 and 100 days, and sweeps of 100, 1,000 and
    10,000 scenarios (10,000 extrapolated from 1,000 if that would take over a minute).
+5. **The command line.** ``sailform reproduce`` and ``sailform maps`` end to end, each in a
+   fresh interpreter (start-up, native work, figures and files), with and without figures.
 
 Then a table of every ratio against the project's performance targets. Every time is wall
 time and so depends on the machine's load (printed at the start and the end); ratios of two
@@ -701,6 +703,53 @@ def bench_growth(tol: float, quick: bool) -> dict[str, Any]:
 
 
 # --------------------------------------------------------------------------------------------
+# The command line end to end: `sailform reproduce` and `sailform maps`, each in its own
+# interpreter as a user runs it (start-up, native work, figures and files).
+
+
+def bench_commands(quick: bool) -> dict[str, Any]:
+    """Wall time [s] of ``sailform --help``, ``sailform reproduce``, ``sailform maps`` and
+    ``sailform maps --no-plots`` (median of 3 runs, 1 for the maps in the quick mode), each a
+    fresh ``python -m sailform`` in a temporary folder, progress bar off."""
+    header("The command line end to end (fresh interpreter each run)")
+    runs = {
+        "help": (["--help"], 3),
+        "reproduce": (["reproduce", "--quiet"], 3),
+        "reproduce_no_plots": (["reproduce", "--quiet", "--no-plots"], 3),
+        "maps": (["maps", "--quiet"], 1 if quick else 3),
+        "maps_no_plots": (["maps", "--quiet", "--no-plots"], 1 if quick else 3),
+    }
+    out: dict[str, Any] = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, (argv, n) in runs.items():
+            times = []
+            for _ in range(n):
+                started = time.perf_counter()
+                subprocess.run(
+                    [sys.executable, "-m", "sailform", *argv],
+                    cwd=tmp,
+                    check=True,
+                    stdout=subprocess.DEVNULL,
+                )
+                times.append(time.perf_counter() - started)
+            out[name] = float(np.median(times))
+            print(f"sailform {' '.join(argv):<28} {fmt_t(out[name])}  (median of {n})")
+    return out
+
+
+def command_rows(c: dict[str, Any] | None) -> list[tuple[str, float | None, str, float]]:
+    """The targets of :func:`bench_commands` for the table: <= 3 s each, end to end."""
+    if not c:
+        return []
+    return [
+        ("sailform reproduce end to end [s]", c["reproduce"], "<=", 3),
+        ("sailform maps end to end [s]", c["maps"], "<=", 3),
+        ("  maps without figures [s]", c["maps_no_plots"], "(info)", 0),
+        ("  start-up, sailform --help [s]", c["help"], "(info)", 0),
+    ]
+
+
+# --------------------------------------------------------------------------------------------
 
 
 def main() -> int:
@@ -739,6 +788,7 @@ def main() -> int:
     if scipy is not None:
         results["sweep"] = bench_sweep(scipy, tol_sf, tol_sp, args.quick)
     results["growth"] = bench_growth(tol_sf, args.quick)
+    results["commands"] = bench_commands(args.quick)
 
     header("Targets")
     rows: list[tuple[str, float | None, str, float]] = []
@@ -860,6 +910,7 @@ def main() -> int:
             1,
         )
     )
+    rows += command_rows(results.get("commands"))
     for name, value, op, target in rows:
         if value is None:
             continue

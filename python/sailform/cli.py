@@ -591,9 +591,10 @@ def _am_text(am: float) -> str:
 
 
 # Rough costs of the default map (4 days x 21 radii x 25 inclination differences x 2 sails,
-# a few ms per linear programme) and of the Sun-angle curve [s], for the progress bar.
-_MAP_SECONDS = 15.0
-_CURVE_SECONDS = 3.0
+# about a millisecond per point on one core, columns and LP) and of the Sun-angle curve [s],
+# for the progress bar.
+_MAP_SECONDS = 2.5
+_CURVE_SECONDS = 0.15
 
 
 def _maps(args: argparse.Namespace) -> int:
@@ -633,15 +634,20 @@ def _maps(args: argparse.Namespace) -> int:
             c.write_csv(out / "requirement_vs_sun_angle.csv"),
         ]
         if not args.no_plots:
-            for j, stem in enumerate(("requirement_map", "requirement_vs_sun_angle")):
-                fig = (
-                    plotting.figure_requirement_map(m)
-                    if j == 0
-                    else plotting.figure_requirement_vs_sun_angle(c)
-                )
-                path = out / f"{stem}.{args.format}"
-                files.append(plotting.save_figure(fig, path, dpi=args.dpi))
-                progress.stage(3)((j + 1) / 2)
+            files += plotting.write_figures(
+                [
+                    (
+                        out / f"requirement_map.{args.format}",
+                        lambda: plotting.figure_requirement_map(m),
+                    ),
+                    (
+                        out / f"requirement_vs_sun_angle.{args.format}",
+                        lambda: plotting.figure_requirement_vs_sun_angle(c),
+                    ),
+                ],
+                dpi=args.dpi,
+                progress=progress.counted(3),
+            )
         progress.finish()
     finally:
         progress.close()

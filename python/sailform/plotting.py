@@ -61,6 +61,7 @@ __all__ = [
     "figure_requirement_map",
     "figure_requirement_vs_sun_angle",
     "save_figure",
+    "write_figures",
     "PNG_COMPRESS_LEVEL",
 ]
 
@@ -1074,6 +1075,24 @@ def _draw_all(
         if progress is not None:
             progress(done, total)
     return [path for path, _ in jobs]
+
+
+def write_figures(
+    figures: Sequence[tuple[str | os.PathLike[str], Callable[[], Figure]]],
+    *,
+    dpi: int = DEFAULT_DPI,
+    progress: Callable[[int, int], object] | None = None,
+) -> list[Path]:
+    """Draw and write figures, each ``(path, make)`` with ``make()`` returning the Figure (the
+    format from the path's suffix, as :func:`save_figure`), in forked processes where the
+    platform allows (see :func:`save_figures`); ``progress(done, total)`` after each.
+
+    Returns
+    -------
+    list of Path
+        The files written, in the order given.
+    """
+    return _draw_all([(Path(path), make) for path, make in figures], dpi, progress)
 
 
 def save_figures(
