@@ -80,19 +80,7 @@ fn evaluate(
         let tau = if pos_sum <= cap {
             0.0
         } else {
-            // Largest tau with sum max(v - tau, 0) = cap (sort-based; a bin has few columns).
-            scratch.sort_unstable_by(|a, b| b.total_cmp(a));
-            let mut cum = 0.0;
-            let mut tau = 0.0;
-            for (k, v) in scratch.iter().enumerate() {
-                cum += v;
-                let t = (cum - cap) / (k + 1) as f64;
-                if k + 1 == scratch.len() || scratch[k + 1] <= t {
-                    tau = t;
-                    break;
-                }
-            }
-            tau
+            michelot_tau(scratch, pos_sum, cap)
         };
         let full = pos_sum > cap;
         let mut sum_a = Vector5::zeros();
@@ -136,6 +124,25 @@ fn evaluate(
         *out = h;
     }
     (phi, lambda + bv - ax)
+}
+
+/// The tau with sum max(v - tau, 0) = cap over the positive values `v` (whose sum `sum`
+/// exceeds `cap`), by Michelot's method (Condat, "Fast projection onto the simplex and the
+/// l1 ball", Math. Program. 158, 2016, sec. 2): tau = (sum of the kept values - cap) / their
+/// number, dropping the values at or below tau until none is; tau only grows, so it ends in
+/// at most as many passes as values, in practice a few. No sort: a bin of the closed loop
+/// has some 65 columns, and sorting them was a sixth of the loop's time. `v` is reordered.
+fn michelot_tau(v: &mut Vec<f64>, sum: f64, cap: f64) -> f64 {
+    let mut tau = (sum - cap) / v.len() as f64;
+    loop {
+        let before = v.len();
+        v.retain(|&x| x > tau);
+        if v.len() == before || v.is_empty() {
+            return tau;
+        }
+        // Summed afresh (not by subtraction): the values are of order 1 / delta.
+        tau = (v.iter().sum::<f64>() - cap) / v.len() as f64;
+    }
 }
 
 fn dot(a: &[f64; 5], l: &Vector5<f64>) -> f64 {
@@ -240,6 +247,26 @@ pub(crate) fn solve(p: &Problem, warm: Option<[f64; 5]>) -> Option<(Vec<f64>, [f
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Michelot's tau against the definition: sum max(v - tau, 0) = cap, checked directly,
+    /// on values spread over six orders of magnitude (a deterministic sequence).
+    #[test]
+    fn michelot_tau_meets_the_capacity() {
+        for n in [1usize, 2, 5, 65, 300] {
+            let v: Vec<f64> = (0..n)
+                .map(|j| 10f64.powf(6.0 * ((j * 7919 % 1000) as f64 / 1000.0)))
+                .collect();
+            let sum: f64 = v.iter().sum();
+            for cap in [1e-3 * sum, 0.5 * sum, 0.999 * sum] {
+                let tau = michelot_tau(&mut v.clone(), sum, cap);
+                let got: f64 = v.iter().map(|x| (x - tau).max(0.0)).sum();
+                assert!(
+                    tau > 0.0 && (got - cap).abs() <= 1e-9 * sum,
+                    "{n} {cap}: {got}"
+                );
+            }
+        }
+    }
 
     /// A brute-force check on a tiny problem: two bins of two columns in 5 rows; the optimum
     /// found by projected gradient descent run to convergence (an independent method).

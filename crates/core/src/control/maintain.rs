@@ -54,10 +54,34 @@ pub struct MaintainSettings {
     pub observer_gain: f64,
 }
 
+impl MaintainSettings {
+    /// The closed loop's default tilt limit [rad]: 80 deg.
+    pub const MAX_TILT: f64 = 80.0 * PI / 180.0;
+    /// The closed loop's default number of tilts in (0, max_tilt]: 8 (10 deg apart).
+    pub const TILTS: usize = 8;
+
+    /// The closed loop's planner: [`PlannerSettings::default`] with normals tilted up to
+    /// [`MaintainSettings::MAX_TILT`] in [`MaintainSettings::TILTS`] steps.
+    ///
+    /// Why: on the dawn-dusk SSO near the solstice (the Sun some 32 deg from the orbit
+    /// normal, 12% of the orbit in shadow) a 7 m^2/kg mirror restricted to the planner's
+    /// default 60 deg in three steps missed its target by more than 0.2 m in 196 of 410
+    /// revolutions (up to 1.7 m, a 47 m along-track excursion in 30 days), while with
+    /// normals every 10 deg up to 80 deg it missed once (0.47 m) and stayed within 11 m:
+    /// the shortfalls came from the coarse cone of normals, not from the sail's size.
+    pub fn default_planner() -> PlannerSettings {
+        PlannerSettings {
+            max_tilt: Self::MAX_TILT,
+            tilts: Self::TILTS,
+            ..PlannerSettings::default()
+        }
+    }
+}
+
 impl Default for MaintainSettings {
     fn default() -> Self {
         MaintainSettings {
-            planner: PlannerSettings::default(),
+            planner: Self::default_planner(),
             tau_revs: 15.0,
             tau_a_revs: 4.0,
             tau_along_revs: 15.0,

@@ -409,9 +409,10 @@ pub struct MaintainFile {
     /// Equal bins of u per revolution in the planner (default 24).
     pub bins: Option<usize>,
     /// Largest tilt of the sail normal from the Sun direction [deg] (reflective sails;
-    /// default 60, must be in [0, 90)).
+    /// default 80, [`MaintainSettings::MAX_TILT`]; must be in [0, 90)).
     pub max_tilt_deg: Option<f64>,
-    /// Tilt values in (0, max_tilt] besides 0 (reflective sails; default 3).
+    /// Tilt values in (0, max_tilt] besides 0 (reflective sails; default 8,
+    /// [`MaintainSettings::TILTS`]).
     pub tilts: Option<usize>,
     /// Azimuths about the Sun direction per tilt (reflective sails; default 8, >= 1).
     pub azimuths: Option<usize>,
