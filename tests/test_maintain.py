@@ -371,3 +371,34 @@ def test_a_sail_too_small_fails_and_its_verdict_names_the_shortfall() -> None:
     assert "the plan misses by" in o.reason and "the sail is too small" in o.reason
     codes = [c for row in o.history.limit_codes for c in row]
     assert "shortfall:sail_too_small" in codes
+    # The requirement LP on the loop's own columns says so with its number: the smallest
+    # A/m0 that meets the target is larger than the sail.
+    needs = [
+        float(x["required_area_to_mass"])
+        for e in o.run.plan_events
+        for x in e["limits"]
+        if x["code"] == "shortfall" and x["cause"] == "sail_too_small"
+    ]
+    assert needs and min(needs) > 1.0
+    assert "the target needs A/m0 >= " in o.reason
+
+
+def test_the_sso_holds_within_20_m_at_7_m2_per_kg_through_its_worst_season() -> None:
+    # The requirement: the dawn-dusk SSO within 20 m on every axis with a 7 m^2/kg sail. Its
+    # hardest weeks follow the June solstice (the Sun some 32 deg from the orbit normal, 12 %
+    # of the orbit in shadow), where the loop used to fail first; this is 20 of those days:
+    # the shipped scenario started on 2027-06-01, with the chief's node where the year-long
+    # run's is then (a Sun-synchronous node advances at the mean solar rate, 0.98565 deg/day,
+    # 73 days after the shipped epoch). Without a sail the formation leaves 20 m within hours.
+    d = short("maintain-sso.toml", 20.0)
+    d["simulation"]["samples_per_rev"] = 24
+    d["simulation"]["strategies"] = ["maintain"]
+    d["maintain"]["sails"] = ["reflective"]
+    d["sail"]["area_to_mass"] = 7.0
+    d["sun"]["epoch"] = "2027-06-01T12:00:00"
+    node = d["chief"]["raan_deg"] + 0.98565 * 73.0
+    d["chief"]["raan_deg"] = d["deputy"]["raan_deg"] = node
+    r = sailform.maintain(d, limit_m=20.0)
+    o = r.outcomes["maintain_reflective"]
+    assert o.within_limit, o.verdict
+    assert np.all(o.max_envelope <= 20.0), o.max_envelope

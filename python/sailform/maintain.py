@@ -433,17 +433,24 @@ def _limit_code(limit: Mapping[str, Any]) -> str:
 
 
 def _most_reported(
-    history: SailHistory, until: float | None = None, prefix: str = ""
+    history: SailHistory, until: float | None = None, prefix: str = "", since: float | None = None
 ) -> tuple[str, int, int]:
     """The planner's explanation reported in the most revolutions up to time ``until`` [s]
-    (all when None; at least the first), in its latest wording then, how many revolutions
-    reported it and how many were counted; ("", 0, n) when there was none."""
+    (all when None; at least the first) and from ``since`` [s] (None: from the start), in its
+    latest wording then, how many revolutions reported it and how many were counted; ("", 0,
+    n) when there was none."""
     counts: Counter[str] = Counter()
     latest: dict[str, str] = {}
     n = len(history)
     if until is not None:
         n = max(1, int(np.searchsorted(history.t, until, side="right")))
-    for codes, texts in zip(history.limit_codes[:n], history.limits[:n], strict=True):
+    start = 0
+    if since is not None:
+        start = min(n - 1, int(np.searchsorted(history.t, since, side="left"))) if n else 0
+    codes_in = history.limit_codes[start:n]
+    texts_in = history.limits[start:n]
+    n -= start
+    for codes, texts in zip(codes_in, texts_in, strict=True):
         # Each kind once per revolution, in the order reported (ties go to the first seen).
         for key in dict.fromkeys(codes):
             if key.startswith(prefix):
@@ -516,12 +523,31 @@ def _geometry_then(history: SailHistory, first: float | None, run: Run | None = 
     return out
 
 
+#: How long before the first exceedance a plan's shortfall counts as its cause [s]: a miss of
+#: 0.2 m of a per revolution drifts the deputy some 3 m along-track a day, so the shortfalls
+#: that carry a formation past its limit happen within days of it; one a week earlier, made
+#: up since, did not.
+_CAUSE_WINDOW_S = 2.0 * _DAY
+
+
 def _failure_cause(label: str, history: SailHistory, first: float | None) -> str:
-    # A plan that missed its target (a shortfall) names the limit that set the failure;
-    # otherwise the explanation most often reported.
-    text, k, n = _most_reported(history, first, prefix="shortfall")
-    if not text:
-        text, k, n = _most_reported(history, first)
+    # A plan that missed its target (a shortfall) in the days before the first exceedance
+    # names the limit that set the failure; a closed loop whose plans met their targets then
+    # says so; otherwise the explanation most often reported.
+    days = _CAUSE_WINDOW_S / _DAY
+    since = None if first is None else first - _CAUSE_WINDOW_S
+    text, k, n = _most_reported(history, first, prefix="shortfall", since=since)
+    if text:
+        when = "" if first is None else f" in the {days:.0f} days before the first exceedance"
+        return f"{text} (the planner's explanation in {k} of {n} revolutions{when})"
+    if first is not None and label.startswith("maintain") and len(history) > 1:
+        return (
+            f"the planner met its targets in the {days:.0f} days before the first exceedance "
+            "(no plan missed by more than 0.2 m per revolution): the deviation grew from what "
+            "the loop's first-order averaged model of the sail misses, not from a limit of the "
+            "sail"
+        )
+    text, k, n = _most_reported(history, first)
     if text:
         when = "" if first is None else " up to the first exceedance"
         return f"{text} (the planner's explanation in {k} of {n} revolutions{when})"

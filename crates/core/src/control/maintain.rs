@@ -117,6 +117,11 @@ pub struct PlanEvent {
     pub duty: f64,
     /// Mean effective area-to-mass ratio flown [m²/kg].
     pub mean_effective_area_to_mass: f64,
+    /// For a revolution whose plan fell short of its target: the smallest A/m0 [m²/kg] with
+    /// which some profile on its own columns meets the target
+    /// ([`crate::control::planner::Plan::required_area_to_mass`]; None when no sail of any
+    /// size does with these normals, and when the plan met its target).
+    pub required_area_to_mass: Option<f64>,
     /// Fraction of the orbit in shadow (the planner's cylindrical model on the mean orbit).
     pub shadow_fraction: f64,
     /// Angle through which the sail normal turns over the revolution, arc to arc and back
@@ -204,6 +209,21 @@ pub fn osculating_schedule(
             }
         })
         .collect();
+    // Neighbouring arcs may overlap by the map's differences (the last arc's end past 2 pi
+    // beyond the first's start, which stays at 0): each ends where the next starts.
+    let mut arcs = arcs;
+    arcs.sort_by(|a, b| a.u_start.total_cmp(&b.u_start));
+    let n = arcs.len();
+    for j in 0..n {
+        let next = if j + 1 < n {
+            arcs[j + 1].u_start
+        } else {
+            arcs[0].u_start + 2.0 * PI
+        };
+        if n > 1 && arcs[j].u_end > next {
+            arcs[j].u_end = next.max(arcs[j].u_start + 1e-9);
+        }
+    }
     crate::forces::attitude::ArcSchedule::new(arcs).unwrap_or_else(|_| schedule.clone())
 }
 

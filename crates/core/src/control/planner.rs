@@ -156,6 +156,10 @@ pub enum ShortfallCause {
     BlackSailCoupling,
     /// The per-revolution slew limit narrowed the normals.
     SlewLimit,
+    /// A sail of this size meets the target on the bins' linear model (the requirement LP on
+    /// the plan's own columns says so), but the profile's exact arcs miss it: the bins are
+    /// too coarse for the change asked.
+    Bins,
 }
 
 impl std::fmt::Display for ShortfallCause {
@@ -168,6 +172,9 @@ impl std::fmt::Display for ShortfallCause {
                 "black-sail coupling (the force is along -S, the Sun off the normal)"
             }
             ShortfallCause::SlewLimit => "the slew limit (normals narrowed to fit the turns)",
+            ShortfallCause::Bins => {
+                "the bins (the sail suffices on the bins' linear model, the exact arcs miss)"
+            }
         })
     }
 }
@@ -229,6 +236,9 @@ pub enum PlanLimit {
         lit_fraction: f64,
         /// Fraction of the on-time flown at the largest tilt.
         at_max_tilt: f64,
+        /// The smallest A/m0 [m²/kg] that meets the target on the plan's columns (None: no
+        /// sail of any size does, the cone of normals and the lit arcs cannot).
+        required_area_to_mass: Option<f64>,
     },
     /// The QP failed and the sail stays off.
     QpFailed {
@@ -294,13 +304,18 @@ impl std::fmt::Display for PlanLimit {
                 duty,
                 lit_fraction,
                 at_max_tilt,
+                required_area_to_mass,
             } => write!(
                 f,
                 "the plan misses by {miss_m:.2} m per revolution: {cause} (on {:.0}% of the \
-                 revolution, {:.0}% lit, {:.0}% of the on-time at the largest tilt)",
+                 revolution, {:.0}% lit, {:.0}% of the on-time at the largest tilt; {})",
                 100.0 * duty,
                 100.0 * lit_fraction,
-                100.0 * at_max_tilt
+                100.0 * at_max_tilt,
+                match required_area_to_mass {
+                    Some(s) => format!("the target needs A/m0 >= {s:.2} m^2/kg"),
+                    None => "no sail of any size meets the target with these normals".into(),
+                }
             ),
             PlanLimit::QpFailed { solver } => write!(
                 f,
@@ -482,7 +497,18 @@ pub struct Plan {
     pub limits: Vec<PlanLimit>,
     /// How the QP ended.
     pub status: PlanStatus,
+    /// For a plan that misses its target by more than [`SHORTFALL_M`]: the smallest A/m0
+    /// [m²/kg] with which some profile on this plan's columns meets the target within
+    /// [`REQUIRED_TOL_M`] on every element (the requirement LP on the loop's own columns).
+    /// None when no sail of any size does, and for plans that met their target (not
+    /// computed: the LP costs four times the rest of the plan).
+    pub required_area_to_mass: Option<f64>,
 }
+
+/// The tolerance [m per revolution, per element, weighted] of
+/// [`Plan::required_area_to_mass`]: a profile within it on all five elements misses by at
+/// most sqrt(5) times it, 0.11 m, under [`SHORTFALL_M`].
+pub const REQUIRED_TOL_M: f64 = 0.05;
 
 /// How one QP solve ended: the status, and the solver's own status text.
 #[derive(Debug, Clone, PartialEq)]
@@ -800,6 +826,20 @@ pub fn plan_on(
         1.0 - lit_total / TAU,
     );
     let miss_m = residual_m.iter().map(|r| r * r).sum::<f64>().sqrt();
+    // The requirement LP costs some 40 ms on the closed loop's 1560 columns (four times the
+    // rest of the plan), so it runs only where it names a shortfall's cause.
+    let required = if miss_m > SHORTFALL_M {
+        crate::control::requirement::smallest_sail_on(
+            &cols,
+            sail.area_to_mass,
+            nb,
+            &wts,
+            target,
+            REQUIRED_TOL_M,
+        )
+    } else {
+        None
+    };
     if miss_m > SHORTFALL_M {
         let g = SunGeometry::new(&sun.at(0.0), el.raan, el.inc);
         let miss = Shortfall {
@@ -807,6 +847,7 @@ pub fn plan_on(
             duty,
             lit: lit_total / TAU,
             slew_limited: allowed.is_some(),
+            required,
         };
         limits.push(miss.limit(&schedule, &g, sail, settings));
     }
@@ -826,6 +867,7 @@ pub fn plan_on(
         shadow_fraction: 1.0 - lit_total / TAU,
         limits,
         status: status.status,
+        required_area_to_mass: required,
     })
 }
 
@@ -857,6 +899,8 @@ struct Shortfall {
     lit: f64,
     /// The slew limit shrank the cone of normals.
     slew_limited: bool,
+    /// The smallest A/m0 meeting the target on the plan's columns ([`Plan::required_area_to_mass`]).
+    required: Option<f64>,
 }
 
 impl Shortfall {
@@ -883,18 +927,27 @@ impl Shortfall {
             })
             .map(|a| a.u_end - a.u_start)
             .sum();
+        // The requirement LP on the plan's own columns decides whether size is the reason:
+        // "the sail is too small" only when a larger sail would meet the target.
+        let geometry = || {
+            if sail.reflectivity > 0.0 && settings.max_tilt > 0.0 && at_tilt > 0.25 * on {
+                ShortfallCause::TiltLimit
+            } else if lit < 0.99 {
+                ShortfallCause::Shadow
+            } else {
+                ShortfallCause::TiltLimit
+            }
+        };
         let cause = if sail.reflectivity == 0.0 && g.a.hypot(g.b) > 1e-3 {
             ShortfallCause::BlackSailCoupling
         } else if self.slew_limited {
             ShortfallCause::SlewLimit
-        } else if duty >= 0.95 * lit && lit < 0.99 {
-            ShortfallCause::Shadow
-        } else if duty >= 0.95 * lit {
-            ShortfallCause::SailTooSmall
-        } else if sail.reflectivity > 0.0 && settings.max_tilt > 0.0 && at_tilt > 0.25 * on {
-            ShortfallCause::TiltLimit
         } else {
-            ShortfallCause::SailTooSmall
+            match self.required {
+                Some(s) if s > sail.area_to_mass * (1.0 + 1e-9) => ShortfallCause::SailTooSmall,
+                Some(_) => ShortfallCause::Bins,
+                None => geometry(),
+            }
         };
         PlanLimit::Shortfall {
             miss_m: self.miss_m,
@@ -903,6 +956,7 @@ impl Shortfall {
             lit_fraction: lit,
             // (+ 0.0: an empty sum is -0.0, printed "-0%".)
             at_max_tilt: if on > 0.0 { at_tilt / on + 0.0 } else { 0.0 },
+            required_area_to_mass: self.required,
         }
     }
 }

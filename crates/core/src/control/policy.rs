@@ -511,6 +511,7 @@ impl Policy for ClosedLoop {
             residual_m: p.residual_m,
             duty: p.duty,
             mean_effective_area_to_mass: p.mean_effective_area_to_mass,
+            required_area_to_mass: p.required_area_to_mass,
             shadow_fraction: p.shadow_fraction,
             slew: p.slew,
             sun_normal_angle: normal.dot(&inp.sun_dir).clamp(-1.0, 1.0).acos(),
