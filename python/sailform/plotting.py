@@ -21,7 +21,7 @@ import os
 import textwrap
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, ParamSpec, TypeVar
+from typing import TYPE_CHECKING, Any, Literal, ParamSpec, TypeVar
 
 import numpy as np
 
@@ -1699,7 +1699,41 @@ def figure_requirement_map(m: RequirementMap, *, title: str | None = None) -> Fi
         f"formation, {m.year}"
     )
     fig.suptitle(default if title is None else title)
+    _minor_ticks_as_markers(axes[0][0])
     return fig
+
+
+def _minor_ticks_as_markers(ax: Axes) -> None:
+    """Draw the y axis's minor ticks (of ``ax`` and the Axes sharing its y axis) as one line
+    of tick markers each instead of one matplotlib Tick each: a Tick is five artists, made
+    anew for every draw, and the log axes' minor ticks were a third of the requirement map's
+    drawing time. The marker, size, width, colour and place are the Tick's own."""
+    import matplotlib as mpl
+    from matplotlib.lines import Line2D
+    from matplotlib.ticker import NullLocator
+
+    locs = list(ax.yaxis.get_minorticklocs())
+    lo, hi = sorted(ax.get_ylim())
+    locs = [y for y in locs if lo <= y <= hi]
+    # matplotlib.markers.TICKLEFT (0) for ticks pointing out of a left axis, else TICKRIGHT.
+    marker: Literal[0, 1] = 0 if mpl.rcParams["ytick.direction"] != "in" else 1
+    siblings = ax.get_shared_y_axes().get_siblings(ax)
+    ax.yaxis.set_minor_locator(NullLocator())
+    for a in siblings:
+        a.add_artist(
+            Line2D(
+                [0.0] * len(locs),
+                locs,
+                linestyle="none",
+                marker=marker,
+                markersize=mpl.rcParams["ytick.minor.size"],
+                markeredgewidth=mpl.rcParams["ytick.minor.width"],
+                color=mpl.rcParams["ytick.color"],
+                transform=a.get_yaxis_transform("tick1"),
+                clip_on=False,
+                zorder=a.yaxis.get_zorder(),
+            )
+        )
 
 
 @_styled
