@@ -41,7 +41,7 @@ use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSettingsBuilderError, DefaultSolver, IPSolver, NonnegativeConeT,
     SolverError, SolverStatus, SupportedConeT, ZeroConeT,
 };
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{PI, TAU};
 
@@ -591,48 +591,48 @@ impl OrbitPath<'_> {
     }
 }
 
-/// Gauss-Legendre nodes over one arc: (half-width times weight, mean u, elements there).
-type ArcNodes = [(f64, f64, OrbitElements); 8];
+/// Gauss-Legendre nodes over one arc: (half-width times weight, elements there, their orbital
+/// frame, the Sun direction at the mean u, which stands for the time). The frame and the Sun
+/// do not depend on the attitude: made once per node, not once per candidate normal.
+type ArcNodes = [(f64, OrbitElements, Matrix3<f64>, Vector3<f64>); 8];
 
-fn arc_nodes(orbit: &OrbitPath, u1: f64, u2: f64) -> ArcNodes {
+fn arc_nodes(orbit: &OrbitPath, sun: &SunPath, u1: f64, u2: f64) -> ArcNodes {
     let (x, w) = gauss_legendre::<8>();
     let h = u2 - u1;
     std::array::from_fn(|j| {
         let u = u1 + 0.5 * h * (x[j] + 1.0);
-        (0.5 * h * w[j], u, orbit.at(u))
+        let el_u = orbit.at(u);
+        let m = osc_matrix(el_u.raan, el_u.inc, el_u.u);
+        (0.5 * h * w[j], el_u, m, sun.at(u))
     })
 }
 
-/// The sail's Gauss rates d(Omega, i, p, q, k)/du at one node: the frame and the rates at the
-/// (osculating) elements `el_u` and their own u; the Sun at the mean u, which stands for the
-/// time.
+/// The sail's Gauss rates d(Omega, i, p, q, k)/du at one node: the frame `m` and the rates at
+/// the (osculating) elements `el_u` and their own u; the Sun `s` at the mean u.
 fn node_rates(
     mu: f64,
     el_u: &OrbitElements,
-    u_mean: f64,
-    sun: &SunPath,
+    m: &Matrix3<f64>,
+    s: &Vector3<f64>,
     pressure: f64,
     sail: &SailLimits,
     attitude: &Attitude,
 ) -> [f64; 5] {
-    let m = osc_matrix(el_u.raan, el_u.inc, el_u.u);
-    let s = sun.at(u_mean);
-    let n = attitude.normal(&s, &m);
-    let f = m * sail_acceleration(pressure, sail.area_to_mass, sail.reflectivity, &s, &n);
+    let n = attitude.normal(s, m);
+    let f = m * sail_acceleration(pressure, sail.area_to_mass, sail.reflectivity, s, &n);
     gauss_rates_first_order(mu, el_u, el_u.u, &f)
 }
 
 fn nodes_sensitivity(
     mu: f64,
     nodes: &ArcNodes,
-    sun: &SunPath,
     pressure: f64,
     sail: &SailLimits,
     attitude: &Attitude,
 ) -> [f64; 5] {
     let mut acc = [0.0; 5];
-    for (hw, u_mean, el_u) in nodes {
-        let r = node_rates(mu, el_u, *u_mean, sun, pressure, sail, attitude);
+    for (hw, el_u, m, s) in nodes {
+        let r = node_rates(mu, el_u, m, s, pressure, sail, attitude);
         // a from p, q, k point by point: da = (dp + 2 a (q dq + k dk)) / (1 - e²).
         let e2 = el_u.q * el_u.q + el_u.k * el_u.k;
         let a = el_u.p / (1.0 - e2);
@@ -662,7 +662,7 @@ pub fn arc_sensitivity_on(
     u1: f64,
     u2: f64,
 ) -> [f64; 5] {
-    nodes_sensitivity(mu, &arc_nodes(orbit, u1, u2), sun, pressure, sail, attitude)
+    nodes_sensitivity(mu, &arc_nodes(orbit, sun, u1, u2), pressure, sail, attitude)
 }
 
 /// Plans one revolution for the deputy with elements `el` (its own u representation; the node
@@ -1159,9 +1159,9 @@ pub(crate) fn columns(
             continue;
         };
         lit_total += l2 - l1;
-        let nodes = arc_nodes(orbit, l1, l2);
+        let nodes = arc_nodes(orbit, sun, l1, l2);
         for (c, att) in cands.iter().enumerate() {
-            let g = nodes_sensitivity(mu, &nodes, sun, pressure, sail, att);
+            let g = nodes_sensitivity(mu, &nodes, pressure, sail, att);
             if g.iter().any(|x| x.abs() > 0.0) {
                 cols.push((b, c, g));
             }

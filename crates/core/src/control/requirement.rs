@@ -20,8 +20,9 @@
 //! cancelled, is held exactly (a tolerance on it would only shrink the sail by that
 //! fraction); the others within tol, since a black sail meets them exactly only on a set of
 //! Sun directions of measure zero (see below). Solved by the dense simplex method of
-//! [`crate::control::simplex`], exact to rounding; by Clarabel's interior-point method (an LP is
-//! its QP with P = 0) if that ever stops without an answer it can vouch for.
+//! `control/simplex.rs` (docs/method.md, sec. 8.4), exact to rounding; by Clarabel's
+//! interior-point method (an LP is its QP with P = 0) if that ever stops without an answer it
+//! can vouch for.
 //!
 //! ## What a black sail cannot do
 //! A black sail's force is -P (A/m0) cos(beta) S whatever its tilt (eq. 7), so with S's
@@ -426,9 +427,9 @@ enum Hold {
 /// The minimal peak per-bin sum s and the y of the LP over `cols` with the elements held to
 /// `target` as `hold` says, within `tol_m` metres (weights `wts`); None if infeasible.
 ///
-/// Solved by the dense simplex method of [`crate::control::simplex`] (a few dozen rows: some
-/// hundred times faster than setting up an interior-point solver for each), and by Clarabel
-/// when that stops without an answer it can vouch for.
+/// Solved by the dense simplex method of `control/simplex.rs` (a few dozen rows: about ten
+/// times faster here than Clarabel, whose set-up and factorisations dominate at this size),
+/// and by Clarabel when that stops without an answer it can vouch for.
 fn min_peak(
     cols: &[Column],
     bins: usize,
