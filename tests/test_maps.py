@@ -150,6 +150,29 @@ def test_the_map_figure_labels_the_black_sails_failure(
     assert any("cannot hold: the Sun is off the orbit normal" in t for t in titles)
 
 
+def test_the_map_panels_keep_their_minor_ticks(small_map: sailform.RequirementMap) -> None:
+    # The log inclination axis is drawn with its minor ticks as tick markers: on a decade
+    # axis they sit at k 10^n, k = 2..9 (the log scale's own subdivision), within the range
+    # of the map's inclination differences, on every panel.
+    from matplotlib.lines import Line2D
+
+    fig = plotting.figure_requirement_map(small_map)
+    lo, hi = np.degrees(small_map.dincs.min()), np.degrees(small_map.dincs.max())
+    expected = [
+        k * 10.0**n
+        for n in range(-4, 1)
+        for k in range(2, 10)
+        if lo * (1 - 1e-9) <= k * 10.0**n <= hi * (1 + 1e-9)
+    ]
+    panels = [ax for ax in fig.axes if ax.get_yscale() == "log" and ax.get_title()]
+    assert len(panels) == small_map.days.size * small_map.reflectivities.size
+    for ax in panels:
+        marks = [a for a in ax.lines if isinstance(a, Line2D) and a.get_marker() == 0]
+        assert len(marks) == 1
+        assert np.allclose(np.sort(np.asarray(marks[0].get_ydata(), float)), expected)
+        assert len(ax.yaxis.get_minorticklocs()) == 0  # no Tick objects besides
+
+
 def test_the_maps_command_writes_pngs_and_csvs(tmp_path: Path) -> None:
     buf = io.StringIO()
     with contextlib.redirect_stdout(buf):
