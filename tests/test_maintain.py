@@ -355,7 +355,9 @@ def test_the_paper_orbit_holds_within_50_m_for_10_days_at_30_m2_per_kg() -> None
     # The requirement: the paper's orbit with the Sun moving, a 30 m^2/kg sail, within 50 m
     # (the bound is 25 days; 10 days is its CI-length part). Without a sail the same
     # formation leaves 50 m within hours (the differential J2 drift).
-    r = sailform.maintain(_loop_only("maintain-paper.toml", 10.0, 30.0))
+    d = _loop_only("maintain-paper.toml", 10.0, 30.0)
+    d["maintain"]["max_slew_rate_deg_s"] = 0.0  # instantaneous turns, as the bound assumes
+    r = sailform.maintain(d)
     o = r.outcomes["maintain_reflective"]
     assert o.within_limit, o.verdict
     assert o.max_deviation < 50.0
@@ -395,6 +397,7 @@ def test_the_sso_holds_within_20_m_at_7_m2_per_kg_through_its_worst_season() -> 
     d["simulation"]["strategies"] = ["maintain"]
     d["maintain"]["sails"] = ["reflective"]
     d["sail"]["area_to_mass"] = 7.0
+    d["maintain"]["max_slew_rate_deg_s"] = 0.0  # the requirement is for instantaneous turns
     d["sun"]["epoch"] = "2027-06-01T12:00:00"
     node = d["chief"]["raan_deg"] + 0.98565 * 73.0
     d["chief"]["raan_deg"] = d["deputy"]["raan_deg"] = node

@@ -85,6 +85,11 @@ class SailHistory:
     residual_m : numpy.ndarray
         The planner's residual per element (Omega, i, a, q, k) in metres of relative position,
         shape (n, 5) (NaN for the paper's design).
+    required_area_to_mass : numpy.ndarray
+        The sail each row needed [m^2/kg], shape (n,): for the closed loop the smallest A/m0
+        with which some profile on the revolution's own planner columns meets its target (the
+        requirement LP; NaN when no sail of any size does with those normals), for the paper's
+        design the A cos(beta)/m0 it requires (NaN when infeasible).
     limits : tuple of tuple of str
         The planner's explanations of its residual, per row (empty when it met its target).
     limit_codes : tuple of tuple of str
@@ -101,6 +106,7 @@ class SailHistory:
     sun_normal_angle: _F64 = field(repr=False)
     shadow_fraction: _F64 = field(repr=False)
     residual_m: _F64 = field(repr=False)
+    required_area_to_mass: _F64 = field(repr=False)
     limits: tuple[tuple[str, ...], ...] = field(repr=False)
     limit_codes: tuple[tuple[str, ...], ...] = field(repr=False)
 
@@ -111,7 +117,7 @@ class SailHistory:
     def empty(cls) -> SailHistory:
         """No sail: no rows."""
         e = _empty()
-        return cls._of(e, e, e, e, e, e, e, e, _empty(0, 5), (), ())
+        return cls._of(e, e, e, e, e, e, e, e, _empty(0, 5), e, (), ())
 
     @classmethod
     def _of(
@@ -125,6 +131,7 @@ class SailHistory:
         sun_normal_angle: Any,
         shadow_fraction: Any,
         residual_m: Any,
+        required: Any,
         limits: tuple[tuple[str, ...], ...],
         limit_codes: tuple[tuple[str, ...], ...],
     ) -> SailHistory:
@@ -141,6 +148,7 @@ class SailHistory:
             sun_normal_angle=arr(sun_normal_angle),
             shadow_fraction=arr(shadow_fraction),
             residual_m=arr(residual_m),
+            required_area_to_mass=arr(required),
             limits=limits,
             limit_codes=limit_codes,
         )
@@ -171,6 +179,12 @@ class SailHistory:
             [float(e["sun_normal_angle"]) for e in events],
             [float(e["shadow_fraction"]) for e in events],
             np.array([e["residual_m"] for e in events], dtype=np.float64).reshape(n, 5),
+            [
+                math.nan
+                if e.get("required_area_to_mass") is None
+                else float(e["required_area_to_mass"])
+                for e in events
+            ],
             tuple(tuple(str(x["message"]) for x in e["limits"]) for e in events),
             tuple(tuple(_limit_code(x) for x in e["limits"]) for e in events),
         )
@@ -206,6 +220,7 @@ class SailHistory:
             [float(e["sun_normal_angle"]) for e in events],
             _empty(n),
             _empty(n, 5),
+            peak,
             tuple(() for _ in events),
             tuple(() for _ in events),
         )
@@ -256,7 +271,11 @@ class StrategyOutcome:
         Mean over the history of the revolution-averaged effective A cos(beta) / m0
         [m^2/kg] (0 without a sail).
     max_area_to_mass : float
-        Largest effective A cos(beta) / m0 flown on any arc [m^2/kg] (0 without a sail).
+        The sail the run needed: the largest A/m0 any revolution needed [m^2/kg], up to the
+        first exceedance when there was one (:attr:`SailHistory.required_area_to_mass`; 0
+        without a sail). For the closed loop
+        this is the requirement LP on each revolution's own planner columns, so a value above
+        the sail's A/m0 says the sail was too small then.
     reason : str
         Why it failed, when it did (the planner's explanation most often reported, or what the
         strategy leaves uncorrected); empty when it held.
@@ -388,7 +407,8 @@ class MaintainResult:
 
     def table(self) -> str:
         """A plain-text table: strategy, max along/cross/radial [m], within the limit,
-        eclipse fraction, mean/max A cos(beta)/m0 [m^2/kg], then each verdict."""
+        eclipse fraction, the mean A cos(beta)/m0 flown and the largest A/m0 needed
+        [m^2/kg], then each verdict."""
         head = (
             f"{'strategy':<20} {'along':>10} {'cross':>10} {'radial':>10} "
             f"{'within':>7} {'eclipse':>8} {'mean A/m':>9} {'max A/m':>8}"
@@ -635,8 +655,14 @@ def _outcome(
     reason = "" if held else _failure_reason(run.strategy, history, first, run, loop_tilt)
     within = held and not stopped
     mean_am = float(np.mean(history.mean_effective_area_to_mass)) if len(history) else 0.0
-    peaks = history.peak_effective_area_to_mass
-    max_am = float(np.nanmax(peaks)) if np.isfinite(peaks).any() else 0.0
+    # The largest sail any revolution needed: for the closed loop the requirement LP on its
+    # own columns, for the paper's design its required A cos(beta)/m0.
+    # Up to the first exceedance: what a loop far from its design asks afterwards is not a
+    # sail anyone would fly.
+    needed = history.required_area_to_mass
+    if first is not None and len(needed):
+        needed = needed[: max(1, int(np.searchsorted(history.t, first, side="right")))]
+    max_am = float(np.nanmax(needed)) if np.isfinite(needed).any() else 0.0
     return StrategyOutcome(
         strategy=run.strategy,
         ran=True,

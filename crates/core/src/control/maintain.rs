@@ -122,10 +122,10 @@ pub struct PlanEvent {
     pub duty: f64,
     /// Mean effective area-to-mass ratio flown [m²/kg].
     pub mean_effective_area_to_mass: f64,
-    /// For a revolution whose plan fell short of its target: the smallest A/m0 [m²/kg] with
-    /// which some profile on its own columns meets the target
-    /// ([`crate::control::planner::Plan::required_area_to_mass`]; None when no sail of any
-    /// size does with these normals, and when the plan met its target).
+    /// The smallest A/m0 [m²/kg] with which some profile on the revolution's own columns
+    /// meets its target ([`crate::control::planner::Plan::required_area_to_mass`]; None when
+    /// no sail of any size does with these normals). Its largest value over a run is the
+    /// sail the run needed.
     pub required_area_to_mass: Option<f64>,
     /// Fraction of the orbit in shadow (the planner's cylindrical model on the mean orbit).
     pub shadow_fraction: f64,

@@ -497,11 +497,10 @@ pub struct Plan {
     pub limits: Vec<PlanLimit>,
     /// How the QP ended.
     pub status: PlanStatus,
-    /// For a plan that misses its target by more than [`SHORTFALL_M`]: the smallest A/m0
-    /// [m²/kg] with which some profile on this plan's columns meets the target within
-    /// [`REQUIRED_TOL_M`] on every element (the requirement LP on the loop's own columns).
-    /// None when no sail of any size does, and for plans that met their target (not
-    /// computed: the LP costs four times the rest of the plan).
+    /// The smallest A/m0 [m²/kg] with which some profile on this plan's columns meets its
+    /// target within [`REQUIRED_TOL_M`] on every element (the requirement LP on the loop's
+    /// own columns): the sail this revolution needs. None when no sail of any size does
+    /// (the cone of normals and the lit arcs cannot produce the change asked).
     pub required_area_to_mass: Option<f64>,
 }
 
@@ -826,20 +825,17 @@ pub fn plan_on(
         1.0 - lit_total / TAU,
     );
     let miss_m = residual_m.iter().map(|r| r * r).sum::<f64>().sqrt();
-    // The requirement LP costs some 40 ms on the closed loop's 1560 columns (four times the
-    // rest of the plan), so it runs only where it names a shortfall's cause.
-    let required = if miss_m > SHORTFALL_M {
-        crate::control::requirement::smallest_sail_on(
-            &cols,
-            sail.area_to_mass,
-            nb,
-            &wts,
-            target,
-            REQUIRED_TOL_M,
-        )
-    } else {
-        None
-    };
+    // The sail this revolution needs (the requirement LP on the plan's own columns, by the
+    // dense simplex: some 3 ms on the closed loop's 1560 columns, a third of the plan's
+    // cost), which also names a shortfall's cause.
+    let required = crate::control::requirement::smallest_sail_on(
+        &cols,
+        sail.area_to_mass,
+        nb,
+        &wts,
+        target,
+        REQUIRED_TOL_M,
+    );
     if miss_m > SHORTFALL_M {
         let g = SunGeometry::new(&sun.at(0.0), el.raan, el.inc);
         let miss = Shortfall {
