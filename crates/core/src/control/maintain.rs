@@ -53,7 +53,7 @@ pub struct MaintainSettings {
     /// into the running estimate of what the averaged theory misses. 0 turns it off.
     pub observer_gain: f64,
     /// Largest angular rate of the sail normal [rad/s]: the normal turns along a great circle
-    /// at this rate between the attitudes the plan holds. 0 turns
+    /// at this rate between the attitudes the plan holds (docs/method.md, sec. 8.5). 0 turns
     /// it instantly at the arc edges.
     pub max_slew_rate: f64,
 }

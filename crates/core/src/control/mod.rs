@@ -8,6 +8,7 @@ pub mod maintain;
 pub mod planner;
 pub mod policy;
 pub mod requirement;
+pub mod slew;
 
 // The profile types live with the forces that fly them; re-exported here, where the code
 // that chooses a profile is, for the public paths `sailform_core::control::ArcSchedule` etc.

@@ -21,11 +21,11 @@ use crate::control::maintain::{
     DiffState, MaintainSettings, Observer, PlanEvent, along_track_at_node, j2_mean_drift, measure,
     osculating_schedule, target,
 };
-use crate::control::planner::{OrbitPath, PlanError, SailLimits, SunPath, plan_on};
+use crate::control::planner::{OrbitPath, PlanError, SailLimits, SunPath};
 use crate::dynamics::Environment;
 use crate::environment::sun::SunModel;
 use crate::forces::SailSpec;
-use crate::forces::attitude::ArcSchedule;
+use crate::forces::attitude::{ArcSchedule, SlewedSchedule};
 use crate::orbit::elements::{OrbitElements, wrap_pi};
 use crate::orbit::mean::{EccentricityTarget, MeanError, MeanRates, match_along_track_rate};
 use crate::theory::averaged::{differential_j2_drift, sail_drift};
@@ -201,6 +201,24 @@ pub trait Policy {
     fn take_events(&mut self) -> Events {
         Events::default()
     }
+
+    /// The next revolution's profile as flown: [`Policy::at_node`]'s arcs, switched
+    /// instantly at their edges, unless the policy flies its turns at a finite rate.
+    ///
+    /// # Errors
+    /// As [`Policy::at_node`].
+    fn at_node_profile(&mut self, node: &NodeState) -> Result<Profile<'_>, ControlError> {
+        self.at_node(node).map(Profile::Arcs)
+    }
+}
+
+/// The attitude profile the simulation flies over one revolution.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Profile<'a> {
+    /// Arcs whose normal jumps at their edges (instantaneous slews).
+    Arcs(&'a ArcSchedule),
+    /// A profile whose normal turns at a finite rate between held pointings.
+    Slewed(&'a SlewedSchedule),
 }
 
 /// What a policy recorded over a run.
@@ -395,6 +413,8 @@ pub struct ClosedLoop {
     last_along: Option<f64>,
     observer: Observer,
     schedule: ArcSchedule,
+    /// The profile flown at the finite slew rate (None at rate 0).
+    slewed: Option<SlewedSchedule>,
     events: Vec<PlanEvent>,
 }
 
@@ -437,6 +457,7 @@ impl ClosedLoop {
             last_along: None,
             observer: Observer::default(),
             schedule: ArcSchedule::default(),
+            slewed: None,
             events: Vec::new(),
         })
     }
@@ -471,9 +492,11 @@ impl Policy for ClosedLoop {
         }
         let inp = self.setup.design_input(t, &c_el, &d_el);
         let rates = MeanRates::of(&body, &d_mean);
-        let p = plan_on(
-            body.mu,
-            body.radius,
+        let p = crate::control::slew::plan_revolution(
+            &body,
+            ms.max_slew_rate,
+            rates.arg_lat,
+            &mut self.slewed,
             &OrbitPath {
                 mean: d_mean,
                 raan_rate: rates.raan / rates.arg_lat,
@@ -525,6 +548,14 @@ impl Policy for ClosedLoop {
             design: Vec::new(),
             plan: std::mem::take(&mut self.events),
         }
+    }
+
+    fn at_node_profile(&mut self, node: &NodeState) -> Result<Profile<'_>, ControlError> {
+        self.at_node(node)?;
+        Ok(match &self.slewed {
+            Some(p) => Profile::Slewed(p),
+            None => Profile::Arcs(&self.schedule),
+        })
     }
 }
 

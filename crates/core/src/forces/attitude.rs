@@ -136,13 +136,7 @@ impl Attitude {
                 s * cos_beta + e * sb
             }
             Attitude::SunCone { cos_beta, azimuth } => {
-                // e1 = Z x S: fixed by the Sun alone, the same for any estimate of the orbit.
-                let mut e1 = Vector3::new(-s.y, s.x, 0.0);
-                if e1.norm_squared() < 1e-20 {
-                    e1 = Vector3::x();
-                }
-                let e1 = e1.normalize();
-                let e2 = s.cross(&e1);
+                let (e1, e2) = sun_cone_frame(s);
                 let sb = (1.0 - cos_beta * cos_beta).max(0.0).sqrt();
                 let (sp, cp) = azimuth.sin_cos();
                 s * cos_beta + (e1 * cp + e2 * sp) * sb
@@ -150,6 +144,19 @@ impl Attitude {
             Attitude::Osc { normal } => (osc.transpose() * normal).normalize(),
         }
     }
+}
+
+/// The frame of [`Attitude::SunCone`] about the unit Sun direction `s`: e1 = Z x S / |Z x S|
+/// (X when S is along Z) and e2 = S x e1. It depends on the Sun alone, so it is the same for
+/// any estimate of the orbit.
+pub fn sun_cone_frame(s: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    let mut e1 = Vector3::new(-s.y, s.x, 0.0);
+    if e1.norm_squared() < 1e-20 {
+        e1 = Vector3::x();
+    }
+    let e1 = e1.normalize();
+    let e2 = s.cross(&e1);
+    (e1, e2)
 }
 
 /// One arc of an [`ArcSchedule`].
@@ -327,6 +334,244 @@ impl SailControl for ArcSchedule {
             Some(a) if a.area_to_mass > 0.0 => SailCommand {
                 area_to_mass: a.area_to_mass,
                 normal: a.attitude.normal(sun_dir, osc),
+            },
+            _ => SailCommand::OFF,
+        }
+    }
+}
+
+/// A sail pointing: an attitude ([`Attitude::SunCone`] in the closed loop) and the face turned
+/// along it. The flat sail is two-sided (eq. 6 with the lit face's normal), so N and -N push
+/// alike; a turn picks the sign that makes it shorter.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Pointing {
+    /// The attitude.
+    pub attitude: Attitude,
+    /// +1 or -1: the normal flown is `sign` times the attitude's.
+    pub sign: f64,
+}
+
+impl Pointing {
+    /// An attitude flown with its own normal (sign +1).
+    pub fn of(attitude: Attitude) -> Self {
+        Pointing {
+            attitude,
+            sign: 1.0,
+        }
+    }
+
+    /// The unit normal in ECI for Sun direction `s` and OSC matrix `osc`.
+    pub fn normal(&self, s: &Vector3<f64>, osc: &Matrix3<f64>) -> Vector3<f64> {
+        self.attitude.normal(s, osc) * self.sign
+    }
+
+    /// The pointing of the unit normal `n` (ECI) for the unit Sun direction `s`: the
+    /// [`Attitude::SunCone`] of n or of -n, whichever faces the Sun (cos(beta) >= 0), with
+    /// the sign that gives n back.
+    pub fn of_normal(n: &Vector3<f64>, s: &Vector3<f64>) -> Self {
+        let (m, sign) = if n.dot(s) >= 0.0 {
+            (*n, 1.0)
+        } else {
+            (-*n, -1.0)
+        };
+        let (e1, e2) = sun_cone_frame(s);
+        Pointing {
+            attitude: Attitude::SunCone {
+                cos_beta: m.dot(s).clamp(0.0, 1.0),
+                azimuth: m.dot(&e2).atan2(m.dot(&e1)),
+            },
+            sign,
+        }
+    }
+}
+
+/// The point at fraction `f` in [0, 1] of the great circle from the unit vector `a` to the
+/// unit vector `b` (spherical linear interpolation: a rotation at a constant rate about
+/// a x b; Shoemake, "Animating rotation with quaternion curves", 1985). `a` and `b` must not
+/// be antipodal.
+pub fn great_circle(a: &Vector3<f64>, b: &Vector3<f64>, f: f64) -> Vector3<f64> {
+    let c = a.dot(b).clamp(-1.0, 1.0);
+    let theta = c.acos();
+    if theta < 1e-9 {
+        return (a + (b - a) * f).normalize();
+    }
+    let st = theta.sin();
+    (a * ((1.0 - f) * theta).sin() + b * (f * theta).sin()) / st
+}
+
+/// One piece of a [`SlewedSchedule`]: over [u_start, u_end) the normal moves along the great
+/// circle from `from`'s normal to `to`'s, from fraction `f_start` to `f_end` of it, uniformly
+/// in u (a hold has `from == to`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SlewPiece {
+    /// Start in the revolution's u from its node [rad], in [0, 2 pi).
+    pub u_start: f64,
+    /// End [rad], in (u_start, 2 pi].
+    pub u_end: f64,
+    /// Sail area-to-mass ratio A/m0 [m²/kg] (0: no sail force at all).
+    pub area_to_mass: f64,
+    /// The pointing the great circle starts from.
+    pub from: Pointing,
+    /// The pointing it ends at.
+    pub to: Pointing,
+    /// Fraction of the great circle reached at u_start, in [0, 1].
+    pub f_start: f64,
+    /// Fraction reached at u_end, in [0, 1].
+    pub f_end: f64,
+}
+
+impl SlewPiece {
+    /// A hold of `pointing` over [u_start, u_end).
+    pub fn hold(u_start: f64, u_end: f64, area_to_mass: f64, pointing: Pointing) -> Self {
+        SlewPiece {
+            u_start,
+            u_end,
+            area_to_mass,
+            from: pointing,
+            to: pointing,
+            f_start: 1.0,
+            f_end: 1.0,
+        }
+    }
+
+    /// Whether the normal moves (other than with the Sun) over the piece.
+    pub fn is_turn(&self) -> bool {
+        self.from != self.to && self.f_start != self.f_end
+    }
+
+    /// The unit normal [ECI] at `w` [rad of the revolution's u], clamped into the piece, for
+    /// Sun direction `s` and OSC matrix `osc`.
+    pub fn normal_at(&self, w: f64, s: &Vector3<f64>, osc: &Matrix3<f64>) -> Vector3<f64> {
+        let b = self.to.normal(s, osc);
+        if !self.is_turn() {
+            return b;
+        }
+        let a = self.from.normal(s, osc);
+        let x = ((w - self.u_start) / (self.u_end - self.u_start)).clamp(0.0, 1.0);
+        great_circle(&a, &b, self.f_start + (self.f_end - self.f_start) * x)
+    }
+
+    /// The angle through which the normal turns over the piece [rad], for Sun direction `s`.
+    pub fn turn_angle(&self, s: &Vector3<f64>) -> f64 {
+        if !self.is_turn() {
+            return 0.0;
+        }
+        let id = Matrix3::identity();
+        let (a, b) = (self.from.normal(s, &id), self.to.normal(s, &id));
+        a.dot(&b).clamp(-1.0, 1.0).acos() * (self.f_end - self.f_start).abs()
+    }
+}
+
+/// An attitude profile flown at a finite slew rate: pieces that tile one revolution,
+/// u in [0, 2 pi] from the node, each holding a pointing or turning along a great circle
+/// between two (docs/method.md, sec. 8.5). The profile is one revolution's, not repeated
+/// blindly: the closed loop gives a new one at every node passage, starting where the last
+/// one ended.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct SlewedSchedule {
+    pieces: Vec<SlewPiece>,
+}
+
+impl SlewedSchedule {
+    /// A profile of contiguous pieces from u = 0 to u = 2 pi (within 1e-9 rad).
+    ///
+    /// # Errors
+    /// [`ScheduleError::InvalidArc`] naming the piece and field.
+    pub fn new(pieces: Vec<SlewPiece>) -> Result<Self, ScheduleError> {
+        let mut cursor = 0.0;
+        for (index, p) in pieces.iter().enumerate() {
+            let bad = |field, value, requirement| ScheduleError::InvalidArc {
+                index,
+                field,
+                value,
+                requirement,
+            };
+            if !(p.u_start.is_finite() && (p.u_start - cursor).abs() <= 1e-9) {
+                return Err(bad(
+                    "u_start",
+                    p.u_start,
+                    "must equal the last piece's end (0 first)",
+                ));
+            }
+            if !(p.u_end.is_finite() && p.u_end > p.u_start && p.u_end <= TAU + 1e-9) {
+                return Err(bad("u_end", p.u_end, "must be in (u_start, 2 pi]"));
+            }
+            if !(p.area_to_mass.is_finite() && p.area_to_mass >= 0.0) {
+                return Err(bad(
+                    "area_to_mass",
+                    p.area_to_mass,
+                    "must be finite and >= 0 m^2/kg",
+                ));
+            }
+            for f in [p.f_start, p.f_end] {
+                if !(0.0..=1.0).contains(&f) {
+                    return Err(bad("f_start", f, "fractions must be in [0, 1]"));
+                }
+            }
+            for sign in [p.from.sign, p.to.sign] {
+                if sign != 1.0 && sign != -1.0 {
+                    return Err(bad("sign", sign, "must be +1 or -1"));
+                }
+            }
+            cursor = p.u_end;
+        }
+        if !pieces.is_empty() && (cursor - TAU).abs() > 1e-9 {
+            return Err(ScheduleError::InvalidArc {
+                index: pieces.len() - 1,
+                field: "u_end",
+                value: cursor,
+                requirement: "the last piece must end at 2 pi",
+            });
+        }
+        Ok(SlewedSchedule { pieces })
+    }
+
+    /// The pieces, in order of u.
+    pub fn pieces(&self) -> &[SlewPiece] {
+        &self.pieces
+    }
+
+    /// The piece at `w` [rad] in [0, 2 pi) (the last one at or past its end).
+    pub fn piece_at(&self, w: f64) -> Option<&SlewPiece> {
+        let j = self.pieces.partition_point(|p| p.u_end <= w);
+        self.pieces.get(j.min(self.pieces.len().saturating_sub(1)))
+    }
+}
+
+impl SailControl for SlewedSchedule {
+    fn next_switch(&self, u: f64) -> f64 {
+        if self.pieces.is_empty() {
+            return f64::INFINITY;
+        }
+        let base = ((u + 1e-9) / TAU).floor() * TAU;
+        for rev in [0.0, TAU] {
+            for p in &self.pieces {
+                let x = base + rev + p.u_end;
+                if x > u {
+                    return x;
+                }
+            }
+        }
+        base + 2.0 * TAU
+    }
+
+    fn command(
+        &self,
+        segment: &Segment,
+        _t: f64,
+        u: f64,
+        sun_dir: &Vector3<f64>,
+        osc: &Matrix3<f64>,
+    ) -> SailCommand {
+        // The revolution from the segment's start (segments never straddle a node; the
+        // nudge keeps a start a rounding error short of 2 pi n in the revolution it starts).
+        let base = ((segment.u_start + 1e-9) / TAU).floor() * TAU;
+        match self.piece_at(segment.mid() - base) {
+            Some(p) if p.area_to_mass > 0.0 => SailCommand {
+                area_to_mass: p.area_to_mass,
+                normal: p.normal_at(u - base, sun_dir, osc),
             },
             _ => SailCommand::OFF,
         }

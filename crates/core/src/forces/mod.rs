@@ -11,7 +11,8 @@ mod j2;
 mod sail;
 
 pub use attitude::{
-    Arc, ArcSchedule, Attitude, NoSail, SailCommand, SailControl, ScheduleError, Segment,
+    Arc, ArcSchedule, Attitude, NoSail, Pointing, SailCommand, SailControl, ScheduleError, Segment,
+    SlewPiece, SlewedSchedule, great_circle, sun_cone_frame,
 };
 
 pub use j2::{

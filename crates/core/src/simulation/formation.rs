@@ -25,13 +25,14 @@ use std::f64::consts::TAU;
 pub use crate::control::policy::{DesignEvent, Strategy};
 pub use crate::forces::SailSpec;
 
+use super::attitude::AttitudeHistory;
 use super::states::{STATE_COLUMN_UNITS, STATE_COLUMNS};
 use crate::control::design::{DesignError, DesignInput, DesignReport, design};
 use crate::control::maintain::PlanEvent;
-use crate::control::policy::{ControlError, Flight, NodeState, Setup};
+use crate::control::policy::{ControlError, Flight, NodeState, Profile, Setup};
 use crate::dynamics::{Dynamics, Environment, PropagationError, ShadowStops, gauss_u_position};
 use crate::environment::shadow::ShadowModel;
-use crate::forces::attitude::{ArcSchedule, NoSail, SailControl, Segment};
+use crate::forces::attitude::{NoSail, SailControl, Segment};
 use crate::forces::{Force, J2, Perturbation, Sail};
 use crate::integrators::{DenseStep, IntegrationError, Settings, Solver, Stats, find_root};
 use crate::orbit::elements::{ElementsError, OrbitElements, State, wrap_pi};
@@ -242,6 +243,9 @@ pub struct Run {
     pub plan_events: Vec<PlanEvent>,
     /// The time series, if kept.
     pub trajectory: Option<Trajectory>,
+    /// The sail normal's history, kept with the trajectory when the deputy flies a sail.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub attitude: Option<AttitudeHistory>,
     /// Wall time of the run [s] (filled by callers that measure it; 0 otherwise).
     pub wall_time: f64,
 }
@@ -792,6 +796,8 @@ struct DeputyFlight<'a> {
     pass: DeputyPass<'a>,
     /// Steps and samples since the last progress call.
     work: usize,
+    /// The sail normal's history (None: not recorded).
+    attitude: Option<AttitudeHistory>,
 }
 
 impl DeputyFlight<'_> {
@@ -800,9 +806,9 @@ impl DeputyFlight<'_> {
     ///
     /// Every [`WORK_PER_CHECK`] steps or samples served it calls `progress` with the fraction
     /// of `duration` [s] done, and stops with [`FormationError::Interrupted`] when it says so.
-    fn revolution(
+    fn revolution<C: SailControl>(
         &mut self,
-        control: &ArcSchedule,
+        control: &C,
         rev_end: f64,
         duration: f64,
         progress: &mut dyn FnMut(f64) -> bool,
@@ -820,6 +826,7 @@ impl DeputyFlight<'_> {
                 u_end: control.next_switch(self.solver.x()).min(rev_end),
             };
             let mut rhs = |u: f64, y: &State| dynamics.gauss_u(&seg, u, y);
+            let y_start = *self.solver.y();
             while self.solver.x() < seg.u_end {
                 let stop = self.shadow.stop().unwrap_or(seg.u_end);
                 let step = self.solver.step(&mut rhs, stop)?;
@@ -847,6 +854,9 @@ impl DeputyFlight<'_> {
                 }
             }
             let y = *self.solver.y();
+            if let Some(h) = &mut self.attitude {
+                h.record(&self.env, control, &seg, &y_start, &y);
+            }
             self.solver.restart(seg.u_end, y);
         }
         Ok(false)
@@ -924,12 +934,16 @@ fn simulate_with_chief(
         t_end: t_last + f.duration + 1e6,
         pass,
         work: 0,
+        attitude: (keep_trajectory && has_sail).then(AttitudeHistory::default),
     };
     let mut rev_start = (el.u / TAU).floor() * TAU;
     loop {
         let node = flight.node_state(rev_start);
-        let schedule = policy.at_node(&node)?;
-        if flight.revolution(schedule, rev_start + TAU, f.duration, progress)? {
+        let done = match policy.at_node_profile(&node)? {
+            Profile::Arcs(s) => flight.revolution(s, rev_start + TAU, f.duration, progress)?,
+            Profile::Slewed(s) => flight.revolution(s, rev_start + TAU, f.duration, progress)?,
+        };
+        if done {
             break;
         }
         rev_start += TAU;
@@ -957,6 +971,7 @@ fn simulate_with_chief(
         plan_events: events.plan,
         metrics,
         trajectory: keep_trajectory.then_some(traj),
+        attitude: flight.attitude,
         wall_time: 0.0,
     })
 }

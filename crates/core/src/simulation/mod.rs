@@ -2,5 +2,6 @@
 //! equal u), and measured. It asks a [`crate::control::Policy`] for each revolution's profile and
 //! names no design, planner or observer.
 
+pub mod attitude;
 pub mod formation;
 pub mod states;
