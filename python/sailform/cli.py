@@ -544,6 +544,9 @@ def _maintain(args: argparse.Namespace) -> int:
             files += save_maintain_figures(
                 result, out, dpi=args.dpi, fmt=args.format, progress=progress.counted(1)
             )
+            from .plotting_attitude import save_attitude_figures
+
+            files += save_attitude_figures(result, out, dpi=args.dpi, fmt=args.format)
         progress.finish()
     finally:
         progress.close()

@@ -350,6 +350,18 @@ def _col(data: _F64, name: str, width: int = 1) -> _F64:
     return view[:, 0] if width == 1 else view
 
 
+def _attitude(history: Mapping[str, Any] | None) -> Mapping[str, _F64] | None:
+    """The core's attitude history as read-only arrays (None when not recorded)."""
+    if history is None:
+        return None
+    out: dict[str, _F64] = {}
+    for key in ("t", "sun_angle", "slew_rate"):
+        a = np.asarray([np.nan if v is None else v for v in history[key]], dtype=np.float64)
+        a.flags.writeable = False
+        out[key] = a
+    return MappingProxyType(out)
+
+
 @dataclass(frozen=True)
 class Run:
     """One simulated strategy: time series (read-only numpy views of :attr:`data`) and metrics.
@@ -415,6 +427,12 @@ class Run:
         and arcs (the flown profile: u_start, u_end [rad] in the deputy's u, area_to_mass
         [m^2/kg], attitude). See :func:`sailform.maintain`
         for these as arrays.
+    attitude : Mapping of str to ndarray or None
+        The sail normal's history when the run kept its trajectory and flew a sail, one row
+        per edge of each piece of the flown profile (and halfway through each turn): ``t``
+        [s], ``sun_angle`` (between the lit face's normal and the Sun [rad], pi/2 edge-on,
+        NaN while the sail is off) and ``slew_rate`` (the normal's mean angular rate over the
+        piece [rad/s]). Two rows share a time where the normal jumps (instantaneous slews).
     """
 
     strategy: str
@@ -436,6 +454,7 @@ class Run:
     wall_time: float
     plan_events: tuple[Mapping[str, Any], ...] = field(default=(), repr=False)
     samples_per_rev: int = field(default=0, repr=False)
+    attitude: Mapping[str, _F64] | None = field(default=None, repr=False)
 
     @classmethod
     def from_native(
@@ -467,6 +486,7 @@ class Run:
             wall_time=float(run["wall_time"]),
             plan_events=tuple(MappingProxyType(dict(e)) for e in run.get("plan_events", [])),
             samples_per_rev=int(samples_per_rev),
+            attitude=_attitude(run.get("attitude")),
         )
 
     @property
