@@ -112,3 +112,65 @@ fn the_force_along_a_turn_matches_the_averaged_theory_in_closed_form() {
         got[1]
     );
 }
+
+#[test]
+fn the_closed_loop_flies_its_turns_within_the_rate_and_at_rate_zero_jumps() {
+    // The paper's orbit, Sun moving, a 30 m^2/kg mirror, three periods. At 0.05 deg/s the
+    // flown normal (the attitude history measured on the integrated run, at every piece
+    // edge, against the run's own clock) never turns faster than the limit, and its turns
+    // are real (the rate is reached); at rate 0 the normal jumps at the arc edges (two rows
+    // at one time with different angles) and otherwise moves only with the Sun.
+    use sailform_core::formation::{Strategy, simulate_all};
+    use sailform_core::maintain::MaintainSettings;
+    use sailform_core::scenario::{ObliquityChoice, Scenario, SunFile};
+    let mut sc = Scenario::paper();
+    sc.sun = SunFile::MeanMotion {
+        longitude0_deg: None,
+        from_13a: Some(0),
+        rate_deg_per_day: None,
+        obliquity: ObliquityChoice::Paper,
+        obliquity_deg: None,
+    };
+    sc.shadow.model = ShadowModel::Cylindrical;
+    sc.simulation.duration_periods = Some(3.0);
+    sc.simulation.samples_per_rev = 24;
+    sc.sail.area_to_mass = Some(30.0);
+    sc.sail.reflectivity = 1.0;
+    let f = sc.resolve().unwrap().formation;
+    let limit = 0.05f64.to_radians();
+    let slow = MaintainSettings {
+        max_slew_rate: limit,
+        ..MaintainSettings::default()
+    };
+    let runs = simulate_all(
+        &f,
+        &[
+            Strategy::Maintain(MaintainSettings::default()),
+            Strategy::Maintain(slow),
+        ],
+        true,
+        &mut |_| true,
+    )
+    .unwrap();
+    let instant = runs[0].attitude.as_ref().unwrap();
+    let flown = runs[1].attitude.as_ref().unwrap();
+    assert!(flown.max_slew_rate() <= limit, "{}", flown.max_slew_rate());
+    assert!(
+        flown.max_slew_rate() > 0.9 * limit,
+        "{}",
+        flown.max_slew_rate()
+    );
+    // The mean solar rate, 2e-7 rad/s, bounds a held normal's motion.
+    assert!(
+        instant.max_slew_rate() < 1e-6,
+        "{}",
+        instant.max_slew_rate()
+    );
+    let jumps = (1..instant.t.len())
+        .filter(|&j| {
+            instant.t[j] == instant.t[j - 1]
+                && (instant.sun_angle[j] - instant.sun_angle[j - 1]).abs() > 1e-3
+        })
+        .count();
+    assert!(jumps > 0);
+}

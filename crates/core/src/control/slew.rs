@@ -29,8 +29,9 @@
 //! ## The correction
 //! The plan's linear model knows nothing of the turns, so the flown profile's exact change
 //! (quadrature of the first-order Gauss rates along the turning normal, shadow included) is
-//! compared with the target and the target corrected by the difference, re-planned up to
-//! [`PASSES`] times, keeping the profile nearest the target. Its exact change is the plan's
+//! compared with the target and the target corrected by [`STEP`] of the difference,
+//! re-planned up to [`PASSES`] times, keeping the profile nearest the target (the profile's
+//! change does not follow the target one for one, and a full step diverged). Its exact change is the plan's
 //! `achieved`, so the loop's observer predicts with the turns' force included.
 
 use nalgebra::{Matrix3, Vector3};
@@ -55,8 +56,11 @@ use crate::theory::averaged::{gauss_legendre, gauss_rates_first_order};
 /// (1e-5 deg/s): planning at 99% keeps the flown rate under the limit.
 pub const RATE_MARGIN: f64 = 0.99;
 
-/// Most plans per revolution: the first and two corrected ones.
-pub const PASSES: usize = 3;
+/// Most plans per revolution: the first and four corrected ones.
+pub const PASSES: usize = 5;
+
+/// The fraction of each revolution's miss the next pass corrects the target by.
+pub const STEP: f64 = 0.5;
 
 /// The slew limit and what the profile starts from.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -565,7 +569,7 @@ pub fn plan_slewed(
             break;
         }
         for e in 0..5 {
-            goal[e] += target[e] - exact[e];
+            goal[e] += STEP * (target[e] - exact[e]);
         }
     }
     let (miss, mut plan, pieces, exact) = best.expect("at least one pass");

@@ -55,7 +55,13 @@ impl AttitudeHistory {
         let (n0, a0, on0) = at(seg.u_start, y0, t0);
         let (n1, a1, on1) = at(seg.u_end, y1, t1);
         let turned = angle_between(&n0, &n1);
-        let rate = if on0 && on1 { turned / (t1 - t0) } else { 0.0 };
+        // A turn under 1e-10 rad is below what the normals resolve (pieces a few
+        // microseconds long at the edges): no measurable rate.
+        let rate = if on0 && on1 && turned > 1e-10 {
+            turned / (t1 - t0)
+        } else {
+            0.0
+        };
         self.push(t0, a0, rate);
         if turned > 1e-6 {
             // Halfway in u, at the time interpolated linearly (t(u) is nearly linear).
@@ -79,6 +85,7 @@ impl AttitudeHistory {
     }
 }
 
+/// The angle between two vectors [rad], accurate for small angles too.
 fn angle_between(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
-    a.dot(b).clamp(-1.0, 1.0).acos()
+    a.cross(b).norm().atan2(a.dot(b))
 }
