@@ -390,6 +390,7 @@ def _sweep(args: argparse.Namespace) -> int:
             progress=not args.quiet,
             executor=client,
             limit_m=args.limit_m,
+            sampling=args.sampling,
         )
     except RuntimeError as e:
         if client is None:
@@ -594,9 +595,10 @@ def _am_text(am: float) -> str:
 
 
 # Rough costs of the default map (4 days x 21 radii x 25 inclination differences x 2 sails,
-# a few ms per linear programme) and of the Sun-angle curve [s], for the progress bar.
-_MAP_SECONDS = 15.0
-_CURVE_SECONDS = 3.0
+# about a millisecond per point on one core, columns and LP) and of the Sun-angle curve [s],
+# for the progress bar.
+_MAP_SECONDS = 2.5
+_CURVE_SECONDS = 0.15
 
 
 def _maps(args: argparse.Namespace) -> int:
@@ -613,7 +615,12 @@ def _maps(args: argparse.Namespace) -> int:
         try:
             started = time.perf_counter()
             progress.stage(0)(0.0)
-            m = maps.required_area_map(year=args.year, shadow=args.shadow, threads=args.threads)
+            m = maps.required_area_map(
+                year=args.year,
+                shadow=args.shadow,
+                threads=args.threads,
+                progress=progress.counted(0),
+            )
             progress.stage(1)(0.0)
             c = maps.required_area_vs_sun_angle(
                 reflectivities=(0.0, 0.9, 1.0), threads=args.threads
@@ -631,15 +638,20 @@ def _maps(args: argparse.Namespace) -> int:
             c.write_csv(out / "requirement_vs_sun_angle.csv"),
         ]
         if not args.no_plots:
-            for j, stem in enumerate(("requirement_map", "requirement_vs_sun_angle")):
-                fig = (
-                    plotting.figure_requirement_map(m)
-                    if j == 0
-                    else plotting.figure_requirement_vs_sun_angle(c)
-                )
-                path = out / f"{stem}.{args.format}"
-                files.append(plotting.save_figure(fig, path, dpi=args.dpi))
-                progress.stage(3)((j + 1) / 2)
+            files += plotting.write_figures(
+                [
+                    (
+                        out / f"requirement_map.{args.format}",
+                        lambda: plotting.figure_requirement_map(m),
+                    ),
+                    (
+                        out / f"requirement_vs_sun_angle.{args.format}",
+                        lambda: plotting.figure_requirement_vs_sun_angle(c),
+                    ),
+                ],
+                dpi=args.dpi,
+                progress=progress.counted(3),
+            )
         progress.finish()
     finally:
         progress.close()
@@ -922,6 +934,15 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="M",
         help="the limit [m] a closed loop's held_days is judged against: each component of "
         "the equal-time deviation from the first revolution (default: %(default)s)",
+    )
+    p.add_argument(
+        "--sampling",
+        choices=("grid", "nodes"),
+        default="grid",
+        help="grid: both views at every sample (every column); nodes: at the chief's node "
+        "passages only, the same per-period columns and NaN in the *_max_deviation, "
+        "first_eclipse and first_worse_than_no_sail columns, about a third faster "
+        "(default: %(default)s)",
     )
     p.add_argument(
         "--scheduler",

@@ -58,10 +58,34 @@ pub struct MaintainSettings {
     pub max_slew_rate: f64,
 }
 
+impl MaintainSettings {
+    /// The closed loop's default tilt limit [rad]: 80 deg.
+    pub const MAX_TILT: f64 = 80.0 * PI / 180.0;
+    /// The closed loop's default number of tilts in (0, max_tilt]: 8 (10 deg apart).
+    pub const TILTS: usize = 8;
+
+    /// The closed loop's planner: [`PlannerSettings::default`] with normals tilted up to
+    /// [`MaintainSettings::MAX_TILT`] in [`MaintainSettings::TILTS`] steps.
+    ///
+    /// Why: on the dawn-dusk SSO near the solstice (the Sun some 32 deg from the orbit
+    /// normal, 12% of the orbit in shadow) a 7 m^2/kg mirror restricted to the planner's
+    /// default 60 deg in three steps missed its target by more than 0.2 m in 196 of 410
+    /// revolutions (up to 1.7 m, a 47 m along-track excursion in 30 days), while with
+    /// normals every 10 deg up to 80 deg it missed once (0.47 m) and stayed within 11 m:
+    /// the shortfalls came from the coarse cone of normals, not from the sail's size.
+    pub fn default_planner() -> PlannerSettings {
+        PlannerSettings {
+            max_tilt: Self::MAX_TILT,
+            tilts: Self::TILTS,
+            ..PlannerSettings::default()
+        }
+    }
+}
+
 impl Default for MaintainSettings {
     fn default() -> Self {
         MaintainSettings {
-            planner: PlannerSettings::default(),
+            planner: Self::default_planner(),
             tau_revs: 15.0,
             tau_a_revs: 4.0,
             tau_along_revs: 15.0,
@@ -98,6 +122,11 @@ pub struct PlanEvent {
     pub duty: f64,
     /// Mean effective area-to-mass ratio flown [m²/kg].
     pub mean_effective_area_to_mass: f64,
+    /// For a revolution whose plan fell short of its target: the smallest A/m0 [m²/kg] with
+    /// which some profile on its own columns meets the target
+    /// ([`crate::control::planner::Plan::required_area_to_mass`]; None when no sail of any
+    /// size does with these normals, and when the plan met its target).
+    pub required_area_to_mass: Option<f64>,
     /// Fraction of the orbit in shadow (the planner's cylindrical model on the mean orbit).
     pub shadow_fraction: f64,
     /// Angle through which the sail normal turns over the revolution, arc to arc and back
@@ -185,6 +214,21 @@ pub fn osculating_schedule(
             }
         })
         .collect();
+    // Neighbouring arcs may overlap by the map's differences (the last arc's end past 2 pi
+    // beyond the first's start, which stays at 0): each ends where the next starts.
+    let mut arcs = arcs;
+    arcs.sort_by(|a, b| a.u_start.total_cmp(&b.u_start));
+    let n = arcs.len();
+    for j in 0..n {
+        let next = if j + 1 < n {
+            arcs[j + 1].u_start
+        } else {
+            arcs[0].u_start + 2.0 * PI
+        };
+        if n > 1 && arcs[j].u_end > next {
+            arcs[j].u_end = next.max(arcs[j].u_start + 1e-9);
+        }
+    }
     crate::forces::attitude::ArcSchedule::new(arcs).unwrap_or_else(|_| schedule.clone())
 }
 

@@ -8,6 +8,7 @@ pub mod maintain;
 pub mod planner;
 pub mod policy;
 pub mod requirement;
+mod simplex;
 pub mod slew;
 
 // The profile types live with the forces that fly them; re-exported here, where the code

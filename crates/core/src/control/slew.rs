@@ -591,6 +591,7 @@ pub fn plan_slewed(
                 duty: plan.duty,
                 lit_fraction: 1.0 - plan.shadow_fraction,
                 at_max_tilt: 0.0,
+                required_area_to_mass: plan.required_area_to_mass,
             });
         }
     }
