@@ -616,7 +616,7 @@ pub(crate) fn smallest_sail_on(
     target: &[f64; 5],
     tol_m: f64,
 ) -> Option<f64> {
-    if !(area_to_mass > 0.0) || cols.is_empty() {
+    if area_to_mass.is_nan() || area_to_mass <= 0.0 || cols.is_empty() {
         return None;
     }
     let unit: Vec<Column> = cols
