@@ -545,6 +545,9 @@ def _maintain(args: argparse.Namespace) -> int:
             files += save_maintain_figures(
                 result, out, dpi=args.dpi, fmt=args.format, progress=progress.counted(1)
             )
+            from .plotting_attitude import save_attitude_figures
+
+            files += save_attitude_figures(result, out, dpi=args.dpi, fmt=args.format)
         progress.finish()
     finally:
         progress.close()
@@ -938,7 +941,7 @@ def build_parser() -> argparse.ArgumentParser:
         default="grid",
         help="grid: both views at every sample (every column); nodes: at the chief's node "
         "passages only, the same per-period columns and NaN in the *_max_deviation, "
-        "first_eclipse and first_worse_than_no_sail columns, about a third faster "
+        "first_eclipse and first_worse_than_no_sail columns, in about half the time "
         "(default: %(default)s)",
     )
     p.add_argument(
