@@ -95,7 +95,17 @@ def test_outcomes_have_the_documented_shapes(result: sailform.MaintainResult) ->
     # A black sail only faces the Sun (eq. 7): no tilt on any arc that fires.
     tilt = black.history.max_tilt
     assert np.all(tilt[np.isfinite(tilt)] == 0.0)
-    assert 0.0 < black.max_area_to_mass <= 15.0 + 1e-12
+    # The sail each revolution needed, from the requirement LP on its own columns: positive
+    # where some sail meets the target, NaN where none does (a black sail's force is along
+    # -S, so once the Sun leaves the normal no size cancels the node without moving p and e,
+    # docs/method.md sec. 8.4); the run's largest (up to its first exceedance) is one of them.
+    need = black.history.required_area_to_mass
+    assert need.shape == (len(black.history),)
+    assert np.all(need[np.isfinite(need)] > 0.0)
+    x = black.max_area_to_mass
+    assert math.isnan(x) if not np.isfinite(need).any() else x in set(need.tolist())
+    refl = result.outcomes["maintain_reflective"]
+    assert 0.0 < refl.max_area_to_mass < math.inf
 
 
 def test_envelope_matches_the_trajectory(result: sailform.MaintainResult) -> None:

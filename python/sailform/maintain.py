@@ -275,7 +275,9 @@ class StrategyOutcome:
         first exceedance when there was one (:attr:`SailHistory.required_area_to_mass`; 0
         without a sail). For the closed loop
         this is the requirement LP on each revolution's own planner columns, so a value above
-        the sail's A/m0 says the sail was too small then.
+        the sail's A/m0 says the sail was too small then, and NaN says that no revolution's
+        target was within reach of a sail of any size with the planner's normals (a black sail
+        off the orbit normal).
     reason : str
         Why it failed, when it did (the planner's explanation most often reported, or what the
         strategy leaves uncorrected); empty when it held.
@@ -548,6 +550,8 @@ def _geometry_then(history: SailHistory, first: float | None, run: Run | None = 
 #: that carry a formation past its limit happen within days of it; one a week earlier, made
 #: up since, did not.
 _CAUSE_WINDOW_S = 2.0 * _DAY
+#: The share of the revolutions in that window whose shortfall makes it the cause.
+_CAUSE_SHARE = 0.1
 
 
 def _failure_cause(label: str, history: SailHistory, first: float | None) -> str:
@@ -557,15 +561,21 @@ def _failure_cause(label: str, history: SailHistory, first: float | None) -> str
     days = _CAUSE_WINDOW_S / _DAY
     since = None if first is None else first - _CAUSE_WINDOW_S
     text, k, n = _most_reported(history, first, prefix="shortfall", since=since)
-    if text:
+    # A shortfall sets the failure when it recurs: one revolution's miss of a metre drifts the
+    # deputy a few metres before the loop makes it up, not the limit's tens.
+    if text and (first is None or k >= _CAUSE_SHARE * n):
         when = "" if first is None else f" in the {days:.0f} days before the first exceedance"
         return f"{text} (the planner's explanation in {k} of {n} revolutions{when})"
     if first is not None and label.startswith("maintain") and len(history) > 1:
+        missed = (
+            "no plan missed by more than 0.2 m per revolution"
+            if not text
+            else f"{k} of {n} plans missed by more than 0.2 m per revolution, too few to set it"
+        )
         return (
             f"the planner met its targets in the {days:.0f} days before the first exceedance "
-            "(no plan missed by more than 0.2 m per revolution): the deviation grew from what "
-            "the loop's first-order averaged model of the sail misses, not from a limit of the "
-            "sail"
+            f"({missed}): the deviation grew from what the loop's first-order averaged model of "
+            "the sail misses, not from a limit of the sail"
         )
     text, k, n = _most_reported(history, first)
     if text:
@@ -662,7 +672,13 @@ def _outcome(
     needed = history.required_area_to_mass
     if first is not None and len(needed):
         needed = needed[: max(1, int(np.searchsorted(history.t, first, side="right")))]
-    max_am = float(np.nanmax(needed)) if np.isfinite(needed).any() else 0.0
+    if np.isfinite(needed).any():
+        max_am = float(np.nanmax(needed))
+    elif run.plan_events:
+        # No revolution's target was within reach of any sail with these normals.
+        max_am = math.nan
+    else:
+        max_am = 0.0
     return StrategyOutcome(
         strategy=run.strategy,
         ran=True,

@@ -310,3 +310,78 @@ fn a_black_sail_cannot_move_the_node_without_moving_p() {
         );
     }
 }
+
+#[test]
+fn a_half_size_black_sail_is_too_small_and_the_plan_says_by_how_much() {
+    // At the paper's design instant the sail the node drift needs is the design's
+    // A cos(beta)/m0 (sec. 5 of docs/method.md, eqs. 8-13). A sail of half that size falls
+    // short, and the requirement LP on the plan's own columns (every force scales with A/m0,
+    // eq. 7) names the design's size, within the LP's 0.05 m tolerance on a target of about
+    // 95 m per revolution and the planner's bins.
+    let (th, deputy, chief) = design_plane();
+    let s = direction_from_longitude(th, OBLIQUITY_PAPER);
+    let body = Body::EARTH;
+    let rep = design(&DesignInput {
+        body,
+        chief,
+        deputy,
+        sun_dir: s,
+        obliquity: OBLIQUITY_PAPER,
+        pressure: SOLAR_PRESSURE,
+        sail_area_to_mass: None,
+    })
+    .unwrap();
+    let need = rep.required_area_to_mass;
+    let d_omega = differential_j2_drift(&body, &chief, &deputy).raan;
+    let target = [-d_omega, 0.0, 0.0, 0.0, 0.0];
+    let run = |area_to_mass: f64| {
+        plan(
+            body.mu,
+            body.radius,
+            &deputy,
+            0.0,
+            &SunPath::fixed(s),
+            SOLAR_PRESSURE,
+            ShadowModel::None,
+            &SailLimits {
+                area_to_mass,
+                reflectivity: 0.0,
+            },
+            &target,
+            &PlannerSettings::default(),
+        )
+        .unwrap()
+    };
+    let half = run(0.5 * need);
+    let required = half.required_area_to_mass.expect("a larger sail meets it");
+    assert!((required / need - 1.0).abs() < 0.01, "{required} vs {need}");
+    let cause = half.limits.iter().find_map(|l| match l {
+        PlanLimit::Shortfall {
+            cause,
+            required_area_to_mass,
+            ..
+        } => Some((*cause, *required_area_to_mass)),
+        _ => None,
+    });
+    assert_eq!(
+        cause,
+        Some((
+            sailform_core::planner::ShortfallCause::SailTooSmall,
+            Some(required)
+        ))
+    );
+    // The same target with twice the design's sail: the same requirement (a property of the
+    // target and the geometry, not of the sail flown), and no shortfall.
+    let double = run(2.0 * need);
+    let again = double.required_area_to_mass.unwrap();
+    assert!(
+        (again / required - 1.0).abs() < 1e-6,
+        "{again} vs {required}"
+    );
+    assert!(
+        !double
+            .limits
+            .iter()
+            .any(|l| matches!(l, PlanLimit::Shortfall { .. }))
+    );
+}
