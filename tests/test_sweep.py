@@ -6,6 +6,7 @@ from __future__ import annotations
 import _thread
 import csv
 import json
+import math
 import multiprocessing
 import sys
 import threading
@@ -298,6 +299,32 @@ def test_another_exception_from_progress_propagates() -> None:
         sailform.sweep(varied(300), progress=progress)
 
 
+def test_node_sampling_gives_the_grids_per_period_columns_bit_for_bit(
+    local: sailform.SweepResult, scenarios: list[Any]
+) -> None:
+    # The reference is the grid run itself: the node passages are grid points, so the
+    # per-period columns must be the same numbers; the columns that need the samples in
+    # between are NaN; both on the local threads and on an executor.
+    nodes = sailform.sweep(scenarios, threads=1, progress=False, sampling="nodes")
+    with ThreadPoolExecutor(2) as pool:
+        chunked = sailform.sweep(
+            scenarios, executor=pool, chunk_size=5, progress=False, sampling="nodes"
+        )
+    assert_rows_identical(nodes, chunked)
+    assert nodes.errors == local.errors
+    ok = np.array([e is None for e in local.errors])
+    assert ok.sum() >= 20
+    for name, col in local.columns.items():
+        if name.endswith(("_max_deviation", "first_eclipse", "first_worse_than_no_sail")):
+            assert np.isnan(nodes[name][ok]).all(), name
+        elif name.endswith("n_evals"):
+            assert (nodes[name][ok] < col[ok]).all(), name
+        elif name != "wall_time" and col.dtype == np.float64:
+            np.testing.assert_array_equal(nodes[name].view(np.uint64), col.view(np.uint64), name)
+    with pytest.raises(ValueError, match="sampling = 'every'"):
+        sailform.sweep([paper()], progress=False, sampling="every")
+
+
 def test_thread_pool_executor_equals_the_local_sweep(
     local: sailform.SweepResult, scenarios: list[Any]
 ) -> None:
@@ -388,6 +415,25 @@ def test_cli_sweep_writes_csv_and_json(tmp_path: Path, capsys: pytest.CaptureFix
     data = json.loads(doc.read_text())
     assert data["n_rows"] == 6 and data["units"]["kept.et_along_per_rev"] == "m/period"
     assert data["columns"]["dinc_deg"] == [0.05] * 3 + [0.1] * 3
+
+
+def test_cli_sweep_sampling_nodes(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # The grid run is the reference: the node rows repeat its per-period columns exactly.
+    grid = tmp_path / "grid.toml"
+    grid.write_text(GRID)
+    cols = {}
+    for sampling in ("grid", "nodes"):
+        doc = tmp_path / f"{sampling}.json"
+        args = ["sweep", str(grid), "--out", str(tmp_path / f"{sampling}.csv"), "--quiet"]
+        assert main([*args, "--json", str(doc), "--sampling", sampling]) == 0
+        cols[sampling] = json.loads(doc.read_text())["columns"]
+    assert cols["nodes"]["kept.et_along_per_rev"] == cols["grid"]["kept.et_along_per_rev"]
+    assert all(x is None or math.isnan(x) for x in cols["nodes"]["kept.et_max_deviation"])
+    assert not any(x is None or math.isnan(x) for x in cols["grid"]["kept.et_max_deviation"])
+    capsys.readouterr()
+    with pytest.raises(SystemExit):
+        main(["sweep", str(grid), "--quiet", "--sampling", "every"])
+    assert "--sampling" in capsys.readouterr().err
 
 
 def test_cli_sweep_threads_and_strategies(
