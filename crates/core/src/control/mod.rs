@@ -9,6 +9,7 @@ pub mod planner;
 pub mod policy;
 pub mod requirement;
 mod simplex;
+mod sizing;
 pub mod slew;
 
 // The profile types live with the forces that fly them; re-exported here, where the code

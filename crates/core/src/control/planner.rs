@@ -828,7 +828,7 @@ pub fn plan_on(
     // The sail this revolution needs (the requirement LP on the plan's own columns, by the
     // dense simplex: some 3 ms on the closed loop's 1560 columns, a third of the plan's
     // cost), which also names a shortfall's cause.
-    let required = crate::control::requirement::smallest_sail_on(
+    let required = crate::control::sizing::smallest_sail_on(
         &cols,
         sail.area_to_mass,
         nb,

@@ -602,33 +602,6 @@ fn min_peak_clarabel(
     }
 }
 
-/// The smallest A/m0 [m²/kg] with which some profile on the planner's columns `cols` (bin,
-/// candidate, change per revolution at the sail's A/m0 `area_to_mass` [m²/kg]) meets
-/// `target` within `tol_m` metres on every element (weights `wts`): the LP of the module
-/// docs on the closed loop's own columns, with every element held within the tolerance.
-/// None when no profile of any size does (the cone of normals and the lit arcs cannot
-/// produce that change), or when the LP stops without an answer.
-pub(crate) fn smallest_sail_on(
-    cols: &[(usize, usize, [f64; 5])],
-    area_to_mass: f64,
-    bins: usize,
-    wts: &[f64; 5],
-    target: &[f64; 5],
-    tol_m: f64,
-) -> Option<f64> {
-    if area_to_mass.is_nan() || area_to_mass <= 0.0 || cols.is_empty() {
-        return None;
-    }
-    let unit: Vec<Column> = cols
-        .iter()
-        .map(|(b, _, g)| (*b, g.map(|v| v / area_to_mass)))
-        .collect();
-    match min_peak(&unit, bins, wts, target, &[Hold::Within; 5], tol_m) {
-        Ok(Some((s, _))) => Some(s),
-        _ => None,
-    }
-}
-
 fn achieved(cols: &[Column], y: &[f64]) -> [f64; 5] {
     let mut out = [0.0; 5];
     for ((_, g), yj) in cols.iter().zip(y) {
