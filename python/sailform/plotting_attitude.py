@@ -3,15 +3,19 @@ rate, against time (one figure per closed-loop run)."""
 
 from __future__ import annotations
 
+import functools
 import os
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .plotting import DEFAULT_DPI, _suffix, write_figures
 from .results import Run
 
 if TYPE_CHECKING:
+    from collections.abc import Callable
+
     from matplotlib.figure import Figure
 
     from .maintain import MaintainResult
@@ -67,7 +71,7 @@ def save_attitude_figures(
     result: MaintainResult,
     out_dir: str | os.PathLike[str],
     *,
-    dpi: int = 150,
+    dpi: int = DEFAULT_DPI,
     fmt: str = "png",
 ) -> list[Path]:
     """Write ``attitude_<label>.<fmt>`` for every closed-loop run of ``result`` that has an
@@ -89,16 +93,16 @@ def save_attitude_figures(
     list of Path
         The files written.
     """
+    ext = _suffix(fmt)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    files: list[Path] = []
+    jobs: list[tuple[Path, Callable[[], Figure]]] = []
     for label, outcome in result.outcomes.items():
         run = outcome.run
         if not label.startswith("maintain") or run is None or run.attitude is None:
             continue
-        path = out / f"attitude_{label}.{fmt}"
-        figure_attitude(run, title=f"{result.name or 'scenario'}, {label}: attitude").savefig(
-            path, dpi=dpi
+        title = f"{result.name or 'scenario'}, {label}: attitude"
+        jobs.append(
+            (out / f"attitude_{label}.{ext}", functools.partial(figure_attitude, run, title=title))
         )
-        files.append(path)
-    return files
+    return write_figures(jobs, dpi=dpi)
