@@ -302,9 +302,53 @@ pub(crate) const EVALS_PER_DENSE: u64 = 3;
 /// Stage storage of one step: 12 stages, the FSAL derivative and 3 dense-output stages.
 pub(crate) type Stages<const N: usize> = [Vector<N>; 16];
 
+/// `y + h * sum_j A[I][j] k_j` for the constant row `I`: the zero coefficients are dropped and
+/// the loop is unrolled at compile time (the same operations, in the same order, as
+/// [`lincomb`] on the row, so the same bits).
+#[inline(always)]
+fn stage_input<const I: usize, const N: usize>(y: &Vector<N>, h: f64, k: &Stages<N>) -> Vector<N> {
+    lincomb(y, h, A[I], &k[..I])
+}
+
+/// The stage input of row `i` (1..=11 and 13..=15), each arm unrolled on its constant row, so
+/// that the stage loop has neither a coefficient loop nor a branch on zero coefficients.
+#[inline(always)]
+fn stage_input_of<const N: usize>(i: usize, y: &Vector<N>, h: f64, k: &Stages<N>) -> Vector<N> {
+    match i {
+        1 => stage_input::<1, N>(y, h, k),
+        2 => stage_input::<2, N>(y, h, k),
+        3 => stage_input::<3, N>(y, h, k),
+        4 => stage_input::<4, N>(y, h, k),
+        5 => stage_input::<5, N>(y, h, k),
+        6 => stage_input::<6, N>(y, h, k),
+        7 => stage_input::<7, N>(y, h, k),
+        8 => stage_input::<8, N>(y, h, k),
+        9 => stage_input::<9, N>(y, h, k),
+        10 => stage_input::<10, N>(y, h, k),
+        11 => stage_input::<11, N>(y, h, k),
+        13 => stage_input::<13, N>(y, h, k),
+        14 => stage_input::<14, N>(y, h, k),
+        _ => stage_input::<15, N>(y, h, k),
+    }
+}
+
+/// `sum_j B_j k_j` over the twelve stages (zeros dropped, unrolled; the accumulation of
+/// [`lincomb`], bit for bit).
+#[inline(always)]
+fn b_sum<const N: usize>(k: &Stages<N>) -> Vector<N> {
+    let mut acc = Vector::<N>::zeros();
+    for j in 0..12 {
+        if B[j] != 0.0 {
+            acc.axpy(B[j], &k[j], 1.0);
+        }
+    }
+    acc
+}
+
 /// One trial step of size `h` from (x, y) to `x1` (= x + h, passed so that the c = 1 stage
 /// is evaluated exactly at the step end) with `k[0] = f(x, y)` already set. Fills
-/// `k[1..12]` and returns y1 (the FSAL stage `k[12]` is left to the caller, after acceptance).
+/// `k[1..12]` and returns y1 and `sum_j b_j k_j` (for [`error_norm`]; the FSAL stage `k[12]`
+/// is left to the caller, after acceptance).
 #[inline]
 pub(crate) fn attempt<F, const N: usize>(
     f: &mut F,
@@ -313,28 +357,31 @@ pub(crate) fn attempt<F, const N: usize>(
     y: &Vector<N>,
     h: f64,
     k: &mut Stages<N>,
-) -> Vector<N>
+) -> (Vector<N>, Vector<N>)
 where
     F: FnMut(f64, &Vector<N>) -> Vector<N>,
 {
     for i in 1..12 {
-        let yi = lincomb(y, h, A[i], &k[..i]);
+        let yi = stage_input_of(i, y, h, k);
         // Stage 12 (c12 = 1) is evaluated exactly at the step end x1.
         let xi = if i == 11 { x1 } else { x + C[i] * h };
         k[i] = f(xi, &yi);
     }
-    lincomb(y, h, &B, &k[..12])
+    let bsum = b_sum(k);
+    (y + bsum * h, bsum)
 }
 
 /// Hairer's combined 5th/3rd-order error estimate of `DOP853` (sec. II.10):
 /// `err = |h| e5^2 / sqrt(N (e5^2 + 0.01 e3^2))` with `e5, e3` the scaled Euclidean norms of
-/// the two embedded differences and `sc_i = atol + rtol max(|y0_i|, |y1_i|)`.
+/// the two embedded differences and `sc_i = atol + rtol max(|y0_i|, |y1_i|)`; `bsum` is
+/// `sum_j b_j k_j` as [`attempt`] returns it.
 #[inline]
 pub(crate) fn error_norm<const N: usize>(
     y0: &Vector<N>,
     y1: &Vector<N>,
     h: f64,
     k: &Stages<N>,
+    bsum: &Vector<N>,
     rtol: f64,
     atol: f64,
 ) -> f64 {
@@ -342,13 +389,14 @@ pub(crate) fn error_norm<const N: usize>(
     let mut err3 = 0.0;
     for i in 0..N {
         let sk = atol + rtol * y0[i].abs().max(y1[i].abs());
-        let mut bsum = 0.0;
         let mut e5 = 0.0;
         for j in 0..12 {
-            bsum += B[j] * k[j][i];
-            e5 += ER[j] * k[j][i];
+            // Dropping the zero weights (er2..er5) changes no finite sum.
+            if ER[j] != 0.0 {
+                e5 += ER[j] * k[j][i];
+            }
         }
-        let e3 = bsum - BHH[0] * k[0][i] - BHH[1] * k[8][i] - BHH[2] * k[11][i];
+        let e3 = bsum[i] - BHH[0] * k[0][i] - BHH[1] * k[8][i] - BHH[2] * k[11][i];
         err3 += (e3 / sk) * (e3 / sk);
         err5 += (e5 / sk) * (e5 / sk);
     }
@@ -376,7 +424,7 @@ where
     F: FnMut(f64, &Vector<N>) -> Vector<N>,
 {
     for i in 13..16 {
-        let yi = lincomb(y0, h, A[i], &k[..i]);
+        let yi = stage_input_of(i, y0, h, k);
         k[i] = f(x + C[i] * h, &yi);
     }
     let ydiff = y1 - y0;
@@ -403,5 +451,5 @@ where
 {
     let mut k = [Vector::<N>::zeros(); 16];
     k[0] = f(x, y);
-    attempt(f, x, x + h, y, h, &mut k)
+    attempt(f, x, x + h, y, h, &mut k).0
 }

@@ -589,7 +589,7 @@ const H_MIN_ABS: f64 = 1e-300;
 pub const MIN_RTOL: f64 = 10.0 * f64::EPSILON;
 
 /// `y + h * sum_j a_j k_j`, skipping zero coefficients (allocation-free).
-#[inline]
+#[inline(always)]
 pub(crate) fn lincomb<const N: usize>(
     y: &Vector<N>,
     h: f64,
@@ -900,9 +900,10 @@ impl<const N: usize> Solver<N> {
                 s.lazy_step = None;
                 let k = &mut s.stages;
                 k[0] = s.f;
-                let y1 = dop853::attempt(f, s.x, x1, &s.y, h, k);
+                let (y1, bsum) = dop853::attempt(f, s.x, x1, &s.y, h, k);
                 s.stats.n_evals = s.stats.n_evals.saturating_add(dop853::EVALS_PER_ATTEMPT);
-                let err = dop853::error_norm(&s.y, &y1, h, k, s.settings.rtol, s.settings.atol);
+                let (rtol, atol) = (s.settings.rtol, s.settings.atol);
+                let err = dop853::error_norm(&s.y, &y1, h, k, &bsum, rtol, atol);
                 if !err.is_finite() || !all_finite(&y1) {
                     return Err(Failure::NonFinite);
                 }
