@@ -5,7 +5,7 @@ results come back as dicts, lists and float64 arrays built in Rust.
 """
 
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import Any, final
 
 import numpy as np
 import numpy.typing as npt
@@ -18,6 +18,7 @@ __all__ = [
     "InfeasibleError",
     "IntegrationError",
     "InternalError",
+    "ResolvedScenario",
     "ScenarioError",
     "canonical_elements",
     "column_units",
@@ -46,6 +47,7 @@ __all__ = [
     "requirement_grid",
     "requirement_map",
     "requirement_units",
+    "resolve",
     "resolve_scenario",
     "sail_drift_circular_black",
     "simulate",
@@ -81,8 +83,17 @@ def paper_scenario_toml() -> str: ...
 def parse_scenario(text: str, fmt: str) -> str: ...
 def resolve_scenario(scenario_json: str) -> dict[str, Any]: ...
 def design(scenario_json: str) -> dict[str, Any]: ...
+
+@final
+class ResolvedScenario:
+    @property
+    def name(self) -> str: ...
+    @property
+    def period(self) -> float: ...
+
+def resolve(scenario_json: str) -> ResolvedScenario: ...
 def simulate(
-    scenario_json: str,
+    scenario: str | ResolvedScenario,
     keep_trajectory: bool = True,
     progress: Callable[[float], object] | None = None,
 ) -> tuple[dict[str, Any], list[_F64Array]]: ...

@@ -171,7 +171,9 @@ class DesignReport:
 
 
 def _arr(x: Any, width: int) -> _F64:
-    a = np.array(x if x is not None else [], dtype=np.float64).reshape(-1, width)
+    a = np.array(x if x is not None else (), dtype=np.float64)
+    if a.ndim != 2 or a.shape[1] != width:
+        a = a.reshape(-1, width)
     a.flags.writeable = False
     return a
 
@@ -344,10 +346,12 @@ def _check_view(view: str) -> str:
     return view
 
 
+_COLUMN_INDEX: dict[str, int] = {name: j for j, name in enumerate(COLUMNS)}
+
+
 def _col(data: _F64, name: str, width: int = 1) -> _F64:
-    j = COLUMNS.index(name)
-    view = data[:, j : j + width]
-    return view[:, 0] if width == 1 else view
+    j = _COLUMN_INDEX[name]
+    return data[:, j] if width == 1 else data[:, j : j + width]
 
 
 def _attitude(history: Mapping[str, Any] | None) -> Mapping[str, _F64] | None:

@@ -91,7 +91,8 @@ class Scenario:
     Attributes
     ----------
     data : Mapping
-        The normalised scenario, every field present (``None`` where unset), in file units.
+        The normalised scenario, every field present (``None`` where unset), in file units;
+        read only (edit a copy from :meth:`to_dict` and build a new scenario).
     """
 
     data: Mapping[str, Any] = field(repr=False)
@@ -154,6 +155,23 @@ class Scenario:
     def paper(cls) -> Scenario:
         """The paper's case (``scenarios/paper-2009.toml``, embedded in the core)."""
         return cls.from_toml(_native.paper_scenario_toml())
+
+    def __getstate__(self) -> dict[str, Any]:
+        # Pickled (e.g. for an executor) without the cached native form, which is rebuilt.
+        return {"data": self.data}
+
+    def resolved(self) -> _native.ResolvedScenario:
+        """The core's resolved form of this scenario, made on first use and kept, so that
+        repeated :func:`sailform.simulate` calls do not read and resolve it again.
+
+        ``data`` is read only: a scenario is changed through :meth:`replace` or
+        :meth:`from_dict`, which build a new one.
+        """
+        cached: _native.ResolvedScenario | None = self.__dict__.get("_resolved")
+        if cached is None:
+            cached = _native.resolve(self.to_json())
+            object.__setattr__(self, "_resolved", cached)
+        return cached
 
     @property
     def name(self) -> str:

@@ -94,7 +94,7 @@ def simulate(
         # The core reports simulated time per run; weigh the runs by their expected cost.
         callback = weighted_runs(s.resolve(), callback)[0]
     try:
-        out, arrays = _native.simulate(s.to_json(), keep_trajectory, callback)
+        out, arrays = _native.simulate(s.resolved(), keep_trajectory, callback)
         if bar is not None:
             bar.finish()
     finally:

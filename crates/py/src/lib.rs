@@ -217,7 +217,42 @@ mod _native {
         )
     }
 
-    /// Simulates every strategy of a scenario.
+    /// A scenario resolved once by the core (SI units and radians), from its JSON text: pass it
+    /// to `simulate` in place of the text to skip reading and resolving the scenario again.
+    #[pyclass(frozen, module = "sailform._native")]
+    struct ResolvedScenario {
+        inner: Resolved,
+    }
+
+    #[pymethods]
+    impl ResolvedScenario {
+        /// The scenario's name.
+        #[getter]
+        fn name(&self) -> &str {
+            &self.inner.name
+        }
+
+        /// Keplerian period of the chief's osculating orbit at t = 0 [s].
+        #[getter]
+        fn period(&self) -> f64 {
+            self.inner.period
+        }
+    }
+
+    /// Reads and resolves a scenario (JSON text) once; see `ResolvedScenario`.
+    #[pyfunction]
+    fn resolve(scenario_json: &str) -> PyResult<ResolvedScenario> {
+        guarded(
+            || "resolving a scenario".into(),
+            || {
+                Ok(ResolvedScenario {
+                    inner: resolved(scenario_json)?,
+                })
+            },
+        )
+    }
+
+    /// Simulates every strategy of a scenario, given as JSON text or as a `ResolvedScenario`.
     ///
     /// Returns the dict `{"name", "period", "formation", "runs", "comparison"}` (runs without
     /// their trajectories; the chief's period [s]) and, in the order of `runs`, one (n_rows, len(columns())) float64 array per
@@ -227,14 +262,31 @@ mod _native {
     /// to call `progress(fraction)` (if given) and to check for signals; an exception there
     /// (KeyboardInterrupt included) stops the run and is re-raised.
     #[pyfunction]
-    #[pyo3(signature = (scenario_json, keep_trajectory = true, progress = None))]
+    #[pyo3(signature = (scenario, keep_trajectory = true, progress = None))]
     fn simulate<'py>(
         py: Python<'py>,
-        scenario_json: &str,
+        scenario: &Bound<'py, PyAny>,
         keep_trajectory: bool,
         progress: Option<Py<PyAny>>,
     ) -> PyResult<SimulateOut<'py>> {
-        let r = resolved(scenario_json)?;
+        let handle;
+        let r = match scenario.cast::<ResolvedScenario>() {
+            Ok(h) => {
+                handle = h.clone();
+                &handle.get().inner
+            }
+            Err(_) => {
+                let text: String = scenario.extract().map_err(|_| {
+                    PyValueError::new_err(format!(
+                        "scenario must be JSON text or a ResolvedScenario, got {}",
+                        scenario.get_type()
+                    ))
+                })?;
+                let fresh = resolve(&text)?;
+                handle = Bound::new(py, fresh)?;
+                &handle.get().inner
+            }
+        };
         let mut stashed: Option<PyErr> = None;
         let name = r.name.clone();
         let outcome = guarded(
