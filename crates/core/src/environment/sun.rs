@@ -192,6 +192,15 @@ impl SunModel {
         }
     }
 
+    /// The Sun's position [m] when the model does not depend on t (a fixed longitude or a
+    /// fixed direction): [`SunModel::position`] at any t, computed once (the same bits).
+    pub fn constant_position(&self) -> Option<Vector3<f64>> {
+        match self {
+            SunModel::Fixed { .. } | SunModel::Direction { .. } => Some(self.position(0.0)),
+            SunModel::MeanMotion { .. } | SunModel::Analytic { .. } => None,
+        }
+    }
+
     /// Geocentric position of the Sun in ECI [m] at t [s]: the analytic model's distance, and
     /// one astronomical unit for the others.
     pub fn position(&self, t: f64) -> Vector3<f64> {

@@ -704,6 +704,9 @@ struct DeputyPass<'a> {
     keep_trajectory: bool,
     has_sail: bool,
     sail_force: Sail,
+    /// The Sun's position when the model holds it fixed
+    /// ([`crate::environment::sun::SunModel::constant_position`]).
+    sun_fixed: Option<Vector3<f64>>,
     /// Row-major samples, [`COLUMNS`] wide.
     data: Vec<f64>,
     /// Next equal-u sample.
@@ -781,6 +784,7 @@ impl DeputyPass<'_> {
                         f: self.f,
                         sail: &self.sail_force,
                         has_sail: self.has_sail,
+                        sun_fixed: self.sun_fixed,
                     };
                     sample.at(dynamics, seg, tc, &dep, &ds)
                 } else {
@@ -937,6 +941,7 @@ fn simulate_with_chief(
         sail_force: Sail {
             reflectivity: f.sail.reflectivity,
         },
+        sun_fixed: f.env.sun.constant_position(),
         data: vec![f64::NAN; n * COLUMNS.len()],
         ju: 0,
         jt: 0,
@@ -1021,6 +1026,7 @@ struct SailSample<'a> {
     f: &'a Formation,
     sail: &'a Sail,
     has_sail: bool,
+    sun_fixed: Option<Vector3<f64>>,
 }
 
 impl SailSample<'_> {
@@ -1035,7 +1041,7 @@ impl SailSample<'_> {
         ds: &State,
     ) -> (Vector3<f64>, f64, f64, f64) {
         let f = self.f;
-        let sun = f.env.sun.position(t);
+        let sun = self.sun_fixed.unwrap_or_else(|| f.env.sun.position(t));
         let s = sun / sun.norm();
         let r = Vector3::new(ds[0], ds[1], ds[2]);
         let illum = f.env.shadow.illumination(&r, &sun, f.env.body.radius);
@@ -1180,6 +1186,7 @@ fn compute_metrics(f: &Formation, chief: &ChiefSamples, traj: &Trajectory) -> Me
     // Eclipses (conical model, geometric).
     let mut in_shadow = 0usize;
     let mut counted = 0usize;
+    let sun_fixed = f.env.sun.constant_position();
     for row in 0..traj.n_rows {
         let t = traj.get(row, col::T);
         let rel = traj.vec3(row, col::REL_ET);
@@ -1189,7 +1196,7 @@ fn compute_metrics(f: &Formation, chief: &ChiefSamples, traj: &Trajectory) -> Me
         let cs = chief.state[row];
         let m_c = crate::orbit::frames::osc_matrix_of_state(&cs);
         let r_dep = Vector3::new(cs[0], cs[1], cs[2]) + m_c.transpose() * rel;
-        let sun = f.env.sun.position(t);
+        let sun = sun_fixed.unwrap_or_else(|| f.env.sun.position(t));
         // On the sunward side of the terminator plane a satellite above the surface sees the
         // whole Sun; only the far side needs the conical model.
         let nu = if r_dep.dot(&sun) >= 0.0 && r_dep.norm() > f.env.body.radius {
