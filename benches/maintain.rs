@@ -48,6 +48,7 @@ fn bench_plan(c: &mut Criterion) {
         mean: d_mean,
         raan_rate: rates.raan / rates.arg_lat,
         body: Some(&body),
+        along_track_weight: 1.0, // as the closed loop plans
     };
     let mut group = c.benchmark_group("maintain");
     group

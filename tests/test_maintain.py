@@ -415,3 +415,48 @@ def test_the_sso_holds_within_20_m_at_7_m2_per_kg_through_its_worst_season() -> 
     o = r.outcomes["maintain_reflective"]
     assert o.within_limit, o.verdict
     assert np.all(o.max_envelope <= 20.0), o.max_envelope
+
+
+def test_a_failure_with_its_targets_met_names_the_in_revolution_along_track_displacement() -> None:
+    # A closed loop whose plans met their targets, while the along-track error grew by what
+    # the plans' in-revolution displacement D says, beyond the averaged model's -3 pi m per
+    # revolution per metre of mean a: the verdict names that cause with its numbers. The
+    # history is built from that model (ds = D - 3 pi a per revolution), not from a run.
+    n = 60
+    t = np.arange(n) * 6300.0
+    d_in = np.where(np.arange(n) < 40, -1.0, -12.0)
+    a_err = np.full(n, -0.2)
+    s = np.concatenate([[0.0], np.cumsum(d_in - 3.0 * math.pi * a_err)[:-1]])
+
+    def event(j: int) -> dict[str, Any]:
+        return {
+            "t": float(t[j]),
+            "duty": 0.2,
+            "mean_effective_area_to_mass": 1.0,
+            "shadow_fraction": 0.28,
+            "sun_normal_angle": 0.93,
+            "residual_m": [0.0] * 5,
+            "limits": [],
+            "arcs": [],
+            "along_track_in_revolution": float(d_in[j]),
+            "error": {
+                "elements": [0.0, 0.0, float(a_err[j]), 0.0, 0.0],
+                "along_track": float(s[j]),
+            },
+        }
+
+    h = SailHistory.from_plan_events([event(j) for j in range(n)])
+    assert h.along_track_in_revolution == pytest.approx(d_in)
+    reason = _failure_reason("maintain_reflective", h, float(t[-1]))
+    assert "the planner met its targets" in reason
+    assert "along-track displacement within each revolution (up to -12.0 m" in reason, reason
+    assert "accounts for 100%" in reason, reason
+    # Without the in-revolution column (a design's history, or an older run) it says what
+    # it knows, no more.
+    plain = [dict(event(j)) for j in range(n)]
+    for e in plain:
+        del e["along_track_in_revolution"]
+    h0 = SailHistory.from_plan_events(plain)
+    assert "averaged model of the sail misses" in _failure_reason(
+        "maintain_reflective", h0, float(t[-1])
+    )

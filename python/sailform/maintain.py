@@ -95,6 +95,16 @@ class SailHistory:
     limit_codes : tuple of tuple of str
         Their machine-readable kinds, per row: the limit's ``code`` (for a missed target,
         ``missed:`` and the element), so that the same explanation counts once.
+    along_track_in_revolution : numpy.ndarray
+        For the closed loop, the along-track displacement [m] each plan gives the deputy within
+        its own revolution beyond the averaged model's drift (where in the revolution its arcs
+        change a and e; docs/method.md, sec. 8.2), shape (n,) (NaN for the paper's design).
+    along_track_error : numpy.ndarray
+        The loop's measured along-track error from its design at the plan [m], shape (n,)
+        (NaN for the paper's design).
+    a_error : numpy.ndarray
+        The loop's measured differential mean a from its design at the plan [m], shape (n,)
+        (NaN for the paper's design).
     """
 
     t: _F64 = field(repr=False)
@@ -109,6 +119,9 @@ class SailHistory:
     required_area_to_mass: _F64 = field(repr=False)
     limits: tuple[tuple[str, ...], ...] = field(repr=False)
     limit_codes: tuple[tuple[str, ...], ...] = field(repr=False)
+    along_track_in_revolution: _F64 = field(repr=False, default_factory=lambda: _empty())
+    along_track_error: _F64 = field(repr=False, default_factory=lambda: _empty())
+    a_error: _F64 = field(repr=False, default_factory=lambda: _empty())
 
     def __len__(self) -> int:
         return len(self.t)
@@ -134,9 +147,15 @@ class SailHistory:
         required: Any,
         limits: tuple[tuple[str, ...], ...],
         limit_codes: tuple[tuple[str, ...], ...],
+        in_revolution: Any = None,
+        along_track: Any = None,
+        a_error: Any = None,
     ) -> SailHistory:
         def arr(a: Any) -> _F64:
             return _readonly(np.array(a, dtype=np.float64))
+
+        def opt(a: Any) -> _F64:
+            return arr(_empty(len(t)) if a is None else a)
 
         return cls(
             t=arr(t),
@@ -151,6 +170,9 @@ class SailHistory:
             required_area_to_mass=arr(required),
             limits=limits,
             limit_codes=limit_codes,
+            along_track_in_revolution=opt(in_revolution),
+            along_track_error=opt(along_track),
+            a_error=opt(a_error),
         )
 
     @classmethod
@@ -187,6 +209,9 @@ class SailHistory:
             ],
             tuple(tuple(str(x["message"]) for x in e["limits"]) for e in events),
             tuple(tuple(_limit_code(x) for x in e["limits"]) for e in events),
+            in_revolution=[float(e.get("along_track_in_revolution", math.nan)) for e in events],
+            along_track=[_error_of(e, None) for e in events],
+            a_error=[_error_of(e, 2) for e in events],
         )
 
     @classmethod
@@ -446,6 +471,17 @@ class MaintainResult:
         return header, rows
 
 
+def _error_of(event: Mapping[str, Any], element: int | None) -> float:
+    """A plan event's measured error: the along-track one [m] (``element`` None) or that of
+    the differential mean element of that index (2: a [m]); NaN when absent."""
+    err = event.get("error")
+    if not isinstance(err, Mapping):
+        return math.nan
+    if element is None:
+        return float(err.get("along_track", math.nan))
+    return float(err["elements"][element]) if "elements" in err else math.nan
+
+
 def _limit_code(limit: Mapping[str, Any]) -> str:
     """A planner limit's kind: its ``code``, with the element for a missed target."""
     code = str(limit["code"])
@@ -554,6 +590,51 @@ _CAUSE_WINDOW_S = 2.0 * _DAY
 _CAUSE_SHARE = 0.1
 
 
+#: The in-revolution along-track displacement [m] that a verdict names: recurring every
+#: revolution, 5 m carries the formation past a 50 m limit in ten revolutions.
+_IN_REVOLUTION_M = 5.0
+#: The share of the averaged model's along-track miss it must account for to be the cause.
+_IN_REVOLUTION_SHARE = 0.5
+
+
+@dataclass(frozen=True)
+class _InRevolution:
+    """The closed loop's in-revolution along-track displacement in the days before a failure:
+    the largest (signed) [m], the share of the averaged model's along-track miss it accounts
+    for [-], and the differential mean a then [m]."""
+
+    largest: float
+    explained: float
+    a_error: float
+
+
+def _in_revolution(history: SailHistory, first: float | None) -> _InRevolution | None:
+    """The plans' along-track displacement within their own revolution over the cause window
+    before ``first`` [s] (the whole run when None), against what the averaged model misses:
+    per revolution, the measured change of the along-track error plus 3 pi times the
+    differential mean a at its start (the averaged model's drift, docs/method.md sec. 8.2).
+    None without those columns."""
+    t = history.t
+    n = len(t) if first is None else int(np.searchsorted(t, first, side="right"))
+    start = 0 if first is None else int(np.searchsorted(t, first - _CAUSE_WINDOW_S, side="left"))
+    d = history.along_track_in_revolution
+    s = history.along_track_error
+    a = history.a_error
+    if len(d) != len(t) or n - start < 2:
+        return None
+    idx = np.arange(start, n - 1)
+    d_w, s_w, a_w = d[idx], s[idx + 1] - s[idx], a[idx]
+    ok = np.isfinite(d_w) & np.isfinite(s_w) & np.isfinite(a_w)
+    if not ok.any():
+        return None
+    d_w, miss = d_w[ok], s_w[ok] + 3.0 * math.pi * a_w[ok]
+    total = float(np.sum(miss * miss))
+    rest = float(np.sum((miss - d_w) ** 2))
+    explained = max(0.0, 1.0 - rest / total) if total > 0.0 else 0.0
+    j = int(np.argmax(np.abs(d_w)))
+    return _InRevolution(largest=float(d_w[j]), explained=explained, a_error=float(a[idx][ok][-1]))
+
+
 def _failure_cause(label: str, history: SailHistory, first: float | None) -> str:
     # A plan that missed its target (a shortfall) in the days before the first exceedance
     # names the limit that set the failure; a closed loop whose plans met their targets then
@@ -563,18 +644,42 @@ def _failure_cause(label: str, history: SailHistory, first: float | None) -> str
     text, k, n = _most_reported(history, first, prefix="shortfall", since=since)
     # A shortfall sets the failure when it recurs: one revolution's miss of a metre drifts the
     # deputy a few metres before the loop makes it up, not the limit's tens.
+    in_rev = _in_revolution(history, first) if label.startswith("maintain") else None
     if text and (first is None or k >= _CAUSE_SHARE * n):
         when = "" if first is None else f" in the {days:.0f} days before the first exceedance"
-        return f"{text} (the planner's explanation in {k} of {n} revolutions{when})"
+        out = f"{text} (the planner's explanation in {k} of {n} revolutions{when})"
+        if in_rev is not None and abs(in_rev.largest) >= _IN_REVOLUTION_M:
+            out += (
+                f"; the plans' along-track displacement within their own revolution reached "
+                f"{in_rev.largest:.1f} m, offset by the differential mean a "
+                f"{in_rev.a_error:.2f} m off its design, which costs the sail every revolution"
+            )
+        return out
     if first is not None and label.startswith("maintain") and len(history) > 1:
         missed = (
             "no plan missed by more than 0.2 m per revolution"
             if not text
             else f"{k} of {n} plans missed by more than 0.2 m per revolution, too few to set it"
         )
-        return (
+        head = (
             f"the planner met its targets in the {days:.0f} days before the first exceedance "
-            f"({missed}): the deviation grew from what the loop's first-order averaged model of "
+            f"({missed})"
+        )
+        if (
+            in_rev is not None
+            and abs(in_rev.largest) >= _IN_REVOLUTION_M
+            and in_rev.explained >= _IN_REVOLUTION_SHARE
+        ):
+            return (
+                f"{head}: the along-track error grew from the sail's along-track displacement "
+                f"within each revolution (up to {in_rev.largest:.1f} m per revolution then; it "
+                f"accounts for {100.0 * in_rev.explained:.0f}% of the along-track change that "
+                "the averaged model, -3 pi m per revolution per metre of mean a, does not "
+                "explain): where in the revolution the arcs change a and e, not their net "
+                "change, and not a limit of the sail"
+            )
+        return (
+            f"{head}: the deviation grew from what the loop's first-order averaged model of "
             "the sail misses, not from a limit of the sail"
         )
     text, k, n = _most_reported(history, first)

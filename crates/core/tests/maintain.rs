@@ -178,6 +178,7 @@ fn one_planned_revolution_does_what_the_plan_says() {
         mean: d_mean,
         raan_rate: rates.raan / rates.arg_lat,
         body: Some(&body),
+        along_track_weight: 0.0,
     };
     let p = plan_on(
         body.mu,
@@ -234,5 +235,120 @@ fn one_planned_revolution_does_what_the_plan_says() {
         (d_a - p.achieved[2]).abs() < 0.02,
         "{d_a} m vs {} m",
         p.achieved[2]
+    );
+}
+
+#[test]
+fn a_planned_revolution_moves_the_deputy_along_track_as_the_in_revolution_kernel_says() {
+    // Where in the revolution the arcs change p, q and k moves the deputy along-track by the
+    // next node, beyond the averaged model's -3 pi m per metre of a (which starts only with
+    // the next revolution): docs/method.md, sec. 8.2. The independent model is the integrated
+    // Gauss equations (J2 + sail, DOP853 at 1e-13) with and without the sail from the same
+    // start over one revolution; the along-track displacement at the node is
+    // -v (t_with - t_without) + p cos(i) (Omega_with - Omega_without). The plan is the one of
+    // `one_planned_revolution_does_what_the_plan_says` with the paper orbit's failure in mind
+    // (a mirror of 30 m²/kg, the Sun turned 50 deg about the polar axis from the (13a)
+    // direction, the node drift cancelled and a raised by 0.5 m), and the same arcs mirrored
+    // in u (u -> 2 pi - u), which puts the pushes at other places in the revolution.
+    use nalgebra::{Rotation3, Vector3};
+    use sailform_core::dynamics::{Dynamics, propagate_gauss_u};
+    use sailform_core::maintain::{along_track_in_revolution, j2_mean_drift};
+    use sailform_core::mean::{
+        EccentricityTarget, MeanRates, match_along_track_rate, osculating_to_mean,
+    };
+    use sailform_core::perturbations::{Force, J2, Sail};
+    use sailform_core::planner::{OrbitPath, PlannerSettings, SailLimits, SunPath, plan_on};
+    use sailform_core::sun::SunModel;
+    use std::f64::consts::TAU;
+
+    let f = Scenario::paper().resolve().unwrap().formation;
+    let body = f.env.body;
+    let d0 = match_along_track_rate(&body, &f.chief, &f.deputy, EccentricityTarget::MatchChief)
+        .unwrap()
+        .deputy;
+    let c_mean = osculating_to_mean(&body, &f.chief).unwrap();
+    let d_mean = osculating_to_mean(&body, &d0).unwrap();
+    let inp = f.design_input(0.0, &f.chief, &d0);
+    let s = Rotation3::from_axis_angle(&Vector3::z_axis(), 50f64.to_radians()) * inp.sun_dir;
+    let j2 = j2_mean_drift(&body, &c_mean, &d_mean, body.period(c_mean.a()));
+    let target = [-j2[0], 0.0, 0.5, 0.0, 0.0];
+    let sail = SailLimits {
+        area_to_mass: 30.0,
+        reflectivity: 1.0,
+    };
+    let rates = MeanRates::of(&body, &d_mean);
+    // The schedule flown from the osculating node, and the kernel evaluated on the
+    // osculating orbit it starts from (frozen, its node moving at the J2 rate).
+    let path = OrbitPath::frozen(&d0, rates.raan / rates.arg_lat);
+    let sun = SunPath::fixed(s);
+    let p = plan_on(
+        body.mu,
+        body.radius,
+        &OrbitPath {
+            mean: d_mean,
+            raan_rate: rates.raan / rates.arg_lat,
+            body: Some(&body),
+            along_track_weight: 0.0,
+        },
+        &sun,
+        inp.pressure,
+        ShadowModel::None,
+        &sail,
+        &target,
+        &PlannerSettings::default(),
+    )
+    .unwrap();
+    let mut env = f.env;
+    env.sun = SunModel::Direction {
+        direction: s,
+        obliquity: 0.409,
+    };
+    let mut settings = f.integrator;
+    settings.rtol = 1e-13;
+    settings.atol = 1e-13;
+    let mirrored = sailform_core::perturbations::attitude::ArcSchedule::new(
+        p.schedule
+            .arcs()
+            .iter()
+            .map(|a| sailform_core::perturbations::attitude::Arc {
+                u_start: (TAU - a.u_end).rem_euclid(TAU),
+                u_end: (TAU - a.u_end).rem_euclid(TAU) + (a.u_end - a.u_start),
+                ..*a
+            })
+            .collect(),
+    )
+    .unwrap();
+    let mut checked = Vec::new();
+    for schedule in [&p.schedule, &mirrored] {
+        let end = |forces: &[Force]| {
+            let dynamics = Dynamics {
+                env: &env,
+                forces,
+                control: schedule,
+            };
+            propagate_gauss_u(&dynamics, &d0, 0.0, d0.u + TAU, &settings, |_| {}).unwrap()
+        };
+        let without = end(&[Force::J2(J2 { body })]);
+        let with = end(&[
+            Force::J2(J2 { body }),
+            Force::Sail(Sail { reflectivity: 1.0 }),
+        ]);
+        let v = (body.mu / d0.p).sqrt();
+        let measured = -v * (with.t - without.t)
+            + d0.p * d0.inc.cos() * (with.elements.raan - without.elements.raan);
+        let kernel = along_track_in_revolution(body.mu, &path, &sun, inp.pressure, 1.0, schedule);
+        // First order in the sail, on the frozen orbit: J2's short-period terms, J2 x sail
+        // and the sail's second order leave under a per cent here (0.3% and 0.8%).
+        assert!(
+            (measured - kernel).abs() < 0.015 * measured.abs().max(1.0),
+            "measured {measured} m, kernel {kernel} m"
+        );
+        checked.push(measured);
+    }
+    // Metres: what the averaged model, which moves the deputy along-track only from the next
+    // revolution on, misses in this one.
+    assert!(
+        checked.iter().all(|m| m.abs() > 1.0),
+        "{checked:?} (the displacements should be metres)"
     );
 }

@@ -56,6 +56,11 @@ pub struct MaintainSettings {
     /// at this rate between the attitudes the plan holds (docs/method.md, sec. 8.5). 0 turns
     /// it instantly at the arc edges.
     pub max_slew_rate: f64,
+    /// Weight in [0, 1] with which the planner counts the sail's along-track displacement
+    /// within the revolution it plans, as a per-revolution drift, in its change of a
+    /// ([`crate::control::planner::OrbitPath::along_track_weight`], docs/method.md, sec. 8.2);
+    /// 0 plans on the averaged change of a alone. Used at `max_slew_rate` = 0 only.
+    pub along_track_weight: f64,
 }
 
 impl MaintainSettings {
@@ -92,6 +97,7 @@ impl Default for MaintainSettings {
             match_along_track: true,
             observer_gain: 0.5,
             max_slew_rate: 0.0,
+            along_track_weight: 1.0,
         }
     }
 }
@@ -141,6 +147,12 @@ pub struct PlanEvent {
     /// The profile flown over the revolution (arcs in the deputy's osculating u, each with
     /// its attitude): the sail's duty and attitude history.
     pub arcs: Vec<crate::forces::attitude::Arc>,
+    /// The along-track displacement [m] the plan gives within its own revolution, beyond the
+    /// averaged model's drift ([`along_track_in_revolution`]).
+    pub along_track_in_revolution: f64,
+    /// The observer's running estimate of what the averaged theory misses per revolution
+    /// (Omega [rad], i [rad], a [m], q, k), as fed into this revolution's target.
+    pub observer_estimate: [f64; 5],
 }
 
 /// Mean elements of both satellites at their node passages, and the differential state at
@@ -250,6 +262,59 @@ pub fn j2_mean_drift(
         (-rd.argp * deputy.k + rc.argp * chief.k) * period,
         (rd.argp * deputy.q - rc.argp * chief.q) * period,
     ]
+}
+
+/// The along-track displacement [m] that the sail flying `schedule` (arcs in the planner's
+/// mean u from the mean node, each at its own A/m0) gives the deputy by the end of the
+/// revolution, relative to the same revolution without a sail, to first order.
+///
+/// The along-track phase lambda = u + cos(i) Omega advances at dlambda/dt = h / r², which
+/// for r = p / (1 + q cos u + k sin u) and h = sqrt(mu p) changes, for changes dp, dq, dk
+/// accumulated since the node, by (-3/2 dp / p + 2 (dq cos u + dk sin u)) times the mean
+/// motion. Integrated over the rest of the revolution (swapping the order of integration),
+/// a change of (p, q, k) at u moves the deputy along-track by
+/// -(3/2) (2 pi - u) dp - 2 p sin(u) dq + 2 p (cos(u) - 1) dk by the next node. Over every
+/// later revolution a change of p drifts it -3 pi dp (the averaged model's only term), and
+/// a change of q or k none; so this is what the averaged model misses in the revolution
+/// the sail flies, and it depends on where in the revolution the arcs lie, not only on
+/// their net change (docs/method.md, sec. 8.2).
+pub fn along_track_in_revolution(
+    mu: f64,
+    orbit: &crate::control::planner::OrbitPath,
+    sun: &crate::control::planner::SunPath,
+    pressure: f64,
+    reflectivity: f64,
+    schedule: &crate::forces::attitude::ArcSchedule,
+) -> f64 {
+    let (x, w) = crate::theory::averaged::gauss_legendre::<8>();
+    let mut acc = 0.0;
+    for arc in schedule.arcs().iter().filter(|a| a.area_to_mass > 0.0) {
+        let n = ((arc.u_end - arc.u_start) / (2.0 * PI / 48.0))
+            .ceil()
+            .max(1.0) as usize;
+        let h = (arc.u_end - arc.u_start) / n as f64;
+        for j in 0..n {
+            let u0 = arc.u_start + j as f64 * h;
+            for (xj, wj) in x.iter().zip(w) {
+                let u = u0 + 0.5 * h * (xj + 1.0);
+                let el = orbit.at(u);
+                let m = crate::orbit::frames::osc_matrix(el.raan, el.inc, el.u);
+                let s = sun.at(u);
+                let nrm = arc.attitude.normal(&s, &m);
+                let f = m * crate::forces::sail_acceleration(
+                    pressure,
+                    arc.area_to_mass,
+                    reflectivity,
+                    &s,
+                    &nrm,
+                );
+                let r = crate::theory::averaged::gauss_rates_first_order(mu, &el, el.u, &f);
+                let k = crate::theory::averaged::along_track_kernel(el.p, el.u, &r);
+                acc += 0.5 * h * wj * k;
+            }
+        }
+    }
+    acc
 }
 
 /// Estimates, revolution by revolution, the part of the change of the differential mean

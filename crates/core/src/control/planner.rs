@@ -51,7 +51,9 @@ use crate::forces::attitude::{Arc, ArcSchedule, Attitude, ScheduleError};
 use crate::forces::sail_acceleration;
 use crate::orbit::elements::OrbitElements;
 use crate::orbit::frames::osc_matrix;
-use crate::theory::averaged::{SunGeometry, gauss_legendre, gauss_rates_first_order};
+use crate::theory::averaged::{
+    SunGeometry, along_track_kernel, gauss_legendre, gauss_rates_first_order,
+};
 
 /// The Sun direction over the planned revolution: from `start` at u = 0 to `end` at u = 2 pi,
 /// interpolated linearly and normalised (the Sun moves about 0.07 deg per revolution, which
@@ -589,6 +591,11 @@ pub struct OrbitPath<'a> {
     pub raan_rate: f64,
     /// The body for the mean-to-osculating map; None keeps the frozen mean orbit.
     pub body: Option<&'a crate::environment::body::Body>,
+    /// Weight w of the sail's along-track displacement within the planned revolution in the
+    /// change of a the planner sees: its a row is da - w D / (3 pi), D the displacement by
+    /// the next node ([`crate::theory::averaged::along_track_kernel`]), so that w = 1 counts
+    /// D as one revolution of the drift a change of a gives. 0: the averaged model's da.
+    pub along_track_weight: f64,
 }
 
 impl OrbitPath<'_> {
@@ -598,6 +605,7 @@ impl OrbitPath<'_> {
             mean: *el,
             raan_rate,
             body: None,
+            along_track_weight: 0.0,
         }
     }
 
@@ -650,6 +658,7 @@ fn node_rates(
 
 fn nodes_sensitivity(
     mu: f64,
+    along_track_weight: f64,
     nodes: &ArcNodes,
     pressure: f64,
     sail: &SailLimits,
@@ -661,7 +670,10 @@ fn nodes_sensitivity(
         // a from p, q, k point by point: da = (dp + 2 a (q dq + k dk)) / (1 - e²).
         let e2 = el_u.q * el_u.q + el_u.k * el_u.k;
         let a = el_u.p / (1.0 - e2);
-        let da = (r[2] + 2.0 * a * (el_u.q * r[3] + el_u.k * r[4])) / (1.0 - e2);
+        let mut da = (r[2] + 2.0 * a * (el_u.q * r[3] + el_u.k * r[4])) / (1.0 - e2);
+        if along_track_weight != 0.0 {
+            da -= along_track_weight * along_track_kernel(el_u.p, el_u.u, &r) / (3.0 * PI);
+        }
         for (c, v) in [r[0], r[1], da, r[3], r[4]].into_iter().enumerate() {
             acc[c] += hw * v;
         }
@@ -687,7 +699,14 @@ pub fn arc_sensitivity_on(
     u1: f64,
     u2: f64,
 ) -> [f64; 5] {
-    nodes_sensitivity(mu, &arc_nodes(orbit, sun, u1, u2), pressure, sail, attitude)
+    nodes_sensitivity(
+        mu,
+        orbit.along_track_weight,
+        &arc_nodes(orbit, sun, u1, u2),
+        pressure,
+        sail,
+        attitude,
+    )
 }
 
 /// Plans one revolution for the deputy with elements `el` (its own u representation; the node
@@ -1211,7 +1230,7 @@ pub(crate) fn columns(
         lit_total += l2 - l1;
         let nodes = arc_nodes(orbit, sun, l1, l2);
         for (c, att) in cands.iter().enumerate() {
-            let g = nodes_sensitivity(mu, &nodes, pressure, sail, att);
+            let g = nodes_sensitivity(mu, orbit.along_track_weight, &nodes, pressure, sail, att);
             if g.iter().any(|x| x.abs() > 0.0) {
                 cols.push((b, c, g));
             }

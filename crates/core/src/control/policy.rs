@@ -13,6 +13,7 @@
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
 
 use crate::control::design::{
     DesignError, DesignInput, DesignReport, Severity, WarningCode, design,
@@ -411,6 +412,9 @@ pub struct ClosedLoop {
     design_state: Option<DiffState>,
     /// The along-track separation at the last node passage [m].
     last_along: Option<f64>,
+    /// The last plan's along-track displacement within its revolution [m]
+    /// ([`crate::control::maintain::along_track_in_revolution`]).
+    last_in_revolution: f64,
     observer: Observer,
     schedule: ArcSchedule,
     /// The profile flown at the finite slew rate (None at rate 0).
@@ -455,6 +459,7 @@ impl ClosedLoop {
             start,
             design_state: None,
             last_along: None,
+            last_in_revolution: 0.0,
             observer: Observer::default(),
             schedule: ArcSchedule::default(),
             slewed: None,
@@ -487,32 +492,59 @@ impl Policy for ClosedLoop {
         self.last_along = Some(s_raw);
         self.observer.measure(ms.observer_gain, &now.elements);
         let mut goal = target(ms, &j2, &now, &design_state, rate);
+        // The planner's a row counts the plan's along-track displacement within its own
+        // revolution, D, as w D / (3 pi) of a (its drift recurs while the profile does): the
+        // change of the along-track rate the loop asks for is then -3 pi da + w (D - D_last),
+        // the last plan's D being part of the rate just measured.
+        let weight = if ms.max_slew_rate > 0.0 {
+            0.0
+        } else {
+            ms.along_track_weight
+        };
+        if rate.is_some() {
+            goal[2] -= weight * self.last_in_revolution / (3.0 * PI);
+        }
         for (g, d) in goal.iter_mut().zip(self.observer.estimate) {
             *g -= d;
         }
         let inp = self.setup.design_input(t, &c_el, &d_el);
         let rates = MeanRates::of(&body, &d_mean);
+        let orbit = OrbitPath {
+            mean: d_mean,
+            raan_rate: rates.raan / rates.arg_lat,
+            body: Some(&body),
+            along_track_weight: weight,
+        };
+        let sun_path = SunPath {
+            start: inp.sun_dir,
+            end: self.sun.direction(t + period),
+        };
         let p = crate::control::slew::plan_revolution(
             &body,
             ms.max_slew_rate,
             rates.arg_lat,
             &mut self.slewed,
-            &OrbitPath {
-                mean: d_mean,
-                raan_rate: rates.raan / rates.arg_lat,
-                body: Some(&body),
-            },
-            &SunPath {
-                start: inp.sun_dir,
-                end: self.sun.direction(t + period),
-            },
+            &orbit,
+            &sun_path,
             inp.pressure,
             self.setup.env.shadow,
             &self.limits,
             &goal,
             &ms.planner,
         )?;
-        self.observer.predict(&now.elements, &j2, &p.achieved);
+        let in_rev = crate::control::maintain::along_track_in_revolution(
+            body.mu,
+            &orbit,
+            &sun_path,
+            inp.pressure,
+            self.limits.reflectivity,
+            &p.schedule,
+        );
+        self.last_in_revolution = in_rev;
+        // What the plan does to the mean a itself (its a row less the along-track term).
+        let mut achieved = p.achieved;
+        achieved[2] += weight * in_rev / (3.0 * PI);
+        self.observer.predict(&now.elements, &j2, &achieved);
         let normal = Vector3::new(
             d_el.raan.sin() * d_el.inc.sin(),
             -d_el.raan.cos() * d_el.inc.sin(),
@@ -540,6 +572,8 @@ impl Policy for ClosedLoop {
             sun_normal_angle: normal.dot(&inp.sun_dir).clamp(-1.0, 1.0).acos(),
             limits: p.limits,
             arcs: self.schedule.arcs().to_vec(),
+            along_track_in_revolution: in_rev,
+            observer_estimate: self.observer.estimate,
         });
         Ok(&self.schedule)
     }

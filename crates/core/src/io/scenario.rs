@@ -438,6 +438,10 @@ pub struct MaintainFile {
     /// Re-initialise the deputy's mean a at t = 0 to match the along-track rates (default
     /// true).
     pub match_along_track: Option<bool>,
+    /// Weight in [0, 1] of the sail's along-track displacement within the planned revolution
+    /// in the planner's change of a (default 1; 0: the averaged model's change of a alone,
+    /// [`MaintainSettings::along_track_weight`]).
+    pub along_track_weight: Option<f64>,
     /// Sails to fly the loop with: `"black"`, `"reflective"` (each at most once).
     pub sails: Option<Vec<String>>,
 }
@@ -531,6 +535,16 @@ impl MaintainFile {
         }
         if let Some(b) = self.match_along_track {
             m.match_along_track = b;
+        }
+        if let Some(w) = self.along_track_weight {
+            if !(0.0..=1.0).contains(&w) {
+                return Err(invalid(
+                    "maintain.along_track_weight",
+                    w,
+                    "must be in [0, 1]",
+                ));
+            }
+            m.along_track_weight = w;
         }
         if let Some(g) = self.observer_gain {
             if !(0.0..=1.0).contains(&g) {

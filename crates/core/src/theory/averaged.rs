@@ -220,6 +220,24 @@ pub fn gauss_rates_first_order(mu: f64, el: &OrbitElements, u: f64, f: &Vector3<
     ]
 }
 
+/// The along-track displacement by the end of the revolution [m per rad of u], at the next
+/// node, that the sail's first-order rates `rates` = d(Omega, i, p, q, k)/du at argument of
+/// latitude `u` [rad] from the node give an orbit of semi-latus rectum `p` [m], near
+/// circular: -(3/2) (2 pi - u) dp/du - 2 p sin(u) dq/du + 2 p (cos(u) - 1) dk/du.
+///
+/// Derivation: the along-track phase lambda = u + cos(i) Omega advances at
+/// dlambda/dt = h / r² = sqrt(mu / p³) (1 + q cos u + k sin u)², which changes by the factor
+/// 1 - (3/2) dp / p + 2 (dq cos u + dk sin u) (near circular) for changes dp, dq, dk
+/// accumulated since the node (the node's own motion cancels in lambda). Integrating over the rest of the
+/// revolution (and swapping the order of the integrals) gives the kernel above. Every later
+/// revolution adds -3 pi dp (the averaged model's along-track drift) and nothing from dq,
+/// dk (their cos u, sin u average to zero): the kernel is what the averaged model misses in
+/// the revolution the sail flies (docs/method.md, sec. 8.2).
+pub fn along_track_kernel(p: f64, u: f64, rates: &[f64; 5]) -> f64 {
+    let (su, cu) = u.sin_cos();
+    -1.5 * (2.0 * PI - u) * rates[2] - 2.0 * p * su * rates[3] + 2.0 * p * (cu - 1.0) * rates[4]
+}
+
 /// Integrates `rate(u)` (five components) over [u1, u2] by 16-point Gauss-Legendre on
 /// sub-intervals of at most pi/8.
 pub fn quadrature<F: FnMut(f64) -> [f64; 5]>(u1: f64, u2: f64, mut rate: F) -> [f64; 5] {
