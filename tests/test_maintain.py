@@ -53,6 +53,7 @@ def test_the_shipped_scenarios_parse_and_list_both_sails() -> None:
         ({"max_tilt_deg": 95.0}, "`maintain.max_tilt_deg` = 95 is invalid"),
         ({"tau_revs": -1.0}, "`maintain.tau_revs` = -1 is invalid"),
         ({"sails": ["grey"]}, '`maintain.sails` = "grey" is invalid'),
+        ({"along_track_weight": 1.5}, "`maintain.along_track_weight` = 1.5 is invalid"),
     ],
 )
 def test_bad_maintain_table_names_the_field(maintain: dict[str, Any], needle: str) -> None:
