@@ -18,6 +18,9 @@
 //!     times, [`along_track_at_node`]) against the rate -(s - s0) / tau_along that would
 //!     close the along-track error, turned into a change of a over tau_a revolutions (a mean-a
 //!     offset of 1 m drifts the deputy along-track by -3 pi m per revolution).
+//!     The planner's a row also counts the along-track displacement D the plan gives within
+//!     its own revolution ([`along_track_in_revolution`]), and the last plan's D, part of the
+//!     rate just measured, is taken off its target (docs/method.md, sec. 8.2).
 //! - **Observe.** [`Observer`] compares each revolution's measured change of the mean
 //!   elements with the J2 drift plus what the plan predicted, and feeds its running estimate
 //!   of the difference forward into the next target (integral action).
@@ -118,9 +121,10 @@ pub struct PlanEvent {
     pub t: f64,
     /// The measured differential state minus the designed one.
     pub error: DiffState,
-    /// The per-revolution change asked of the sail (Omega, i, a, q, k).
+    /// The per-revolution change asked of the sail (Omega, i, a, q, k); for a, of the
+    /// planner's a row, da - w D / (3 pi) ([`MaintainSettings::along_track_weight`]).
     pub target: [f64; 5],
-    /// What the plan achieves, by the averaged theory.
+    /// What the plan achieves, by the averaged theory (a as in `target`).
     pub achieved: [f64; 5],
     /// The plan's residual [m], per element.
     pub residual_m: [f64; 5],
