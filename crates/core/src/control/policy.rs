@@ -761,11 +761,16 @@ mod tests {
     fn the_closed_loop_s_first_plan_at_the_paper_s_instant_is_the_half_orbit() {
         // With S along the deputy's normal and a sail of exactly the design's size, the only
         // profile that cancels the differential node drift is the design's half-orbit (sec. 5).
+        // The design is the averaged model's, so the planner's a row is the averaged change of
+        // a here (weight 0): counting the half-orbit's along-track displacement within the
+        // revolution as well, the loop trades 0.3% of the first bin of this exactly sized
+        // sail for it.
         let mut s = setup(fixed_sun());
         let d0 = design0(&s);
         s.sail.area_to_mass = Some(d0.required_area_to_mass);
         let settings = MaintainSettings {
             match_along_track: false,
+            along_track_weight: 0.0,
             ..MaintainSettings::default()
         };
         let mut p = ClosedLoop::new(&s, &settings).unwrap();
