@@ -3,7 +3,9 @@
 //! dhat's heap profiler in testing mode.
 //!
 //! dhat's testing profiler can be created only once per process, so every check is in the one
-//! test of this binary.
+//! test of this binary. It counts every thread's allocations, so the binary runs without the
+//! test harness (`harness = false`): libtest's own thread, which allocates when it reports a
+//! slow test, would otherwise be counted too.
 
 use sailform_core::integrators::{Method, Settings, Solver, Vector, find_root};
 
@@ -48,7 +50,11 @@ fn run_steps(solver: &mut Solver<6>, n: usize) -> f64 {
     acc
 }
 
-#[test]
+fn main() {
+    integrator_steps_do_not_allocate();
+    println!("integrator_steps_do_not_allocate ... ok");
+}
+
 fn integrator_steps_do_not_allocate() {
     let _profiler = dhat::Profiler::builder().testing().build();
     let mut solvers = [Method::Dop853, Method::Dopri5, Method::Rk4].map(|method| {
