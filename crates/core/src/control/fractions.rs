@@ -34,6 +34,11 @@ pub(crate) const DELTA: f64 = 1e-9;
 /// solver).
 const MAX_ITER: usize = 200;
 
+/// Newton iterations of a warm start taken straight at [`DELTA`] before it gives way to the
+/// continuation (from the multipliers of the same problem one revolution or one correction
+/// earlier, it converges in 2-5 steps; measured on the SSO's closed loop).
+const WARM_ITER: usize = 30;
+
 /// The columns of one problem, grouped by bin.
 pub(crate) struct Problem<'a> {
     /// Scaled sensitivities, one per column.
@@ -149,7 +154,12 @@ fn dot(a: &[f64; 5], l: &Vector5<f64>) -> f64 {
     a[0] * l[0] + a[1] * l[1] + a[2] * l[2] + a[3] * l[3] + a[4] * l[4]
 }
 
-/// Newton's method for one delta from `lambda`; the number of iterations, or None.
+/// Newton's method for one delta from `lambda`, at most `max_iter` steps; the number of
+/// iterations, or None.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the problem, the stage's delta and stopping rule, and its buffers"
+)]
 fn newton(
     p: &Problem,
     delta: f64,
@@ -158,10 +168,11 @@ fn newton(
     trial: &mut [f64],
     scratch: &mut Vec<f64>,
     tol: f64,
+    max_iter: usize,
 ) -> Option<usize> {
     let mut h = Matrix5::zeros();
     let (mut phi, mut g) = evaluate(p, delta, lambda, x, scratch, Some(&mut h));
-    for it in 0..MAX_ITER {
+    for it in 0..max_iter {
         if g.norm() <= tol {
             return Some(it);
         }
@@ -197,7 +208,11 @@ fn newton(
 /// Newton's method on phi takes tiny steps when delta is tiny and far from the optimum (the
 /// Hessian at a point is stiff in directions where the active set is about to change), so
 /// delta is lowered from 1 to [`DELTA`] by factors of 10, each solve starting from the last
-/// one's multipliers (a continuation); each stage then needs a few steps.
+/// one's multipliers (a continuation); each stage then needs a few steps. From `warm`
+/// multipliers (the same problem's, a little changed) Newton's method is first tried at
+/// [`DELTA`] directly, for at most [`WARM_ITER`] steps; then the continuation's last stages
+/// from there; then the whole continuation. Every path stops at the same test of the
+/// gradient, so the answer is the same optimum to that tolerance.
 pub(crate) fn solve(p: &Problem, warm: Option<[f64; 5]>) -> Option<(Vec<f64>, [f64; 5])> {
     let n = p.a.len();
     let mut x = vec![0.0; n];
@@ -209,6 +224,7 @@ pub(crate) fn solve(p: &Problem, warm: Option<[f64; 5]>) -> Option<(Vec<f64>, [f
     let tol = 1e-8 * (1.0 + bv.norm());
     let run = |start: Vector5<f64>,
                mut delta: f64,
+               max_iter: usize,
                x: &mut [f64],
                trial: &mut [f64],
                scratch: &mut Vec<f64>|
@@ -220,7 +236,16 @@ pub(crate) fn solve(p: &Problem, warm: Option<[f64; 5]>) -> Option<(Vec<f64>, [f
             } else {
                 1e-6 * (1.0 + bv.norm())
             };
-            newton(p, delta, &mut lambda, x, trial, scratch, stage_tol)?;
+            newton(
+                p,
+                delta,
+                &mut lambda,
+                x,
+                trial,
+                scratch,
+                stage_tol,
+                max_iter,
+            )?;
             if delta <= DELTA {
                 return Some(lambda);
             }
@@ -231,16 +256,19 @@ pub(crate) fn solve(p: &Problem, warm: Option<[f64; 5]>) -> Option<(Vec<f64>, [f
             };
         }
     };
-    // From multipliers near the answer (the last solve's), the last stages suffice.
+    // From multipliers near the answer (the last solve's), the last stage, or the last
+    // stages, suffice.
     if let Some(w) = warm {
         let w = Vector5::from(w);
-        if w.iter().all(|v| v.is_finite())
-            && let Some(l) = run(w, 1e3 * DELTA, &mut x, &mut trial, &mut scratch)
-        {
-            return Some((x, l.into()));
+        if w.iter().all(|v| v.is_finite()) {
+            for (delta, max_iter) in [(DELTA, WARM_ITER), (1e3 * DELTA, MAX_ITER)] {
+                if let Some(l) = run(w, delta, max_iter, &mut x, &mut trial, &mut scratch) {
+                    return Some((x, l.into()));
+                }
+            }
         }
     }
-    let l = run(-bv, 1.0, &mut x, &mut trial, &mut scratch)?;
+    let l = run(-bv, 1.0, MAX_ITER, &mut x, &mut trial, &mut scratch)?;
     Some((x, l.into()))
 }
 

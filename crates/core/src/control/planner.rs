@@ -47,11 +47,11 @@ use std::f64::consts::{PI, TAU};
 
 use crate::environment::shadow::ShadowModel;
 use crate::environment::shared_error::Shared;
-use crate::forces::attitude::{Arc, ArcSchedule, Attitude, ScheduleError};
+use crate::forces::attitude::{Arc, ArcSchedule, Attitude, ScheduleError, sun_cone_frame};
 use crate::forces::sail_acceleration;
 use crate::orbit::elements::OrbitElements;
 use crate::orbit::frames::osc_matrix;
-use crate::theory::averaged::{SunGeometry, gauss_legendre, gauss_rates_first_order};
+use crate::theory::averaged::{SunGeometry, gauss_legendre, gauss_rates_first_order_trig};
 
 /// The Sun direction over the planned revolution: from `start` at u = 0 to `end` at u = 2 pi,
 /// interpolated linearly and normalised (the Sun moves about 0.07 deg per revolution, which
@@ -160,6 +160,9 @@ pub enum ShortfallCause {
     /// the plan's own columns says so), but the profile's exact arcs miss it: the bins are
     /// too coarse for the change asked.
     Bins,
+    /// Not known: the requirement LP on the plan's columns, which tells a sail too small
+    /// from the geometry's limits, stopped without an answer on both of its solvers.
+    Unsized,
 }
 
 impl std::fmt::Display for ShortfallCause {
@@ -174,6 +177,9 @@ impl std::fmt::Display for ShortfallCause {
             ShortfallCause::SlewLimit => "the slew limit (normals narrowed to fit the turns)",
             ShortfallCause::Bins => {
                 "the bins (the sail suffices on the bins' linear model, the exact arcs miss)"
+            }
+            ShortfallCause::Unsized => {
+                "not known (the sizing LP stopped without an answer on both of its solvers)"
             }
         })
     }
@@ -616,36 +622,90 @@ impl OrbitPath<'_> {
     }
 }
 
-/// Gauss-Legendre nodes over one arc: (half-width times weight, elements there, their orbital
-/// frame, the Sun direction at the mean u, which stands for the time). The frame and the Sun
-/// do not depend on the attitude: made once per node, not once per candidate normal.
-type ArcNodes = [(f64, OrbitElements, Matrix3<f64>, Vector3<f64>); 8];
+/// One Gauss-Legendre node of an arc, with everything there that does not depend on the
+/// attitude (made once per node, not once per candidate normal): half-width times weight,
+/// the elements there, their orbital frame, the Sun direction at the mean u (which stands
+/// for the time), the Sun-cone frame about it ([`sun_cone_frame`]), and (sin, cos) of the
+/// elements' u and i.
+struct Node {
+    hw: f64,
+    el: OrbitElements,
+    m: Matrix3<f64>,
+    s: Vector3<f64>,
+    cone: (Vector3<f64>, Vector3<f64>),
+    su_cu: (f64, f64),
+    si_ci: (f64, f64),
+}
+
+type ArcNodes = [Node; 8];
 
 fn arc_nodes(orbit: &OrbitPath, sun: &SunPath, u1: f64, u2: f64) -> ArcNodes {
     let (x, w) = gauss_legendre::<8>();
     let h = u2 - u1;
     std::array::from_fn(|j| {
         let u = u1 + 0.5 * h * (x[j] + 1.0);
-        let el_u = orbit.at(u);
-        let m = osc_matrix(el_u.raan, el_u.inc, el_u.u);
-        (0.5 * h * w[j], el_u, m, sun.at(u))
+        let el = orbit.at(u);
+        let s = sun.at(u);
+        Node {
+            hw: 0.5 * h * w[j],
+            el,
+            m: osc_matrix(el.raan, el.inc, el.u),
+            s,
+            cone: sun_cone_frame(&s),
+            su_cu: el.u.sin_cos(),
+            si_ci: el.inc.sin_cos(),
+        }
     })
 }
 
-/// The sail's Gauss rates d(Omega, i, p, q, k)/du at one node: the frame `m` and the rates at
-/// the (osculating) elements `el_u` and their own u; the Sun `s` at the mean u.
+/// An attitude's normal at a node, with a [`Attitude::SunCone`]'s sin(beta) and (sin, cos)
+/// of its azimuth made once for all nodes (the same numbers as [`Attitude::normal`], bit for
+/// bit).
+#[derive(Clone, Copy)]
+enum NodeAttitude<'a> {
+    Cone { cb: f64, sb: f64, sp: f64, cp: f64 },
+    Other(&'a Attitude),
+}
+
+impl<'a> NodeAttitude<'a> {
+    fn of(attitude: &'a Attitude) -> Self {
+        match *attitude {
+            Attitude::SunCone { cos_beta, azimuth } => {
+                let (sp, cp) = azimuth.sin_cos();
+                NodeAttitude::Cone {
+                    cb: cos_beta,
+                    sb: (1.0 - cos_beta * cos_beta).max(0.0).sqrt(),
+                    sp,
+                    cp,
+                }
+            }
+            _ => NodeAttitude::Other(attitude),
+        }
+    }
+
+    fn normal(&self, node: &Node) -> Vector3<f64> {
+        match *self {
+            NodeAttitude::Cone { cb, sb, sp, cp } => {
+                let (e1, e2) = node.cone;
+                node.s * cb + (e1 * cp + e2 * sp) * sb
+            }
+            NodeAttitude::Other(a) => a.normal(&node.s, &node.m),
+        }
+    }
+}
+
+/// The sail's Gauss rates d(Omega, i, p, q, k)/du at one node: the frame and the rates at
+/// the node's (osculating) elements and their own u; the Sun at the mean u.
 fn node_rates(
     mu: f64,
-    el_u: &OrbitElements,
-    m: &Matrix3<f64>,
-    s: &Vector3<f64>,
+    node: &Node,
     pressure: f64,
     sail: &SailLimits,
-    attitude: &Attitude,
+    attitude: &NodeAttitude,
 ) -> [f64; 5] {
-    let n = attitude.normal(s, m);
-    let f = m * sail_acceleration(pressure, sail.area_to_mass, sail.reflectivity, s, &n);
-    gauss_rates_first_order(mu, el_u, el_u.u, &f)
+    let n = attitude.normal(node);
+    let f = node.m * sail_acceleration(pressure, sail.area_to_mass, sail.reflectivity, &node.s, &n);
+    gauss_rates_first_order_trig(mu, &node.el, node.su_cu, node.si_ci, &f)
 }
 
 fn nodes_sensitivity(
@@ -655,15 +715,17 @@ fn nodes_sensitivity(
     sail: &SailLimits,
     attitude: &Attitude,
 ) -> [f64; 5] {
+    let att = NodeAttitude::of(attitude);
     let mut acc = [0.0; 5];
-    for (hw, el_u, m, s) in nodes {
-        let r = node_rates(mu, el_u, m, s, pressure, sail, attitude);
+    for node in nodes {
+        let r = node_rates(mu, node, pressure, sail, &att);
         // a from p, q, k point by point: da = (dp + 2 a (q dq + k dk)) / (1 - e²).
+        let el_u = &node.el;
         let e2 = el_u.q * el_u.q + el_u.k * el_u.k;
         let a = el_u.p / (1.0 - e2);
         let da = (r[2] + 2.0 * a * (el_u.q * r[3] + el_u.k * r[4])) / (1.0 - e2);
         for (c, v) in [r[0], r[1], da, r[3], r[4]].into_iter().enumerate() {
-            acc[c] += hw * v;
+            acc[c] += node.hw * v;
         }
     }
     acc
@@ -747,6 +809,55 @@ pub fn plan_on(
     target: &[f64; 5],
     settings: &PlannerSettings,
 ) -> Result<Plan, PlanError> {
+    plan_on_warm(
+        mu,
+        body_radius,
+        orbit,
+        sun,
+        pressure,
+        shadow,
+        sail,
+        target,
+        settings,
+        &mut PlanWarm::default(),
+    )
+}
+
+/// What one revolution's plan leaves to start the next one's solvers from: the dual
+/// multipliers of its first QP solve, and the columns of its sizing LP's optimum. Only
+/// starting points: the QP is strictly convex and its solver stops at the same test of the
+/// gradient from any start (falling back to a cold start when the warm one fails), and the
+/// sizing LP's optimum is certified on every column whatever set it starts from. The closed
+/// loop keeps one across its revolutions (the problem changes little from one revolution to
+/// the next).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PlanWarm {
+    /// The multipliers [m] of the last plan's first QP solve.
+    pub(crate) dual: Option<[f64; 5]>,
+    /// The (bin, candidate) pairs the last sizing LP's optimum flies, sorted.
+    pub(crate) sizing: Vec<(usize, usize)>,
+}
+
+/// [`plan_on`], its solvers started from `warm` (the last revolution's, updated here).
+///
+/// # Errors
+/// As [`plan_on`].
+#[expect(
+    clippy::too_many_arguments,
+    reason = "plan_on's inputs and the warm start"
+)]
+pub fn plan_on_warm(
+    mu: f64,
+    body_radius: f64,
+    orbit: &OrbitPath,
+    sun: &SunPath,
+    pressure: f64,
+    shadow: ShadowModel,
+    sail: &SailLimits,
+    target: &[f64; 5],
+    settings: &PlannerSettings,
+    warm: &mut PlanWarm,
+) -> Result<Plan, PlanError> {
     let el = &orbit.mean;
     validate_inputs(settings, sail, target)?;
     let cands = candidates(settings, sail.reflectivity);
@@ -798,7 +909,7 @@ pub fn plan_on(
             lit_parts: &lit_parts,
             wts: &qp_wts,
         }
-        .solve(&active, &used_cols, target)?;
+        .solve(&active, &used_cols, target, &mut warm.dual)?;
         let slew = slew_travel(&arcs, &s0);
         let fits = settings.max_slew.is_none_or(|m| slew <= m + 1e-12);
         if fits || allowed.is_some_and(|(_, h)| h < 1e-4) {
@@ -825,17 +936,20 @@ pub fn plan_on(
         1.0 - lit_total / TAU,
     );
     let miss_m = residual_m.iter().map(|r| r * r).sum::<f64>().sqrt();
-    // The sail this revolution needs (the requirement LP on the plan's own columns, by the
-    // dense simplex: some 3 ms on the closed loop's 1560 columns, a third of the plan's
-    // cost), which also names a shortfall's cause.
-    let required = crate::control::sizing::smallest_sail_on(
+    // The sail this revolution needs (the requirement LP on the plan's own columns, started
+    // from the last revolution's optimum), which also names a shortfall's cause; None as
+    // well when both of its solvers fail, which the cause then says.
+    let sizing = crate::control::sizing::smallest_sail_on(
         &cols,
         sail.area_to_mass,
         nb,
         &wts,
         target,
         REQUIRED_TOL_M,
+        &mut warm.sizing,
     );
+    let sizing_failed = sizing.is_err();
+    let required = sizing.unwrap_or(None);
     if miss_m > SHORTFALL_M {
         let g = SunGeometry::new(&sun.at(0.0), el.raan, el.inc);
         let miss = Shortfall {
@@ -844,6 +958,7 @@ pub fn plan_on(
             lit: lit_total / TAU,
             slew_limited: allowed.is_some(),
             required,
+            sizing_failed,
         };
         limits.push(miss.limit(&schedule, &g, sail, settings));
     }
@@ -897,6 +1012,8 @@ struct Shortfall {
     slew_limited: bool,
     /// The smallest A/m0 meeting the target on the plan's columns ([`Plan::required_area_to_mass`]).
     required: Option<f64>,
+    /// The sizing LP's solvers both failed (`required` is then None but says nothing).
+    sizing_failed: bool,
 }
 
 impl Shortfall {
@@ -938,6 +1055,8 @@ impl Shortfall {
             ShortfallCause::BlackSailCoupling
         } else if self.slew_limited {
             ShortfallCause::SlewLimit
+        } else if self.sizing_failed {
+            ShortfallCause::Unsized
         } else {
             match self.required {
                 Some(s) if s > sail.area_to_mass * (1.0 + 1e-9) => ShortfallCause::SailTooSmall,
@@ -1041,11 +1160,14 @@ impl Corrected<'_> {
     /// the profile's exact change is computed on its arcs and the target corrected for
     /// the difference, twice (a fixed point; it converges because the error varies
     /// slowly with the fractions).
+    ///
+    /// `first` starts the first solve (on every active column) and receives its multipliers.
     fn solve(
         &self,
         active: &[bool],
         used_cols: &[(usize, usize, [f64; 5])],
         target: &[f64; 5],
+        first: &mut Option<[f64; 5]>,
     ) -> Result<Solved, PlanError> {
         let Corrected {
             mu,
@@ -1064,8 +1186,9 @@ impl Corrected<'_> {
         let mut pass = 0;
         let mut best: Option<(f64, Solved)> = None;
         let mut mask = active.to_vec();
-        // The dual multipliers [m] of the last solve: each pass starts from the last one's.
-        let mut warm: Option<[f64; 5]> = None;
+        // The dual multipliers [m] of the last solve: each pass starts from the last one's,
+        // the first from `first`.
+        let mut warm: Option<[f64; 5]> = *first;
         let mut cur_cols = used_cols.to_vec();
         loop {
             let (xu, status) = solve_polished(
@@ -1077,6 +1200,9 @@ impl Corrected<'_> {
                 sail.area_to_mass,
                 &mut warm,
             )?;
+            if pass == 0 {
+                *first = warm;
+            }
             let mut it = xu.iter();
             let x: Vec<f64> = mask
                 .iter()

@@ -21,7 +21,7 @@ use crate::control::maintain::{
     DiffState, MaintainSettings, Observer, PlanEvent, along_track_at_node, j2_mean_drift, measure,
     osculating_schedule, target,
 };
-use crate::control::planner::{OrbitPath, PlanError, SailLimits, SunPath};
+use crate::control::planner::{OrbitPath, PlanError, PlanWarm, SailLimits, SunPath};
 use crate::dynamics::Environment;
 use crate::environment::sun::SunModel;
 use crate::forces::SailSpec;
@@ -415,6 +415,8 @@ pub struct ClosedLoop {
     schedule: ArcSchedule,
     /// The profile flown at the finite slew rate (None at rate 0).
     slewed: Option<SlewedSchedule>,
+    /// The last plan's solver state, where the next plan's solvers start.
+    warm: PlanWarm,
     events: Vec<PlanEvent>,
 }
 
@@ -458,6 +460,7 @@ impl ClosedLoop {
             observer: Observer::default(),
             schedule: ArcSchedule::default(),
             slewed: None,
+            warm: PlanWarm::default(),
             events: Vec::new(),
         })
     }
@@ -511,6 +514,7 @@ impl Policy for ClosedLoop {
             &self.limits,
             &goal,
             &ms.planner,
+            &mut self.warm,
         )?;
         self.observer.predict(&now.elements, &j2, &p.achieved);
         let normal = Vector3::new(

@@ -37,11 +37,7 @@
 //! drift of p and e that it leaves. A reflective sail (eq. 6, eps' > 0) tilts its normal, and
 //! its force gains a component along the normal that is not along S: it escapes both.
 
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettingsBuilder, DefaultSettingsBuilderError, DefaultSolver, IPSolver, NonnegativeConeT,
-    SolverError, SolverStatus, ZeroConeT,
-};
+use clarabel::solver::{DefaultSettingsBuilderError, SolverError};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, TAU};
@@ -51,6 +47,7 @@ use crate::control::maintain::j2_mean_drift;
 use crate::control::planner::{
     PlanError, PlannerSettings, SailLimits, SunPath, candidates, weights,
 };
+use crate::control::sizing::{Column, Hold, LpError, min_peak};
 use crate::environment::body::Body;
 use crate::environment::shadow::ShadowModel;
 use crate::environment::shared_error::Shared;
@@ -297,6 +294,16 @@ pub enum RequirementError {
     },
 }
 
+impl From<LpError> for RequirementError {
+    fn from(e: LpError) -> Self {
+        match e {
+            LpError::Settings(e) => RequirementError::LpSettings(e),
+            LpError::Setup(e) => RequirementError::Setup(e),
+            LpError::Solver { status } => RequirementError::Solver { status },
+        }
+    }
+}
+
 pub(crate) fn invalid(
     field: &'static str,
     value: f64,
@@ -384,9 +391,6 @@ fn validate(
     Ok(())
 }
 
-/// One LP column: its bin and its per-revolution change at A/m0 = 1 m²/kg.
-type Column = (usize, [f64; 5]);
-
 /// The columns of the lit bins, and the number of bins in shadow.
 fn columns(inp: &RequirementInput, settings: &PlannerSettings) -> (Vec<Column>, f64) {
     // The planner's own columns at unit A/m0, on the frozen mean orbit with the node
@@ -411,195 +415,6 @@ fn columns(inp: &RequirementInput, settings: &PlannerSettings) -> (Vec<Column>, 
         c.cols.into_iter().map(|(b, _, g)| (b, g)).collect(),
         1.0 - c.lit_total / TAU,
     )
-}
-
-/// How the LP holds an element.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Hold {
-    /// Not at all.
-    Free,
-    /// Exactly.
-    Exact,
-    /// Within the tolerance.
-    Within,
-}
-
-/// The minimal peak per-bin sum s and the y of the LP over `cols` with the elements held to
-/// `target` as `hold` says, within `tol_m` metres (weights `wts`); None if infeasible.
-///
-/// Solved by the dense simplex method of `control/simplex.rs` (a few dozen rows: about ten
-/// times faster here than Clarabel, whose set-up and factorisations dominate at this size),
-/// and by Clarabel when that stops without an answer it can vouch for.
-fn min_peak(
-    cols: &[Column],
-    bins: usize,
-    wts: &[f64; 5],
-    target: &[f64; 5],
-    hold: &[Hold; 5],
-    tol_m: f64,
-) -> Result<Option<(f64, Vec<f64>)>, RequirementError> {
-    use crate::control::simplex::{Outcome, Row, solve};
-    let n = cols.len();
-    let nv = n + 1;
-    // Bins with columns get a row each.
-    let mut bin_row = vec![usize::MAX; bins];
-    let mut nbr = 0;
-    for (b, _) in cols {
-        if bin_row[*b] == usize::MAX {
-            bin_row[*b] = nbr;
-            nbr += 1;
-        }
-    }
-    // Rows: the exact elements, two per element held within the tolerance (upper and lower
-    // bound), then the bin sums - s <= 0; variables y, then s.
-    let mut a = Vec::new();
-    let mut kind = Vec::new();
-    let mut rhs = Vec::new();
-    for e in 0..5 {
-        let coeffs = cols.iter().map(|(_, g)| wts[e] * g[e]);
-        let wt = wts[e] * target[e];
-        match hold[e] {
-            Hold::Free => {}
-            Hold::Exact => {
-                a.extend(coeffs.chain([0.0]));
-                kind.push(Row::Eq);
-                rhs.push(wt);
-            }
-            Hold::Within => {
-                a.extend(coeffs.clone().chain([0.0]));
-                a.extend(coeffs.map(|v| -v).chain([0.0]));
-                kind.extend([Row::Le, Row::Le]);
-                rhs.extend([wt + tol_m, -wt + tol_m]);
-            }
-        }
-    }
-    let first_bin = a.len();
-    a.resize(first_bin + nbr * nv, 0.0);
-    for (j, (b, _)) in cols.iter().enumerate() {
-        a[first_bin + bin_row[*b] * nv + j] = 1.0;
-    }
-    for r in 0..nbr {
-        a[first_bin + r * nv + n] = -1.0;
-    }
-    kind.resize(kind.len() + nbr, Row::Le);
-    rhs.resize(rhs.len() + nbr, 0.0);
-    let mut c = vec![0.0; nv];
-    c[n] = 1.0;
-    match solve(&c, &a, &kind, &rhs) {
-        Outcome::Optimal(mut x) => {
-            let s = x.pop().unwrap_or(0.0);
-            Ok(Some((s, x)))
-        }
-        Outcome::Infeasible => Ok(None),
-        Outcome::Failed => min_peak_clarabel(cols, bins, wts, target, hold, tol_m, None),
-    }
-}
-
-/// [`min_peak`] by Clarabel's interior-point method (an LP is its QP with P = 0), to its
-/// default accuracy or with its gap and feasibility tolerances at `accuracy`.
-fn min_peak_clarabel(
-    cols: &[Column],
-    bins: usize,
-    wts: &[f64; 5],
-    target: &[f64; 5],
-    hold: &[Hold; 5],
-    tol_m: f64,
-    accuracy: Option<f64>,
-) -> Result<Option<(f64, Vec<f64>)>, RequirementError> {
-    let n = cols.len();
-    let exact: Vec<usize> = (0..5).filter(|&e| hold[e] == Hold::Exact).collect();
-    let within: Vec<usize> = (0..5).filter(|&e| hold[e] == Hold::Within).collect();
-    let me = exact.len();
-    let mc = me + 2 * within.len();
-    // Bins with columns get a row each.
-    let mut bin_row = vec![usize::MAX; bins];
-    let mut nbr = 0;
-    for (b, _) in cols {
-        if bin_row[*b] == usize::MAX {
-            bin_row[*b] = nbr;
-            nbr += 1;
-        }
-    }
-    // Rows: the exact elements (zero cone), then 2 per element held within the tolerance
-    // (upper and lower bound), -y <= 0, bin sums - s <= 0, -s <= 0 (non-negative cone).
-    let m = mc + n + nbr + 1;
-    let nv = n + 1;
-    let mut colptr = Vec::with_capacity(nv + 1);
-    let mut rowval = Vec::with_capacity(n * (mc + 2) + nbr + 1);
-    let mut nzval = Vec::with_capacity(n * (mc + 2) + nbr + 1);
-    colptr.push(0);
-    for (j, (b, g)) in cols.iter().enumerate() {
-        for (k, &e) in exact.iter().enumerate() {
-            let v = wts[e] * g[e];
-            if v != 0.0 {
-                rowval.push(k);
-                nzval.push(v);
-            }
-        }
-        for (k, &e) in within.iter().enumerate() {
-            let v = wts[e] * g[e];
-            if v != 0.0 {
-                rowval.extend([me + 2 * k, me + 2 * k + 1]);
-                nzval.extend([v, -v]);
-            }
-        }
-        rowval.push(mc + j);
-        nzval.push(-1.0);
-        rowval.push(mc + n + bin_row[*b]);
-        nzval.push(1.0);
-        colptr.push(rowval.len());
-    }
-    for r in 0..nbr {
-        rowval.push(mc + n + r);
-        nzval.push(-1.0);
-    }
-    rowval.push(m - 1);
-    nzval.push(-1.0);
-    colptr.push(rowval.len());
-    let a_csc = CscMatrix::new(m, nv, colptr, rowval, nzval);
-    let p_csc = CscMatrix::new(nv, nv, vec![0; nv + 1], Vec::new(), Vec::new());
-    let mut q = vec![0.0; nv];
-    q[n] = 1.0;
-    let mut bvec = Vec::with_capacity(m);
-    for &e in &exact {
-        bvec.push(wts[e] * target[e]);
-    }
-    for &e in &within {
-        let wt = wts[e] * target[e];
-        bvec.extend([wt + tol_m, -wt + tol_m]);
-    }
-    bvec.resize(m, 0.0);
-    let cones = [ZeroConeT(me), NonnegativeConeT(m - me)];
-    let mut builder = DefaultSettingsBuilder::default();
-    builder.verbose(false).max_iter(200);
-    match accuracy {
-        // The KKT systems here are well conditioned (the variables are metres of drift per
-        // m²/kg): refinement only triples the time, and the paper case's A/m0 agrees to 1e-10.
-        None => builder.iterative_refinement_enable(false),
-        Some(tol) => builder
-            .tol_gap_abs(tol)
-            .tol_gap_rel(tol)
-            .tol_feas(tol)
-            .tol_ktratio(tol)
-            .max_iter(400),
-    };
-    let lp_settings = builder
-        .build()
-        .map_err(|e| RequirementError::LpSettings(Shared::new(e)))?;
-    let mut solver = DefaultSolver::new(&p_csc, &q, &a_csc, &bvec, &cones, lp_settings)
-        .map_err(|e| RequirementError::Setup(Shared::new(e)))?;
-    solver.solve();
-    match solver.solution.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => {
-            let x = &solver.solution.x;
-            let y = x[..n].iter().map(|v| v.max(0.0)).collect();
-            Ok(Some((x[n].max(0.0), y)))
-        }
-        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => Ok(None),
-        other => Err(RequirementError::Solver {
-            status: format!("{other:?}"),
-        }),
-    }
 }
 
 fn achieved(cols: &[Column], y: &[f64]) -> [f64; 5] {
@@ -809,6 +624,7 @@ pub fn dawn_dusk_formation(
 mod tests {
     use super::*;
     use crate::control::design::{DesignInput, design, inc_from_13b, raan_from_13a};
+    use crate::control::sizing::min_peak_clarabel;
     use crate::environment::body::{OBLIQUITY_J2000, OBLIQUITY_PAPER, SOLAR_PRESSURE};
     use crate::environment::sun::direction_from_longitude;
     use std::f64::consts::PI;

@@ -146,6 +146,19 @@ impl Tableau {
 /// Minimises `c . x` over x >= 0 with `a x (= or <=) b` row by row (`a` row-major, `kind.len()`
 /// rows of `c.len()` columns).
 pub(crate) fn solve(c: &[f64], a: &[f64], kind: &[Row], b: &[f64]) -> Outcome {
+    solve_with_duals(c, a, kind, b).0
+}
+
+/// [`solve`], and at an optimum the dual y of each row (`kind.len()` values; y = c_B B^-1 of
+/// the final basis, read off the reduced costs of the rows' slack or artificial columns, so
+/// that c_j - y . a_j >= 0 on every column): a certificate with which a column left out of
+/// the problem can be priced. None when a row was found redundant (its dual is not read).
+pub(crate) fn solve_with_duals(
+    c: &[f64],
+    a: &[f64],
+    kind: &[Row],
+    b: &[f64],
+) -> (Outcome, Option<Vec<f64>>) {
     let n = c.len();
     let m = kind.len();
     debug_assert_eq!(a.len(), m * n);
@@ -163,7 +176,7 @@ pub(crate) fn solve(c: &[f64], a: &[f64], kind: &[Row], b: &[f64]) -> Outcome {
                 Row::Le => b[i] >= 0.0,
             };
             if !ok {
-                return Outcome::Infeasible;
+                return (Outcome::Infeasible, None);
             }
             continue;
         }
@@ -185,6 +198,8 @@ pub(crate) fn solve(c: &[f64], a: &[f64], kind: &[Row], b: &[f64]) -> Outcome {
         dead: vec![false; mr],
     };
     let (mut slack, mut art) = (n, n + ns);
+    // Each row's column of the starting identity (its slack, or its artificial).
+    let mut identity = vec![0; mr];
     for (k, &(i, f, bi, kd)) in rows.iter().enumerate() {
         let row = &mut tab.t[k * width..(k + 1) * width];
         for (v, &x) in row[..n].iter_mut().zip(&a[i * n..(i + 1) * n]) {
@@ -195,12 +210,14 @@ pub(crate) fn solve(c: &[f64], a: &[f64], kind: &[Row], b: &[f64]) -> Outcome {
             row[slack] = f.signum();
             if f > 0.0 {
                 tab.basis[k] = slack;
+                identity[k] = slack;
             }
             slack += 1;
         }
         if kd == Row::Eq || f < 0.0 {
             row[art] = 1.0;
             tab.basis[k] = art;
+            identity[k] = art;
             art += 1;
         }
     }
@@ -218,11 +235,11 @@ pub(crate) fn solve(c: &[f64], a: &[f64], kind: &[Row], b: &[f64]) -> Outcome {
             }
         }
         if !tab.optimise(width - 1, max_iter) {
-            return Outcome::Failed;
+            return (Outcome::Failed, None);
         }
         let infeasibility = -tab.t[obj + width - 1];
         if infeasibility > 1e-9 * bmax {
-            return Outcome::Infeasible;
+            return (Outcome::Infeasible, None);
         }
         // Artificials left in the basis (at zero): pivot them out, or drop their rows.
         for k in 0..mr {
@@ -256,7 +273,7 @@ pub(crate) fn solve(c: &[f64], a: &[f64], kind: &[Row], b: &[f64]) -> Outcome {
         tab.t[obj + j] = d;
     }
     if !tab.optimise(n + ns, max_iter) {
-        return Outcome::Failed;
+        return (Outcome::Failed, None);
     }
     let mut x = vec![0.0; n];
     for k in 0..mr {
@@ -279,10 +296,19 @@ pub(crate) fn solve(c: &[f64], a: &[f64], kind: &[Row], b: &[f64]) -> Outcome {
             (Row::Le, false) => ax >= bi - tol,
         };
         if !ok {
-            return Outcome::Failed;
+            return (Outcome::Failed, None);
         }
     }
-    Outcome::Optimal(x)
+    let duals = (!tab.dead.contains(&true)).then(|| {
+        let mut y = vec![0.0; m];
+        for (k, &(i, f, _, _)) in rows.iter().enumerate() {
+            // y of the scaled row is minus the reduced cost of its identity column; the
+            // original row is the scaled one divided by f.
+            y[i] = -tab.t[obj + identity[k]] * f;
+        }
+        y
+    });
+    (Outcome::Optimal(x), duals)
 }
 
 #[cfg(test)]
@@ -300,6 +326,40 @@ mod tests {
         };
         for (got, want) in x.iter().zip([2.0, 0.0, 1.0]) {
             assert!((got - want).abs() < 1e-12, "{x:?}");
+        }
+    }
+
+    #[test]
+    fn the_duals_certify_the_optimum() {
+        // The same LP: its dual (Chvatal, ch. 5) is y = (-1, 0, -1) for this minimisation,
+        // and any y with c - y A >= 0 and y . b equal to the optimum proves it optimal
+        // (weak duality); both are checked, on the Le rows and on an equality with a negative
+        // right-hand side (a flipped row): min x1 + x2 s.t. x1 - x2 = -1, x1 + 2 x2 <= 4,
+        // optimum 1 at (0, 1), duals (-1, 0) by inspection (x2 = 1 + x1).
+        let a = [2.0, 3.0, 1.0, 4.0, 1.0, 2.0, 3.0, 4.0, 2.0];
+        let c = [-5.0, -4.0, -3.0];
+        let (Outcome::Optimal(_), Some(y)) =
+            solve_with_duals(&c, &a, &[Row::Le; 3], &[5.0, 11.0, 8.0])
+        else {
+            panic!()
+        };
+        for (got, want) in y.iter().zip([-1.0, 0.0, -1.0]) {
+            assert!((got - want).abs() < 1e-12, "{y:?}");
+        }
+        let (Outcome::Optimal(x), Some(y)) = solve_with_duals(
+            &[1.0, 1.0],
+            &[1.0, -1.0, 1.0, 2.0],
+            &[Row::Eq, Row::Le],
+            &[-1.0, 4.0],
+        ) else {
+            panic!()
+        };
+        assert!(x[0].abs() < 1e-12 && (x[1] - 1.0).abs() < 1e-12, "{x:?}");
+        let value = -y[0] + 4.0 * y[1];
+        assert!((value - 1.0).abs() < 1e-12, "{y:?}");
+        for (j, cj) in [1.0, 1.0].iter().enumerate() {
+            let d = cj - y[0] * [1.0, -1.0][j] - y[1] * [1.0, 2.0][j];
+            assert!(d > -1e-12, "{y:?}");
         }
     }
 

@@ -39,8 +39,8 @@ use std::f64::consts::TAU;
 
 use crate::control::maintain::osculating_u;
 use crate::control::planner::{
-    OrbitPath, Plan, PlanError, PlanLimit, PlannerSettings, SHORTFALL_M, SailLimits,
-    ShortfallCause, SunPath, plan_on, weights,
+    OrbitPath, Plan, PlanError, PlanLimit, PlanWarm, PlannerSettings, SHORTFALL_M, SailLimits,
+    ShortfallCause, SunPath, plan_on_warm, weights,
 };
 use crate::environment::body::{ASTRONOMICAL_UNIT, Body};
 use crate::environment::shadow::ShadowModel;
@@ -514,7 +514,8 @@ pub struct SlewedPlan {
 /// [`plan_on`] for a sail whose normal turns at most at `limit.rate`: plans, lays out the
 /// turns ([`profile`]), and corrects the target by the flown profile's exact change
 /// ([`change`]), up to [`PASSES`] plans, keeping the profile nearest the target. `body` and
-/// `mean` (the deputy's mean elements at the node) move the profile to osculating u.
+/// `mean` (the deputy's mean elements at the node) move the profile to osculating u; `warm`
+/// starts the plans' solvers ([`PlanWarm`]).
 ///
 /// # Errors
 /// As [`plan_on`]; [`PlanError::Profile`] if the profile is not one.
@@ -532,13 +533,14 @@ pub fn plan_slewed(
     target: &[f64; 5],
     settings: &PlannerSettings,
     limit: &SlewLimit,
+    warm: &mut PlanWarm,
 ) -> Result<SlewedPlan, PlanError> {
     let wts = weights(&orbit.mean);
     let s0 = sun.at(0.0);
     let mut goal = *target;
     let mut best: Option<(f64, Plan, Vec<SlewPiece>, [f64; 5])> = None;
     for _ in 0..PASSES {
-        let p = plan_on(
+        let p = plan_on_warm(
             body.mu,
             body.radius,
             orbit,
@@ -548,6 +550,7 @@ pub fn plan_slewed(
             sail,
             &goal,
             settings,
+            warm,
         )?;
         let (pieces, _) = profile(p.schedule.arcs(), sail.area_to_mass, &s0, limit);
         let exact = change(
@@ -645,7 +648,8 @@ pub fn osculating_profile(
 /// One revolution's plan for the closed loop: [`plan_on`] when `rate` is 0 (the normal jumps
 /// at the arc edges; `slewed` is left None), else [`plan_slewed`] at `rate` [rad/s] with the
 /// argument of latitude's mean rate `u_rate` [rad/s], starting from where the last flown
-/// profile `slewed` ended (replaced by this revolution's).
+/// profile `slewed` ended (replaced by this revolution's). `warm` carries the planner's solver
+/// state from one revolution to the next ([`PlanWarm`]).
 ///
 /// # Errors
 /// As [`plan_slewed`].
@@ -665,9 +669,10 @@ pub fn plan_revolution(
     sail: &SailLimits,
     target: &[f64; 5],
     settings: &PlannerSettings,
+    warm: &mut PlanWarm,
 ) -> Result<Plan, PlanError> {
     if rate <= 0.0 {
-        return plan_on(
+        return plan_on_warm(
             body.mu,
             body.radius,
             orbit,
@@ -677,6 +682,7 @@ pub fn plan_revolution(
             sail,
             target,
             settings,
+            warm,
         );
     }
     let s0 = sun.at(0.0);
@@ -690,7 +696,7 @@ pub fn plan_revolution(
         start,
     };
     let sp = plan_slewed(
-        body, orbit, sun, pressure, shadow, sail, target, settings, &limit,
+        body, orbit, sun, pressure, shadow, sail, target, settings, &limit, warm,
     )?;
     *slewed = Some(sp.schedule);
     Ok(sp.plan)

@@ -204,8 +204,18 @@ pub fn gauss_legendre<const N: usize>() -> ([f64; N], [f64; N]) {
 /// The integrand of the first-order average: eq. (1) with gamma = 1, frozen elements
 /// (Omega, i, p, q, k) at argument of latitude u, for OSC acceleration f = (F1, F2, F3).
 pub fn gauss_rates_first_order(mu: f64, el: &OrbitElements, u: f64, f: &Vector3<f64>) -> [f64; 5] {
-    let (su, cu) = u.sin_cos();
-    let (si, ci) = el.inc.sin_cos();
+    gauss_rates_first_order_trig(mu, el, u.sin_cos(), el.inc.sin_cos(), f)
+}
+
+/// [`gauss_rates_first_order`] with (sin u, cos u) and (sin i, cos i) given, for callers that
+/// evaluate many forces at one point (the same numbers, bit for bit).
+pub fn gauss_rates_first_order_trig(
+    mu: f64,
+    el: &OrbitElements,
+    (su, cu): (f64, f64),
+    (si, ci): (f64, f64),
+    f: &Vector3<f64>,
+) -> [f64; 5] {
     let cot = ci / si;
     let r = el.p / (1.0 + el.q * cu + el.k * su);
     let r2_mu = r * r / mu;
