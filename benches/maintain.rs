@@ -4,9 +4,14 @@
 //! formation under the closed loop (about 14 plans and the propagation).
 //!
 //! Run with `cargo bench -p sailform-core --bench maintain` (or `cargo bench` from the root).
+//!
+//! First it prints the closed loop's cost against the propagation alone, as `sailform
+//! maintain` reports them (each run's `wall_time_s`, the chief shared): the dawn-dusk SSO of
+//! `scenarios/maintain-sso.toml` with a 7 m²/kg reflective sail against no sail, over
+//! three days (the year's target is a ratio of at most 10).
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use sailform_core::formation::{Strategy, simulate};
+use sailform_core::formation::{Strategy, simulate, simulate_runs};
 use sailform_core::io::maps::requirement_for_scenario;
 use sailform_core::maintain::{MaintainSettings, j2_mean_drift};
 use sailform_core::mean::{MeanRates, osculating_to_mean};
@@ -107,5 +112,48 @@ fn bench_plan(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_plan);
+/// The reflective closed loop's wall time over the no-sail run's in one `simulate_runs` (as
+/// `sailform maintain` reports them), on `days` days of the SSO scenario at 7 m²/kg; the
+/// median of three.
+fn loop_ratio(days: f64) -> (f64, f64, f64) {
+    let text = include_str!("../scenarios/maintain-sso.toml")
+        .replacen("area_to_mass = 8.0", "area_to_mass = 7.0", 1)
+        .replacen("duration_days = 365", &format!("duration_days = {days}"), 1)
+        .replacen(
+            "strategies = [\"no_sail\", \"kept\", \"retargeted\", \"maintain\"]",
+            "strategies = [\"no_sail\", \"maintain\"]",
+            1,
+        )
+        .replacen(
+            "sails = [\"black\", \"reflective\"]",
+            "sails = [\"reflective\"]",
+            1,
+        );
+    let r = Scenario::from_toml_str(&text).unwrap().resolve().unwrap();
+    // The file's text as this edits it: no sail, and the 7 m²/kg reflective loop.
+    assert_eq!(r.runs.len(), 2);
+    assert_eq!(r.runs[1].sail.area_to_mass, Some(7.0));
+    let mut times: Vec<(f64, f64)> = (0..3)
+        .map(|_| {
+            let runs = simulate_runs(&r.formation, &r.runs, false, &mut |_| true).unwrap();
+            (runs[0].wall_time, runs[1].wall_time)
+        })
+        .collect();
+    times.sort_by(|a, b| (a.1 / a.0).total_cmp(&(b.1 / b.0)));
+    let (plain, closed) = times[1];
+    (plain, closed, closed / plain)
+}
+
+fn print_ratio(_: &mut Criterion) {
+    let days = 3.0;
+    let (plain, closed, ratio) = loop_ratio(days);
+    println!(
+        "closed loop / no sail, SSO 7 m^2/kg reflective, {days} days: {ratio:.1} \
+         ({:.1} ms vs {:.2} ms; the year's target: <= 10)",
+        1e3 * closed,
+        1e3 * plain
+    );
+}
+
+criterion_group!(benches, print_ratio, bench_plan);
 criterion_main!(benches);
