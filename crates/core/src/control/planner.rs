@@ -1190,6 +1190,8 @@ impl Corrected<'_> {
         // the first from `first`.
         let mut warm: Option<[f64; 5]> = *first;
         let mut cur_cols = used_cols.to_vec();
+        // The exact change of every arc integrated so far.
+        let mut done: Vec<(Arc, [f64; 5])> = Vec::new();
         loop {
             let (xu, status) = solve_polished(
                 &cur_cols,
@@ -1217,19 +1219,28 @@ impl Corrected<'_> {
             let (arcs, duty, eff) = build_arcs(cols, &x, lit_parts, cands, sail);
             let mut exact = [0.0; 5];
             for a in &arcs {
-                let g = arc_sensitivity_on(
-                    mu,
-                    orbit,
-                    sun,
-                    pressure,
-                    &SailLimits {
-                        area_to_mass: a.area_to_mass,
-                        ..*sail
-                    },
-                    &a.attitude,
-                    a.u_start,
-                    a.u_end,
-                );
+                // An arc the passes fly unchanged (a full bin's, between shadow edges or bin
+                // edges) is integrated once: the same arc, the same numbers.
+                let g = match done.iter().find(|(b, _)| b == a) {
+                    Some((_, g)) => *g,
+                    None => {
+                        let g = arc_sensitivity_on(
+                            mu,
+                            orbit,
+                            sun,
+                            pressure,
+                            &SailLimits {
+                                area_to_mass: a.area_to_mass,
+                                ..*sail
+                            },
+                            &a.attitude,
+                            a.u_start,
+                            a.u_end,
+                        );
+                        done.push((*a, g));
+                        g
+                    }
+                };
                 for e in 0..5 {
                     exact[e] += g[e];
                 }

@@ -390,3 +390,78 @@ pub(crate) fn smallest_sail_on(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Column generation from a warm set against the whole LP by Clarabel's interior-point
+    /// method, tolerances at 1e-11 (an independent solver), on deterministic pseudo-random
+    /// columns (8 bins of 40 normals) and targets that some profile of a known size meets;
+    /// the warm set is updated to the optimum's columns, and a second call from it agrees.
+    #[test]
+    fn column_generation_matches_the_whole_lp() {
+        let (bins, cands) = (8, 40);
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let cols: Vec<(usize, usize, [f64; 5])> = (0..bins)
+            .flat_map(|b| (0..cands).map(move |c| (b, c)))
+            .map(|(b, c)| (b, c, std::array::from_fn(|_| rnd())))
+            .collect();
+        let wts = [1.0, 2.0, 0.5, 1.5, 1.0];
+        let area_to_mass = 7.0;
+        for k in 0..4 {
+            // A profile of fractions 0.1 on a few normals of each bin, at this sail.
+            let mut target = [0.0; 5];
+            for (j, (_, c, g)) in cols.iter().enumerate() {
+                if (c + k) % 13 == 0 && j % 3 != 0 {
+                    for e in 0..5 {
+                        target[e] += 0.1 * g[e];
+                    }
+                }
+            }
+            let unit: Vec<Column> = cols
+                .iter()
+                .map(|(b, _, g)| (*b, g.map(|v| v / area_to_mass)))
+                .collect();
+            let (want, _) = min_peak_clarabel(
+                &unit,
+                bins,
+                &wts,
+                &target,
+                &[Hold::Within; 5],
+                0.01,
+                Some(1e-11),
+            )
+            .unwrap()
+            .unwrap();
+            let mut warm = vec![(0, 3), (2, 5), (7, 39)];
+            let got = smallest_sail_on(&cols, area_to_mass, bins, &wts, &target, 0.01, &mut warm)
+                .unwrap()
+                .unwrap();
+            assert!((got - want).abs() <= 1e-7 * want, "{got} vs {want}");
+            assert!(!warm.is_empty() && warm.windows(2).all(|w| w[0] < w[1]));
+            let again = smallest_sail_on(&cols, area_to_mass, bins, &wts, &target, 0.01, &mut warm)
+                .unwrap()
+                .unwrap();
+            assert!((again - want).abs() <= 1e-7 * want, "{again} vs {want}");
+            let cold = smallest_sail_on(
+                &cols,
+                area_to_mass,
+                bins,
+                &wts,
+                &target,
+                0.01,
+                &mut Vec::new(),
+            )
+            .unwrap()
+            .unwrap();
+            assert!((cold - want).abs() <= 1e-7 * want, "{cold} vs {want}");
+        }
+    }
+}
