@@ -51,7 +51,9 @@ use crate::forces::attitude::{Arc, ArcSchedule, Attitude, ScheduleError, sun_con
 use crate::forces::sail_acceleration;
 use crate::orbit::elements::OrbitElements;
 use crate::orbit::frames::osc_matrix;
-use crate::theory::averaged::{SunGeometry, gauss_legendre, gauss_rates_first_order_trig};
+use crate::theory::averaged::{
+    SunGeometry, along_track_kernel_trig, gauss_legendre, gauss_rates_first_order_trig,
+};
 
 /// The Sun direction over the planned revolution: from `start` at u = 0 to `end` at u = 2 pi,
 /// interpolated linearly and normalised (the Sun moves about 0.07 deg per revolution, which
@@ -595,6 +597,11 @@ pub struct OrbitPath<'a> {
     pub raan_rate: f64,
     /// The body for the mean-to-osculating map; None keeps the frozen mean orbit.
     pub body: Option<&'a crate::environment::body::Body>,
+    /// Weight w of the sail's along-track displacement within the planned revolution in the
+    /// change of a the planner sees: its a row is da - w D / (3 pi), D the displacement by
+    /// the next node ([`crate::theory::averaged::along_track_kernel`]), so that w = 1 counts
+    /// D as one revolution of the drift a change of a gives. 0: the averaged model's da.
+    pub along_track_weight: f64,
 }
 
 impl OrbitPath<'_> {
@@ -604,6 +611,7 @@ impl OrbitPath<'_> {
             mean: *el,
             raan_rate,
             body: None,
+            along_track_weight: 0.0,
         }
     }
 
@@ -710,6 +718,7 @@ fn node_rates(
 
 fn nodes_sensitivity(
     mu: f64,
+    along_track_weight: f64,
     nodes: &ArcNodes,
     pressure: f64,
     sail: &SailLimits,
@@ -723,7 +732,11 @@ fn nodes_sensitivity(
         let el_u = &node.el;
         let e2 = el_u.q * el_u.q + el_u.k * el_u.k;
         let a = el_u.p / (1.0 - e2);
-        let da = (r[2] + 2.0 * a * (el_u.q * r[3] + el_u.k * r[4])) / (1.0 - e2);
+        let mut da = (r[2] + 2.0 * a * (el_u.q * r[3] + el_u.k * r[4])) / (1.0 - e2);
+        if along_track_weight != 0.0 {
+            da -= along_track_weight * along_track_kernel_trig(el_u.p, el_u.u, node.su_cu, &r)
+                / (3.0 * PI);
+        }
         for (c, v) in [r[0], r[1], da, r[3], r[4]].into_iter().enumerate() {
             acc[c] += node.hw * v;
         }
@@ -749,7 +762,14 @@ pub fn arc_sensitivity_on(
     u1: f64,
     u2: f64,
 ) -> [f64; 5] {
-    nodes_sensitivity(mu, &arc_nodes(orbit, sun, u1, u2), pressure, sail, attitude)
+    nodes_sensitivity(
+        mu,
+        orbit.along_track_weight,
+        &arc_nodes(orbit, sun, u1, u2),
+        pressure,
+        sail,
+        attitude,
+    )
 }
 
 /// Plans one revolution for the deputy with elements `el` (its own u representation; the node
@@ -1348,7 +1368,7 @@ pub(crate) fn columns(
         lit_total += l2 - l1;
         let nodes = arc_nodes(orbit, sun, l1, l2);
         for (c, att) in cands.iter().enumerate() {
-            let g = nodes_sensitivity(mu, &nodes, pressure, sail, att);
+            let g = nodes_sensitivity(mu, orbit.along_track_weight, &nodes, pressure, sail, att);
             if g.iter().any(|x| x.abs() > 0.0) {
                 cols.push((b, c, g));
             }
