@@ -22,6 +22,7 @@ fn a_turn_lasts_its_angle_over_the_rate() {
         rate: 0.05f64.to_radians(),
         u_rate: TAU / 6300.0,
         start: None,
+        pulse: None,
     };
     let arcs = [Arc {
         u_start: 1.0,

@@ -35,7 +35,7 @@
 //! `achieved`, so the loop's observer predicts with the turns' force included.
 
 use nalgebra::{Matrix3, Vector3};
-use std::f64::consts::TAU;
+use std::f64::consts::{PI, TAU};
 
 use crate::control::maintain::osculating_u;
 use crate::control::planner::{
@@ -72,6 +72,8 @@ pub struct SlewLimit {
     /// The normal (ECI) at the start of the revolution, where the last one ended (None: the
     /// sail starts at the attitude the profile wants at u = 0).
     pub start: Option<Vector3<f64>>,
+    /// The last revolution's pulse, if it flew one: the first guess of this one's.
+    pub pulse: Option<Pulse>,
 }
 
 impl SlewLimit {
@@ -509,6 +511,8 @@ pub struct SlewedPlan {
     pub schedule: SlewedSchedule,
     /// The profile's pieces in the planner's mean u.
     pub mean_pieces: Vec<SlewPiece>,
+    /// The pulse flown, when the pulse met the target better than the plan's own arcs.
+    pub pulse: Option<Pulse>,
 }
 
 /// [`plan_on`] for a sail whose normal turns at most at `limit.rate`: plans, lays out the
@@ -572,7 +576,48 @@ pub fn plan_slewed(
             goal[e] += STEP * (target[e] - exact[e]);
         }
     }
-    let (miss, mut plan, pieces, exact) = best.expect("at least one pass");
+    let (mut miss, mut plan, mut pieces, mut exact) = best.expect("at least one pass");
+    // The pulse, fitted on the flown change itself.
+    let fit = PulseFit {
+        body,
+        orbit,
+        sun,
+        pressure,
+        shadow,
+        sail,
+        max_tilt: if sail.reflectivity > 0.0 {
+            settings.max_tilt
+        } else {
+            0.0
+        },
+        limit,
+        target,
+        wts,
+    };
+    let (pulse, pp, pe) = fit_pulse(&fit, limit.pulse);
+    let pm = norm2(&fit.residual(&pe)).sqrt();
+    let mut flown_pulse = None;
+    if pm < miss {
+        flown_pulse = Some(pulse);
+        let (_, arcs) = pulse_pieces(&pulse, sail.area_to_mass, &s0, fit.max_tilt, limit);
+        plan.schedule = crate::forces::attitude::ArcSchedule::new(arcs).unwrap_or_default();
+        (miss, pieces, exact) = (pm, pp, pe);
+        let id = Matrix3::identity();
+        plan.slew = pieces.iter().map(|q| q.turn_angle(&s0)).sum();
+        let (mut duty, mut eff) = (0.0, 0.0);
+        for q in &pieces {
+            let c = q
+                .normal_at(0.5 * (q.u_start + q.u_end), &s0, &id)
+                .dot(&s0)
+                .abs();
+            if c > 1e-9 {
+                duty += (q.u_end - q.u_start) / TAU;
+                eff += (q.u_end - q.u_start) / TAU * q.area_to_mass * c;
+            }
+        }
+        plan.duty = duty;
+        plan.mean_effective_area_to_mass = eff;
+    }
     plan.target = *target;
     plan.achieved = exact;
     plan.residual_m = std::array::from_fn(|e| wts[e] * (exact[e] - target[e]));
@@ -600,8 +645,351 @@ pub fn plan_slewed(
         plan,
         schedule,
         mean_pieces: pieces,
+        pulse: flown_pulse,
     })
 }
+
+/// The pulse: the sail's normal on one great circle through the Sun direction, N(theta) =
+/// cos(theta) S + sin(theta) e(psi) with e(psi) = cos(psi) e1 + sin(psi) e2 the cone frame's
+/// azimuth psi, edge-on (theta = -pi/2, the same line as +pi/2) outside the pulse; over the
+/// pulse it turns to the signed tilt theta1, holds it over [uc - w1, uc), turns to theta2,
+/// holds it over [uc, uc + w2) and turns on to edge-on on the far side, so that the
+/// revolution ends where the next one starts without a turn. Its six numbers:
+/// (uc [rad of u], w1, w2 [rad of u], theta1, theta2 [rad], psi [rad]).
+pub type Pulse = [f64; 6];
+
+/// The pulse's pieces over one revolution (mean u from the node [rad]) for the sail's
+/// area-to-mass ratio `area_to_mass` [m²/kg], Sun direction `s`, tilts clamped to
+/// `max_tilt` [rad], and slew limit `limit`: the cycle (turn in from edge-on, hold, turn,
+/// hold, turn out to edge-on, edge-on until the next turn in) laid out in u, cut at the node,
+/// and, when the last revolution ended elsewhere, begun with a turn from there to the point of
+/// the cycle it reaches at the rate limit. Returns the pieces and the holds as arcs.
+fn pulse_pieces(
+    p: &Pulse,
+    area_to_mass: f64,
+    s: &Vector3<f64>,
+    max_tilt: f64,
+    limit: &SlewLimit,
+) -> (Vec<SlewPiece>, Vec<Arc>) {
+    let [uc, w1, w2, th1, th2, psi] = *p;
+    let (e1, e2) = sun_cone_frame(s);
+    let e = e1 * psi.cos() + e2 * psi.sin();
+    let nrm = |th: f64| s * th.cos() + e * th.sin();
+    let th1 = th1.clamp(-max_tilt, max_tilt);
+    let th2 = th2.clamp(-max_tilt, max_tilt);
+    let half = 0.5 * PI;
+    let omega_u = RATE_MARGIN * limit.rate / limit.u_rate;
+    let (l_in, l_mid, l_out) = (
+        (th1 + half) / omega_u,
+        (th2 - th1).abs() / omega_u,
+        (half - th2) / omega_u,
+    );
+    let room = (TAU - 1e-3 - l_in - l_mid - l_out).max(2e-4);
+    let mut w1 = w1.clamp(1e-4, room);
+    let mut w2 = w2.clamp(1e-4, room);
+    if w1 + w2 > room {
+        let k = room / (w1 + w2);
+        w1 *= k;
+        w2 *= k;
+    }
+    // The cycle, unwrapped from the start of the turn in: (start, end, from angle, to angle).
+    let c0 = uc - 0.5 * l_mid - w1 - l_in;
+    let mut parts: Vec<(f64, f64, f64, f64)> = Vec::with_capacity(6);
+    let mut u = c0;
+    for (len, a, b) in [
+        (l_in, -half, th1),
+        (w1, th1, th1),
+        (l_mid, th1, th2),
+        (w2, th2, th2),
+        (l_out, th2, half),
+    ] {
+        parts.push((u, u + len, a, b));
+        u += len;
+    }
+    parts.push((u, c0 + TAU, half, half));
+    // Shift so that the node falls inside: every part in [c0', c0' + 2 pi) with c0' <= 0.
+    let shift = (-c0 / TAU).floor() * TAU + TAU;
+    let shift = if c0 + shift > 0.0 { shift - TAU } else { shift };
+    let cyc: Vec<(f64, f64, f64, f64)> = parts
+        .iter()
+        .map(|&(a, b, x, y)| (a + shift, b + shift, x, y))
+        .collect();
+    // The cycle's angle at u in [0, 2 pi].
+    let angle_at = |u: f64| {
+        let w = if u < cyc[0].0 { u + TAU } else { u };
+        let w = if w >= cyc[0].0 + TAU { w - TAU } else { w };
+        for &(a, b, x, y) in &cyc {
+            if w >= a && w <= b {
+                return if b > a {
+                    x + (y - x) * (w - a) / (b - a)
+                } else {
+                    y
+                };
+            }
+        }
+        half
+    };
+    // The cycle's pieces over [u0, 2 pi) in order, wrapped into the revolution.
+    let mut pieces: Vec<SlewPiece> = Vec::new();
+    let push = |pieces: &mut Vec<SlewPiece>, a: f64, b: f64, x: f64, y: f64| {
+        if b - a <= 1e-12 {
+            return;
+        }
+        let (na, nb) = (nrm(x), nrm(y));
+        if (x - y).abs() < 1e-15 {
+            pieces.push(SlewPiece::hold(
+                a,
+                b,
+                area_to_mass,
+                Pointing::of_normal(&na, s),
+            ));
+        } else {
+            pieces.push(SlewPiece {
+                u_start: a,
+                u_end: b,
+                area_to_mass,
+                from: Pointing::of_normal(&na, s),
+                to: Pointing::of_normal(&nb, s),
+                f_start: 0.0,
+                f_end: 1.0,
+            });
+        }
+    };
+    // The transition from where the last revolution ended.
+    let mut u0 = 0.0;
+    if let Some(n0) = limit.start {
+        let mut t = 0.0;
+        for _ in 0..6 {
+            let ang = line_angle(&n0, &nrm(angle_at(t)));
+            t = limit.turn_length(ang).min(TAU - 1e-3);
+        }
+        let goal = nrm(angle_at(t));
+        if t > 1e-9 {
+            let goal = if n0.dot(&goal) < 0.0 { -goal } else { goal };
+            push_turn(
+                &mut pieces,
+                0.0,
+                t,
+                area_to_mass,
+                Pointing::of_normal(&n0, s),
+                Pointing::of_normal(&goal, s),
+                1.0,
+                s,
+            );
+            u0 = t;
+        }
+    }
+    // Pieces of the cycle over [u0, 2 pi): the cycle runs over [c, c + 2 pi) with c <= 0,
+    // so the revolution sees its parts past 0, then those shifted by 2 pi.
+    let mut segs: Vec<(f64, f64, f64, f64)> = Vec::new();
+    for &(a, b, x, y) in &cyc {
+        for off in [0.0, TAU] {
+            let (a, b) = (a + off, b + off);
+            let (lo, hi) = (a.max(u0), b.min(TAU));
+            if hi > lo + 1e-12 {
+                let at = |w: f64| {
+                    if b > a {
+                        x + (y - x) * (w - a) / (b - a)
+                    } else {
+                        y
+                    }
+                };
+                segs.push((lo, hi, at(lo), at(hi)));
+            }
+        }
+    }
+    segs.sort_by(|p, q| p.0.total_cmp(&q.0));
+    for (a, b, x, y) in segs {
+        push(&mut pieces, a, b, x, y);
+    }
+    // Line the pieces up exactly (the transition's end is the cycle's point there).
+    for k in 1..pieces.len() {
+        pieces[k].u_start = pieces[k - 1].u_end;
+    }
+    if let Some(last) = pieces.last_mut() {
+        last.u_end = TAU;
+    }
+    let holds = [
+        (w1, th1, uc - 0.5 * l_mid - w1),
+        (w2, th2, uc + 0.5 * l_mid),
+    ]
+    .into_iter()
+    .map(|(w, th, a)| {
+        let a = a.rem_euclid(TAU);
+        Arc {
+            u_start: a,
+            u_end: a + w,
+            area_to_mass,
+            attitude: Attitude::SunCone {
+                cos_beta: th.abs().cos(),
+                azimuth: if th >= 0.0 { psi } else { psi + PI },
+            },
+        }
+    })
+    .collect();
+    (pieces, holds)
+}
+
+/// The revolution's problem for [`fit_pulse`]: the physics of [`change`] and the target.
+struct PulseFit<'a> {
+    body: &'a Body,
+    orbit: &'a OrbitPath<'a>,
+    sun: &'a SunPath,
+    pressure: f64,
+    shadow: ShadowModel,
+    sail: &'a SailLimits,
+    max_tilt: f64,
+    limit: &'a SlewLimit,
+    target: &'a [f64; 5],
+    wts: [f64; 5],
+}
+
+impl PulseFit<'_> {
+    /// The flown pieces of pulse `p` and their exact change.
+    fn fly(&self, p: &Pulse) -> (Vec<SlewPiece>, [f64; 5]) {
+        let s0 = self.sun.at(0.0);
+        let (pieces, _) = pulse_pieces(p, self.sail.area_to_mass, &s0, self.max_tilt, self.limit);
+        let exact = change(
+            self.body.mu,
+            self.body.radius,
+            self.orbit,
+            self.sun,
+            self.pressure,
+            self.shadow,
+            self.sail.reflectivity,
+            &pieces,
+        );
+        (pieces, exact)
+    }
+
+    /// The weighted residual [m] of an exact change.
+    fn residual(&self, exact: &[f64; 5]) -> [f64; 5] {
+        std::array::from_fn(|e| self.wts[e] * (exact[e] - self.target[e]))
+    }
+}
+
+fn norm2(r: &[f64; 5]) -> f64 {
+    r.iter().map(|x| x * x).sum()
+}
+
+/// The pulse whose flown change, turns included, is nearest the target (weighted least
+/// squares, Levenberg-Marquardt on forward-difference derivatives of [`change`]; Nocedal &
+/// Wright, *Numerical Optimization*, sec. 10.3), from the best of a scan of pulse centres
+/// and `guess` (the last revolution's pulse), with its pieces and exact change.
+fn fit_pulse(fit: &PulseFit, guess: Option<Pulse>) -> (Pulse, Vec<SlewPiece>, [f64; 5]) {
+    let s0 = fit.sun.at(0.0);
+    let (e1, e2) = sun_cone_frame(&s0);
+    let mt = fit.max_tilt;
+    // The search runs on z = (uc, x1, x2, y1, y2, psi) with w = x² and theta = max_tilt
+    // sin(y): no bounds.
+    let to_pulse = |z: &Pulse| -> Pulse {
+        [
+            z[0],
+            z[1] * z[1],
+            z[2] * z[2],
+            mt * z[3].sin(),
+            mt * z[4].sin(),
+            z[5],
+        ]
+    };
+    let of_pulse = |p: &Pulse| -> Pulse {
+        let y = |th: f64| {
+            if mt > 0.0 {
+                (th / mt).clamp(-1.0, 1.0).asin()
+            } else {
+                0.0
+            }
+        };
+        [
+            p[0],
+            p[1].max(0.0).sqrt(),
+            p[2].max(0.0).sqrt(),
+            y(p[3]),
+            y(p[4]),
+            p[5],
+        ]
+    };
+    // Starting pulses: centred every 45 deg, holds facing the Sun of two widths, the turns'
+    // axis along the velocity at the centre (the turns' in-plane pushes, opposite and half a
+    // revolution apart, then cancel in a, q and k to first order); and the last
+    // revolution's pulse.
+    let mut starts: Vec<Pulse> = Vec::with_capacity(17);
+    for k in 0..8 {
+        let uc = k as f64 * PI / 4.0;
+        let st = fit.orbit.at(uc).to_state(fit.body.mu);
+        let v = Vector3::new(st[3], st[4], st[5]).normalize();
+        let psi = v.dot(&e2).atan2(v.dot(&e1));
+        for w in [0.3, 0.65] {
+            starts.push([uc, w, w, 0.0, 0.0, psi]);
+        }
+    }
+    starts.extend(guess);
+    let mut best: Option<(f64, Pulse, Vec<SlewPiece>, [f64; 5])> = None;
+    for p in starts {
+        let (pieces, exact) = fit.fly(&p);
+        let c = norm2(&fit.residual(&exact));
+        if best.as_ref().is_none_or(|b| c < b.0) {
+            best = Some((c, of_pulse(&p), pieces, exact));
+        }
+    }
+    let (mut cost, mut z, mut pieces, mut exact) = best.expect("starts");
+    let mut lambda = 1e-3;
+    let h = 1e-5;
+    for _ in 0..LM_ITERATIONS {
+        if cost < LM_TOL_M * LM_TOL_M {
+            break;
+        }
+        let r = fit.residual(&exact);
+        let mut jac = nalgebra::SMatrix::<f64, 5, 6>::zeros();
+        for j in 0..6 {
+            let mut q = z;
+            q[j] += h;
+            let (_, ex) = fit.fly(&to_pulse(&q));
+            let rq = fit.residual(&ex);
+            for e in 0..5 {
+                jac[(e, j)] = (rq[e] - r[e]) / h;
+            }
+        }
+        let rv = nalgebra::SVector::<f64, 5>::from(r);
+        let jtj = jac.transpose() * jac;
+        let g = jac.transpose() * rv;
+        let scale = (0..6).map(|d| jtj[(d, d)]).fold(0.0, f64::max).max(1e-12);
+        let mut improved = false;
+        for _ in 0..8 {
+            let mut a = jtj;
+            for d in 0..6 {
+                a[(d, d)] += lambda * (jtj[(d, d)] + 1e-6 * scale);
+            }
+            let Some(delta) = a.cholesky().map(|c| c.solve(&(-g))) else {
+                lambda *= 10.0;
+                continue;
+            };
+            let mut q = z;
+            for j in 0..6 {
+                q[j] += delta[j].clamp(-0.5, 0.5);
+            }
+            let (pq, ex) = fit.fly(&to_pulse(&q));
+            let cq = norm2(&fit.residual(&ex));
+            if cq < cost {
+                (cost, z, pieces, exact) = (cq, q, pq, ex);
+                lambda = (lambda / 5.0).max(1e-9);
+                improved = true;
+                break;
+            }
+            lambda *= 5.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    (to_pulse(&z), pieces, exact)
+}
+
+/// Most Levenberg-Marquardt iterations of [`fit_pulse`].
+const LM_ITERATIONS: usize = 30;
+
+/// The weighted miss [m] at which [`fit_pulse`] stops.
+const LM_TOL_M: f64 = 1e-3;
 
 /// The pieces (mean u from the mean node) moved to the osculating u the integration switches
 /// on ([`osculating_u`]), the first starting at 0 and the last ending at 2 pi.
@@ -688,11 +1076,15 @@ pub fn plan_revolution(
         rate,
         u_rate,
         start,
+        pulse: slewed.as_ref().and_then(SlewedSchedule::pulse),
     };
     let sp = plan_slewed(
         body, orbit, sun, pressure, shadow, sail, target, settings, &limit,
     )?;
-    *slewed = Some(sp.schedule);
+    *slewed = Some(match sp.pulse {
+        Some(p) => sp.schedule.with_pulse(p),
+        None => sp.schedule,
+    });
     Ok(sp.plan)
 }
 
@@ -752,6 +1144,7 @@ mod tests {
             rate: 0.05f64.to_radians(),
             u_rate: TAU / 6300.0,
             start: None,
+            pulse: None,
         };
         let cases: Vec<Vec<Arc>> = vec![
             vec![arc(0.0, PI, cone(1.0, 0.0))],
@@ -791,6 +1184,4 @@ mod tests {
             check(&p2, &s, &next);
         }
     }
-
-    use std::f64::consts::PI;
 }

@@ -487,6 +487,10 @@ impl SlewPiece {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 pub struct SlewedSchedule {
     pieces: Vec<SlewPiece>,
+    /// The six numbers of the closed loop's pulse the profile was laid out from
+    /// (`control::slew::Pulse`), the next revolution's first guess; None for any other.
+    #[serde(skip)]
+    pulse: Option<[f64; 6]>,
 }
 
 impl SlewedSchedule {
@@ -540,7 +544,23 @@ impl SlewedSchedule {
                 requirement: "the last piece must end at 2 pi",
             });
         }
-        Ok(SlewedSchedule { pieces })
+        Ok(SlewedSchedule {
+            pieces,
+            pulse: None,
+        })
+    }
+
+    /// The profile with the pulse `pulse` it was laid out from.
+    pub fn with_pulse(self, pulse: [f64; 6]) -> Self {
+        SlewedSchedule {
+            pulse: Some(pulse),
+            ..self
+        }
+    }
+
+    /// The pulse the profile was laid out from, if any.
+    pub fn pulse(&self) -> Option<[f64; 6]> {
+        self.pulse
     }
 
     /// The pieces, in order of u.
