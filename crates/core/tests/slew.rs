@@ -23,6 +23,7 @@ fn a_turn_lasts_its_angle_over_the_rate() {
         u_rate: TAU / 6300.0,
         start: None,
         pulse: None,
+        lag: 0.0,
     };
     let arcs = [Arc {
         u_start: 1.0,

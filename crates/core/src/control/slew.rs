@@ -74,6 +74,9 @@ pub struct SlewLimit {
     pub start: Option<Vector3<f64>>,
     /// The last revolution's pulse, if it flew one: the first guess of this one's.
     pub pulse: Option<Pulse>,
+    /// The along-track lag [m] of the last revolution's profile ([`change_and_lag`]; 0 for
+    /// none).
+    pub lag: f64,
 }
 
 impl SlewLimit {
@@ -418,7 +421,8 @@ fn push_turn(
     pieces.push(piece(u0, u1, 0.0, f_end));
 }
 
-/// The first-order change of the mean (Omega, i, a, q, k) over one revolution from the sail
+/// [`change_and_lag`]'s change alone: the first-order change of the mean (Omega, i, a, q, k)
+/// over one revolution from the sail
 /// flying `pieces` (mean u) along `orbit`, with the Sun along `sun`, pressure `pressure`
 /// [N/m²], reflectivity `reflectivity`, and no force where `shadow` says the deputy is dark
 /// (half-lit or more counts as lit; the shadow edges are located by bisection). Each piece
@@ -437,6 +441,40 @@ pub fn change(
     reflectivity: f64,
     pieces: &[SlewPiece],
 ) -> [f64; 5] {
+    change_and_lag(
+        mu,
+        body_radius,
+        orbit,
+        sun,
+        pressure,
+        shadow,
+        reflectivity,
+        pieces,
+    )
+    .0
+}
+
+/// The first-order change of the mean (Omega, i, a, q, k) over one revolution from the sail
+/// flying `pieces`, as [`change`], and the along-track lag [m] the profile's path gives at
+/// the next node beyond what a uniform change over the revolution would: with x(u) the
+/// change of (p, q, k) so far, the time to the next node moves by int (r²/h) (1.5 x_p / p -
+/// 2 cos(u) x_q - 2 sin(u) x_k) du (circular orbit), times the speed, less the part of the
+/// net change spread uniformly (1.5 pi Delta p and 2 p Delta k). Turns that push in the
+/// plane and then push back leave the net change small but the lag large.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the physics of one revolution: orbit, Sun, pressure, shadow, sail and profile"
+)]
+pub fn change_and_lag(
+    mu: f64,
+    body_radius: f64,
+    orbit: &OrbitPath,
+    sun: &SunPath,
+    pressure: f64,
+    shadow: ShadowModel,
+    reflectivity: f64,
+    pieces: &[SlewPiece],
+) -> ([f64; 5], f64) {
     let lit = |u: f64| {
         if shadow == ShadowModel::None {
             return true;
@@ -447,6 +485,7 @@ pub fn change(
     };
     let (x, w) = gauss_legendre::<8>();
     let mut acc = [0.0; 5];
+    let mut lag = 0.0;
     for p in pieces.iter().filter(|p| p.area_to_mass > 0.0) {
         if !p.is_turn()
             && matches!(p.to.attitude, Attitude::SunCone { cos_beta, .. } if cos_beta == 0.0)
@@ -493,11 +532,27 @@ pub fn change(
                     for (c, v) in [r[0], r[1], da, r[3], r[4]].into_iter().enumerate() {
                         acc[c] += hw * v;
                     }
+                    // The lag's weights G(u) = int from u to 2 pi of the sensitivity of
+                    // v dt/du to p, q and k (circular orbit): 1.5 (2 pi - u), 2 p sin(u),
+                    // 2 p (1 - cos(u)).
+                    lag += hw
+                        * (1.5 * (TAU - u) * r[2]
+                            + 2.0 * el.p * (u.sin() * r[3] + (1.0 - u.cos()) * r[4]));
                 }
             }
         }
     }
-    acc
+    // The part of the net change a uniform profile would give: int of the weights times
+    // u / 2 pi.
+    let p0 = orbit.at(0.0).p;
+    lag -= 1.5 * PI * acc_p(&acc, orbit) + 2.0 * p0 * acc[4];
+    (acc, lag)
+}
+
+/// The net change of p [m] from that of (Omega, i, a, q, k) on a near-circular orbit: p = a
+/// (1 - e²), so dp = da to first order in e.
+fn acc_p(acc: &[f64; 5], _orbit: &OrbitPath) -> f64 {
+    acc[2]
 }
 
 /// A plan flown at a finite slew rate: the plan (its `achieved` the flown profile's exact
@@ -513,6 +568,8 @@ pub struct SlewedPlan {
     pub mean_pieces: Vec<SlewPiece>,
     /// The pulse flown, when the pulse met the target better than the plan's own arcs.
     pub pulse: Option<Pulse>,
+    /// The profile's along-track lag [m] ([`change_and_lag`]).
+    pub lag: f64,
 }
 
 /// [`plan_on`] for a sail whose normal turns at most at `limit.rate`: plans, lays out the
@@ -539,45 +596,6 @@ pub fn plan_slewed(
 ) -> Result<SlewedPlan, PlanError> {
     let wts = weights(&orbit.mean);
     let s0 = sun.at(0.0);
-    let mut goal = *target;
-    let mut best: Option<(f64, Plan, Vec<SlewPiece>, [f64; 5])> = None;
-    for _ in 0..PASSES {
-        let p = plan_on(
-            body.mu,
-            body.radius,
-            orbit,
-            sun,
-            pressure,
-            shadow,
-            sail,
-            &goal,
-            settings,
-        )?;
-        let (pieces, _) = profile(p.schedule.arcs(), sail.area_to_mass, &s0, limit);
-        let exact = change(
-            body.mu,
-            body.radius,
-            orbit,
-            sun,
-            pressure,
-            shadow,
-            sail.reflectivity,
-            &pieces,
-        );
-        let off: [f64; 5] = std::array::from_fn(|e| wts[e] * (exact[e] - target[e]));
-        let miss = off.iter().map(|r| r * r).sum::<f64>().sqrt();
-        if best.as_ref().is_none_or(|b| miss < b.0) {
-            best = Some((miss, p, pieces, exact));
-        }
-        if off.iter().all(|r| r.abs() < 1e-3) {
-            break;
-        }
-        for e in 0..5 {
-            goal[e] += STEP * (target[e] - exact[e]);
-        }
-    }
-    let (mut miss, mut plan, mut pieces, mut exact) = best.expect("at least one pass");
-    // The pulse, fitted on the flown change itself.
     let fit = PulseFit {
         body,
         orbit,
@@ -594,14 +612,54 @@ pub fn plan_slewed(
         target,
         wts,
     };
-    let (pulse, pp, pe) = fit_pulse(&fit, limit.pulse);
-    let pm = norm2(&fit.residual(&pe)).sqrt();
+    // The plan's own arcs flown with their turns, the target corrected by half the miss.
+    let mut goal = *target;
+    let mut best: Option<(f64, Plan, Flown)> = None;
+    for _ in 0..PASSES {
+        let p = plan_on(
+            body.mu,
+            body.radius,
+            orbit,
+            sun,
+            pressure,
+            shadow,
+            sail,
+            &goal,
+            settings,
+        )?;
+        let (pieces, _) = profile(p.schedule.arcs(), sail.area_to_mass, &s0, limit);
+        let (exact, lag) = change_and_lag(
+            body.mu,
+            body.radius,
+            orbit,
+            sun,
+            pressure,
+            shadow,
+            sail.reflectivity,
+            &pieces,
+        );
+        let off = fit.residual(&exact, lag);
+        let miss = norm2(&off).sqrt();
+        if best.as_ref().is_none_or(|b| miss < b.0) {
+            best = Some((miss, p, (pieces, exact, lag)));
+        }
+        if off.iter().all(|r| r.abs() < 1e-3) {
+            break;
+        }
+        for e in 0..5 {
+            goal[e] -= STEP * off[e] / wts[e];
+        }
+    }
+    let (mut miss, mut plan, (mut pieces, mut exact, mut lag)) = best.expect("at least one pass");
+    // The pulse, fitted on the flown change itself.
+    let (pulse, pp, pe, plag) = fit_pulse(&fit, limit.pulse);
+    let pm = norm2(&fit.residual(&pe, plag)).sqrt();
     let mut flown_pulse = None;
     if pm < miss {
         flown_pulse = Some(pulse);
         let (_, arcs) = pulse_pieces(&pulse, sail.area_to_mass, &s0, fit.max_tilt, limit);
         plan.schedule = crate::forces::attitude::ArcSchedule::new(arcs).unwrap_or_default();
-        (miss, pieces, exact) = (pm, pp, pe);
+        (miss, pieces, exact, lag) = (pm, pp, pe, plag);
         let id = Matrix3::identity();
         plan.slew = pieces.iter().map(|q| q.turn_angle(&s0)).sum();
         let (mut duty, mut eff) = (0.0, 0.0);
@@ -620,7 +678,7 @@ pub fn plan_slewed(
     }
     plan.target = *target;
     plan.achieved = exact;
-    plan.residual_m = std::array::from_fn(|e| wts[e] * (exact[e] - target[e]));
+    plan.residual_m = fit.residual(&exact, lag);
     if miss > SHORTFALL_M {
         let mut named = false;
         for l in &mut plan.limits {
@@ -646,24 +704,27 @@ pub fn plan_slewed(
         schedule,
         mean_pieces: pieces,
         pulse: flown_pulse,
+        lag,
     })
 }
 
-/// The pulse: the sail's normal on one great circle through the Sun direction, N(theta) =
-/// cos(theta) S + sin(theta) e(psi) with e(psi) = cos(psi) e1 + sin(psi) e2 the cone frame's
-/// azimuth psi, edge-on (theta = -pi/2, the same line as +pi/2) outside the pulse; over the
-/// pulse it turns to the signed tilt theta1, holds it over [uc - w1, uc), turns to theta2,
-/// holds it over [uc, uc + w2) and turns on to edge-on on the far side, so that the
-/// revolution ends where the next one starts without a turn. Its six numbers:
-/// (uc [rad of u], w1, w2 [rad of u], theta1, theta2 [rad], psi [rad]).
-pub type Pulse = [f64; 6];
+/// The pulse: over part of the revolution the sail's normal turns from edge-on through
+/// attitudes near the Sun direction to edge-on on the far side, and stays edge-on the rest
+/// of the time. With the cone frame's azimuths psi1 = psi - delta and psi2 = psi + delta
+/// and e(phi) = cos(phi) e1 + sin(phi) e2, the normal turns at the rate limit from
+/// -e(psi1) to N1 = cos(theta1) S + sin(theta1) e(psi1), holds N1 over w1 of u, turns to
+/// N2 = cos(theta2) S + sin(theta2) e(psi2) (the turn centred on uc), holds N2 over w2,
+/// turns on to +e(psi2), and, edge-on and so without force, turns back to the line of
+/// e(psi1). The holds' tilts may lean off the turns' plane by alpha (their azimuths
+/// psi1 + alpha and psi2 + alpha), so that the turns pass the Sun direction at a distance.
+/// Its eight numbers: (uc, w1, w2 [rad of u], theta1, theta2, psi, delta, alpha [rad]).
+pub type Pulse = [f64; 8];
 
 /// The pulse's pieces over one revolution (mean u from the node [rad]) for the sail's
 /// area-to-mass ratio `area_to_mass` [m²/kg], Sun direction `s`, tilts clamped to
-/// `max_tilt` [rad], and slew limit `limit`: the cycle (turn in from edge-on, hold, turn,
-/// hold, turn out to edge-on, edge-on until the next turn in) laid out in u, cut at the node,
-/// and, when the last revolution ended elsewhere, begun with a turn from there to the point of
-/// the cycle it reaches at the rate limit. Returns the pieces and the holds as arcs.
+/// `max_tilt` [rad], and slew limit `limit`: the cycle laid out in u, cut at the node, and,
+/// when the last revolution ended elsewhere, begun with a turn from there to the point of
+/// the cycle it reaches at the rate limit. Returns the pieces and the two holds as arcs.
 fn pulse_pieces(
     p: &Pulse,
     area_to_mass: f64,
@@ -671,20 +732,27 @@ fn pulse_pieces(
     max_tilt: f64,
     limit: &SlewLimit,
 ) -> (Vec<SlewPiece>, Vec<Arc>) {
-    let [uc, w1, w2, th1, th2, psi] = *p;
+    let [uc, w1, w2, th1, th2, psi, delta, alpha] = *p;
     let (e1, e2) = sun_cone_frame(s);
-    let e = e1 * psi.cos() + e2 * psi.sin();
-    let nrm = |th: f64| s * th.cos() + e * th.sin();
+    let (psi1, psi2) = (psi - delta, psi + delta);
+    let ax = |phi: f64| e1 * phi.cos() + e2 * phi.sin();
     let th1 = th1.clamp(-max_tilt, max_tilt);
     let th2 = th2.clamp(-max_tilt, max_tilt);
-    let half = 0.5 * PI;
-    let omega_u = RATE_MARGIN * limit.rate / limit.u_rate;
-    let (l_in, l_mid, l_out) = (
-        (th1 + half) / omega_u,
-        (th2 - th1).abs() / omega_u,
-        (half - th2) / omega_u,
-    );
-    let room = (TAU - 1e-3 - l_in - l_mid - l_out).max(2e-4);
+    let n1 = s * th1.cos() + ax(psi1 + alpha) * th1.sin();
+    let n2 = s * th2.cos() + ax(psi2 + alpha) * th2.sin();
+    let (start, end) = (-ax(psi1), ax(psi2));
+    let ang = |a: &Vector3<f64>, b: &Vector3<f64>| a.dot(b).clamp(-1.0, 1.0).acos();
+    let l_in = limit.turn_length(ang(&start, &n1));
+    let l_mid = limit.turn_length(ang(&n1, &n2));
+    let l_out = limit.turn_length(ang(&n2, &end));
+    // Back to the line of e(psi1), the nearer of its two normals.
+    let back = if end.dot(&start) >= 0.0 {
+        start
+    } else {
+        -start
+    };
+    let l_back = limit.turn_length(ang(&end, &back));
+    let room = (TAU - 1e-3 - l_in - l_mid - l_out - l_back).max(2e-4);
     let mut w1 = w1.clamp(1e-4, room);
     let mut w2 = w2.clamp(1e-4, room);
     if w1 + w2 > room {
@@ -692,79 +760,57 @@ fn pulse_pieces(
         w1 *= k;
         w2 *= k;
     }
-    // The cycle, unwrapped from the start of the turn in: (start, end, from angle, to angle).
+    // The cycle, unwrapped from the start of the turn in: (start, end, from, to).
+    type Part = (f64, f64, Vector3<f64>, Vector3<f64>);
     let c0 = uc - 0.5 * l_mid - w1 - l_in;
-    let mut parts: Vec<(f64, f64, f64, f64)> = Vec::with_capacity(6);
+    let mut parts: Vec<Part> = Vec::with_capacity(7);
     let mut u = c0;
     for (len, a, b) in [
-        (l_in, -half, th1),
-        (w1, th1, th1),
-        (l_mid, th1, th2),
-        (w2, th2, th2),
-        (l_out, th2, half),
+        (l_in, start, n1),
+        (w1, n1, n1),
+        (l_mid, n1, n2),
+        (w2, n2, n2),
+        (l_out, n2, end),
+        (l_back, end, back),
     ] {
         parts.push((u, u + len, a, b));
         u += len;
     }
-    parts.push((u, c0 + TAU, half, half));
-    // Shift so that the node falls inside: every part in [c0', c0' + 2 pi) with c0' <= 0.
+    parts.push((u, c0 + TAU, back, back));
+    // Shifted so that the cycle runs over [c, c + 2 pi) with c in (-2 pi, 0].
     let shift = (-c0 / TAU).floor() * TAU + TAU;
     let shift = if c0 + shift > 0.0 { shift - TAU } else { shift };
-    let cyc: Vec<(f64, f64, f64, f64)> = parts
+    let cyc: Vec<Part> = parts
         .iter()
         .map(|&(a, b, x, y)| (a + shift, b + shift, x, y))
         .collect();
-    // The cycle's angle at u in [0, 2 pi].
-    let angle_at = |u: f64| {
+    let along = |a: f64, b: f64, x: &Vector3<f64>, y: &Vector3<f64>, w: f64| {
+        if b > a && x != y {
+            crate::forces::attitude::great_circle(x, y, ((w - a) / (b - a)).clamp(0.0, 1.0))
+        } else {
+            *y
+        }
+    };
+    // The cycle's normal at u in [0, 2 pi].
+    let normal_at = |u: f64| {
         let w = if u < cyc[0].0 { u + TAU } else { u };
         let w = if w >= cyc[0].0 + TAU { w - TAU } else { w };
-        for &(a, b, x, y) in &cyc {
-            if w >= a && w <= b {
-                return if b > a {
-                    x + (y - x) * (w - a) / (b - a)
-                } else {
-                    y
-                };
-            }
-        }
-        half
+        cyc.iter()
+            .find(|(a, b, _, _)| w >= *a && w <= *b)
+            .map_or(back, |(a, b, x, y)| along(*a, *b, x, y, w))
     };
-    // The cycle's pieces over [u0, 2 pi) in order, wrapped into the revolution.
     let mut pieces: Vec<SlewPiece> = Vec::new();
-    let push = |pieces: &mut Vec<SlewPiece>, a: f64, b: f64, x: f64, y: f64| {
-        if b - a <= 1e-12 {
-            return;
-        }
-        let (na, nb) = (nrm(x), nrm(y));
-        if (x - y).abs() < 1e-15 {
-            pieces.push(SlewPiece::hold(
-                a,
-                b,
-                area_to_mass,
-                Pointing::of_normal(&na, s),
-            ));
-        } else {
-            pieces.push(SlewPiece {
-                u_start: a,
-                u_end: b,
-                area_to_mass,
-                from: Pointing::of_normal(&na, s),
-                to: Pointing::of_normal(&nb, s),
-                f_start: 0.0,
-                f_end: 1.0,
-            });
-        }
-    };
     // The transition from where the last revolution ended.
     let mut u0 = 0.0;
     if let Some(n0) = limit.start {
         let mut t = 0.0;
         for _ in 0..6 {
-            let ang = line_angle(&n0, &nrm(angle_at(t)));
-            t = limit.turn_length(ang).min(TAU - 1e-3);
+            t = limit
+                .turn_length(line_angle(&n0, &normal_at(t)))
+                .min(TAU - 1e-3);
         }
-        let goal = nrm(angle_at(t));
         if t > 1e-9 {
+            let goal = normal_at(t);
             let goal = if n0.dot(&goal) < 0.0 { -goal } else { goal };
             push_turn(
                 &mut pieces,
@@ -779,30 +825,39 @@ fn pulse_pieces(
             u0 = t;
         }
     }
-    // Pieces of the cycle over [u0, 2 pi): the cycle runs over [c, c + 2 pi) with c <= 0,
-    // so the revolution sees its parts past 0, then those shifted by 2 pi.
-    let mut segs: Vec<(f64, f64, f64, f64)> = Vec::new();
+    // The cycle's parts over [u0, 2 pi): those past 0, then those shifted by 2 pi.
+    let mut segs: Vec<Part> = Vec::new();
     for &(a, b, x, y) in &cyc {
         for off in [0.0, TAU] {
             let (a, b) = (a + off, b + off);
             let (lo, hi) = (a.max(u0), b.min(TAU));
             if hi > lo + 1e-12 {
-                let at = |w: f64| {
-                    if b > a {
-                        x + (y - x) * (w - a) / (b - a)
-                    } else {
-                        y
-                    }
-                };
-                segs.push((lo, hi, at(lo), at(hi)));
+                segs.push((lo, hi, along(a, b, &x, &y, lo), along(a, b, &x, &y, hi)));
             }
         }
     }
     segs.sort_by(|p, q| p.0.total_cmp(&q.0));
     for (a, b, x, y) in segs {
-        push(&mut pieces, a, b, x, y);
+        if (x - y).norm() < 1e-12 {
+            pieces.push(SlewPiece::hold(
+                a,
+                b,
+                area_to_mass,
+                Pointing::of_normal(&x, s),
+            ));
+        } else {
+            pieces.push(SlewPiece {
+                u_start: a,
+                u_end: b,
+                area_to_mass,
+                from: Pointing::of_normal(&x, s),
+                to: Pointing::of_normal(&y, s),
+                f_start: 0.0,
+                f_end: 1.0,
+            });
+        }
     }
-    // Line the pieces up exactly (the transition's end is the cycle's point there).
+    // Lined up exactly (the transition ends at the cycle's point there).
     for k in 1..pieces.len() {
         pieces[k].u_start = pieces[k - 1].u_end;
     }
@@ -810,11 +865,11 @@ fn pulse_pieces(
         last.u_end = TAU;
     }
     let holds = [
-        (w1, th1, uc - 0.5 * l_mid - w1),
-        (w2, th2, uc + 0.5 * l_mid),
+        (w1, th1, psi1 + alpha, uc - 0.5 * l_mid - w1),
+        (w2, th2, psi2 + alpha, uc + 0.5 * l_mid),
     ]
     .into_iter()
-    .map(|(w, th, a)| {
+    .map(|(w, th, phi, a)| {
         let a = a.rem_euclid(TAU);
         Arc {
             u_start: a,
@@ -822,7 +877,7 @@ fn pulse_pieces(
             area_to_mass,
             attitude: Attitude::SunCone {
                 cos_beta: th.abs().cos(),
-                azimuth: if th >= 0.0 { psi } else { psi + PI },
+                azimuth: if th >= 0.0 { phi } else { phi + PI },
             },
         }
     })
@@ -845,11 +900,11 @@ struct PulseFit<'a> {
 }
 
 impl PulseFit<'_> {
-    /// The flown pieces of pulse `p` and their exact change.
-    fn fly(&self, p: &Pulse) -> (Vec<SlewPiece>, [f64; 5]) {
+    /// The flown pieces of pulse `p`, their exact change and along-track lag [m].
+    fn fly(&self, p: &Pulse) -> (Vec<SlewPiece>, [f64; 5], f64) {
         let s0 = self.sun.at(0.0);
         let (pieces, _) = pulse_pieces(p, self.sail.area_to_mass, &s0, self.max_tilt, self.limit);
-        let exact = change(
+        let (exact, lag) = change_and_lag(
             self.body.mu,
             self.body.radius,
             self.orbit,
@@ -859,16 +914,25 @@ impl PulseFit<'_> {
             self.sail.reflectivity,
             &pieces,
         );
-        (pieces, exact)
+        (pieces, exact, lag)
     }
 
-    /// The weighted residual [m] of an exact change.
-    fn residual(&self, exact: &[f64; 5]) -> [f64; 5] {
-        std::array::from_fn(|e| self.wts[e] * (exact[e] - self.target[e]))
+    /// The weighted residual [m] of an exact change and lag: in a, the along-track
+    /// equivalent, 3 pi times the miss in a plus the change of the lag from the last
+    /// revolution's (a lag that stays the same is held by a standing offset of a, which
+    /// the along-track loop keeps; one that changes drifts the formation as a miss in a
+    /// does).
+    fn residual(&self, exact: &[f64; 5], lag: f64) -> [f64; 5] {
+        let mut r: [f64; 5] = std::array::from_fn(|e| self.wts[e] * (exact[e] - self.target[e]));
+        r[2] += lag - self.limit.lag;
+        r
     }
 }
 
-fn norm2(r: &[f64; 5]) -> f64 {
+/// A flown profile: its pieces, exact change and along-track lag [m].
+type Flown = (Vec<SlewPiece>, [f64; 5], f64);
+
+fn norm2(r: &[f64]) -> f64 {
     r.iter().map(|x| x * x).sum()
 }
 
@@ -876,11 +940,11 @@ fn norm2(r: &[f64; 5]) -> f64 {
 /// squares, Levenberg-Marquardt on forward-difference derivatives of [`change`]; Nocedal &
 /// Wright, *Numerical Optimization*, sec. 10.3), from the best of a scan of pulse centres
 /// and `guess` (the last revolution's pulse), with its pieces and exact change.
-fn fit_pulse(fit: &PulseFit, guess: Option<Pulse>) -> (Pulse, Vec<SlewPiece>, [f64; 5]) {
+fn fit_pulse(fit: &PulseFit, guess: Option<Pulse>) -> (Pulse, Vec<SlewPiece>, [f64; 5], f64) {
     let s0 = fit.sun.at(0.0);
     let (e1, e2) = sun_cone_frame(&s0);
     let mt = fit.max_tilt;
-    // The search runs on z = (uc, x1, x2, y1, y2, psi) with w = x² and theta = max_tilt
+    // The search runs on z = (uc, x1, x2, y1, y2, psi, delta, alpha) with w = x² and theta = max_tilt
     // sin(y): no bounds.
     let to_pulse = |z: &Pulse| -> Pulse {
         [
@@ -890,6 +954,8 @@ fn fit_pulse(fit: &PulseFit, guess: Option<Pulse>) -> (Pulse, Vec<SlewPiece>, [f
             mt * z[3].sin(),
             mt * z[4].sin(),
             z[5],
+            z[6],
+            z[7],
         ]
     };
     let of_pulse = |p: &Pulse| -> Pulse {
@@ -907,6 +973,8 @@ fn fit_pulse(fit: &PulseFit, guess: Option<Pulse>) -> (Pulse, Vec<SlewPiece>, [f
             y(p[3]),
             y(p[4]),
             p[5],
+            p[6],
+            p[7],
         ]
     };
     // Starting pulses: centred every 45 deg, holds facing the Sun of two widths, the turns'
@@ -920,32 +988,34 @@ fn fit_pulse(fit: &PulseFit, guess: Option<Pulse>) -> (Pulse, Vec<SlewPiece>, [f
         let v = Vector3::new(st[3], st[4], st[5]).normalize();
         let psi = v.dot(&e2).atan2(v.dot(&e1));
         for w in [0.3, 0.65] {
-            starts.push([uc, w, w, 0.0, 0.0, psi]);
+            starts.push([uc, w, w, 0.0, 0.0, psi, 0.0, 0.0]);
         }
+        // Leaning off the turns' plane: a weaker push across the plane.
+        starts.push([uc, 0.1, 0.1, 0.5, 0.5, psi, 0.0, 0.5 * PI]);
     }
     starts.extend(guess);
-    let mut best: Option<(f64, Pulse, Vec<SlewPiece>, [f64; 5])> = None;
+    let mut best: Option<(f64, Pulse, Flown)> = None;
     for p in starts {
-        let (pieces, exact) = fit.fly(&p);
-        let c = norm2(&fit.residual(&exact));
+        let (pieces, exact, lag) = fit.fly(&p);
+        let c = norm2(&fit.residual(&exact, lag));
         if best.as_ref().is_none_or(|b| c < b.0) {
-            best = Some((c, of_pulse(&p), pieces, exact));
+            best = Some((c, of_pulse(&p), (pieces, exact, lag)));
         }
     }
-    let (mut cost, mut z, mut pieces, mut exact) = best.expect("starts");
+    let (mut cost, mut z, (mut pieces, mut exact, mut lag)) = best.expect("starts");
     let mut lambda = 1e-3;
-    let h = 1e-5;
+    let h = 1e-4;
     for _ in 0..LM_ITERATIONS {
         if cost < LM_TOL_M * LM_TOL_M {
             break;
         }
-        let r = fit.residual(&exact);
-        let mut jac = nalgebra::SMatrix::<f64, 5, 6>::zeros();
-        for j in 0..6 {
+        let r = fit.residual(&exact, lag);
+        let mut jac = nalgebra::SMatrix::<f64, 5, 8>::zeros();
+        for j in 0..8 {
             let mut q = z;
             q[j] += h;
-            let (_, ex) = fit.fly(&to_pulse(&q));
-            let rq = fit.residual(&ex);
+            let (_, ex, lq) = fit.fly(&to_pulse(&q));
+            let rq = fit.residual(&ex, lq);
             for e in 0..5 {
                 jac[(e, j)] = (rq[e] - r[e]) / h;
             }
@@ -953,11 +1023,11 @@ fn fit_pulse(fit: &PulseFit, guess: Option<Pulse>) -> (Pulse, Vec<SlewPiece>, [f
         let rv = nalgebra::SVector::<f64, 5>::from(r);
         let jtj = jac.transpose() * jac;
         let g = jac.transpose() * rv;
-        let scale = (0..6).map(|d| jtj[(d, d)]).fold(0.0, f64::max).max(1e-12);
+        let scale = (0..8).map(|d| jtj[(d, d)]).fold(0.0, f64::max).max(1e-12);
         let mut improved = false;
         for _ in 0..8 {
             let mut a = jtj;
-            for d in 0..6 {
+            for d in 0..8 {
                 a[(d, d)] += lambda * (jtj[(d, d)] + 1e-6 * scale);
             }
             let Some(delta) = a.cholesky().map(|c| c.solve(&(-g))) else {
@@ -965,13 +1035,13 @@ fn fit_pulse(fit: &PulseFit, guess: Option<Pulse>) -> (Pulse, Vec<SlewPiece>, [f
                 continue;
             };
             let mut q = z;
-            for j in 0..6 {
+            for j in 0..8 {
                 q[j] += delta[j].clamp(-0.5, 0.5);
             }
-            let (pq, ex) = fit.fly(&to_pulse(&q));
-            let cq = norm2(&fit.residual(&ex));
+            let (pq, ex, lq) = fit.fly(&to_pulse(&q));
+            let cq = norm2(&fit.residual(&ex, lq));
             if cq < cost {
-                (cost, z, pieces, exact) = (cq, q, pq, ex);
+                (cost, z, pieces, exact, lag) = (cq, q, pq, ex, lq);
                 lambda = (lambda / 5.0).max(1e-9);
                 improved = true;
                 break;
@@ -982,11 +1052,11 @@ fn fit_pulse(fit: &PulseFit, guess: Option<Pulse>) -> (Pulse, Vec<SlewPiece>, [f
             break;
         }
     }
-    (to_pulse(&z), pieces, exact)
+    (to_pulse(&z), pieces, exact, lag)
 }
 
 /// Most Levenberg-Marquardt iterations of [`fit_pulse`].
-const LM_ITERATIONS: usize = 30;
+const LM_ITERATIONS: usize = 60;
 
 /// The weighted miss [m] at which [`fit_pulse`] stops.
 const LM_TOL_M: f64 = 1e-3;
@@ -1077,14 +1147,12 @@ pub fn plan_revolution(
         u_rate,
         start,
         pulse: slewed.as_ref().and_then(SlewedSchedule::pulse),
+        lag: slewed.as_ref().map_or(0.0, SlewedSchedule::lag),
     };
     let sp = plan_slewed(
         body, orbit, sun, pressure, shadow, sail, target, settings, &limit,
     )?;
-    *slewed = Some(match sp.pulse {
-        Some(p) => sp.schedule.with_pulse(p),
-        None => sp.schedule,
-    });
+    *slewed = Some(sp.schedule.with_plan(sp.pulse, sp.lag));
     Ok(sp.plan)
 }
 
@@ -1145,6 +1213,7 @@ mod tests {
             u_rate: TAU / 6300.0,
             start: None,
             pulse: None,
+            lag: 0.0,
         };
         let cases: Vec<Vec<Arc>> = vec![
             vec![arc(0.0, PI, cone(1.0, 0.0))],

@@ -487,10 +487,14 @@ impl SlewPiece {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 pub struct SlewedSchedule {
     pieces: Vec<SlewPiece>,
-    /// The six numbers of the closed loop's pulse the profile was laid out from
+    /// The eight numbers of the closed loop's pulse the profile was laid out from
     /// (`control::slew::Pulse`), the next revolution's first guess; None for any other.
     #[serde(skip)]
-    pulse: Option<[f64; 6]>,
+    pulse: Option<[f64; 8]>,
+    /// The along-track lag [m] the planner's model gives the profile at the next node
+    /// (`control::slew::change_and_lag`), which the next revolution's plan carries on from.
+    #[serde(skip)]
+    lag: f64,
 }
 
 impl SlewedSchedule {
@@ -547,19 +551,23 @@ impl SlewedSchedule {
         Ok(SlewedSchedule {
             pieces,
             pulse: None,
+            lag: 0.0,
         })
     }
 
-    /// The profile with the pulse `pulse` it was laid out from.
-    pub fn with_pulse(self, pulse: [f64; 6]) -> Self {
-        SlewedSchedule {
-            pulse: Some(pulse),
-            ..self
-        }
+    /// The profile with the pulse `pulse` it was laid out from (None: not a pulse) and its
+    /// along-track lag `lag` [m].
+    pub fn with_plan(self, pulse: Option<[f64; 8]>, lag: f64) -> Self {
+        SlewedSchedule { pulse, lag, ..self }
+    }
+
+    /// The along-track lag [m] the planner's model gives the profile at the next node.
+    pub fn lag(&self) -> f64 {
+        self.lag
     }
 
     /// The pulse the profile was laid out from, if any.
-    pub fn pulse(&self) -> Option<[f64; 6]> {
+    pub fn pulse(&self) -> Option<[f64; 8]> {
         self.pulse
     }
 
