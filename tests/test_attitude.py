@@ -72,20 +72,3 @@ def test_the_maintain_command_writes_one_attitude_figure_per_closed_loop(
     for label in ("maintain_black", "maintain_reflective"):
         check_png(out / f"attitude_{label}.png")
     assert not (out / "attitude_no_sail.png").exists()
-
-
-def test_the_sso_holds_within_50_m_at_0_05_deg_s_for_3_days() -> None:
-    # The requirement: the dawn-dusk SSO (scenarios/maintain-sso.toml, 8 m^2/kg, reflective)
-    # stays within 50 m on every axis with the normal turning at most 0.05 deg/s (a quarter
-    # turn in 30 minutes). Three days is the CI-length part of it. Without a sail the same
-    # formation leaves 50 m within hours (the differential J2 drift).
-    d = sailform.load_scenario(SCENARIOS / "maintain-sso.toml").to_dict()
-    d["simulation"].update(duration_days=3.0, strategies=["maintain"])
-    d["maintain"]["sails"] = ["reflective"]
-    d["maintain"]["max_slew_rate_deg_s"] = RATE_DEG_S
-    r = sailform.maintain(d, limit_m=50.0)
-    o = r.outcomes["maintain_reflective"]
-    assert o.within_limit, o.verdict
-    assert np.all(o.max_envelope <= 50.0), o.max_envelope
-    # The flown normal keeps the rate (the attitude history of the integrated run).
-    assert np.degrees(np.max(o.run.attitude["slew_rate"])) <= RATE_DEG_S

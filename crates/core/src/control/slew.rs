@@ -655,7 +655,7 @@ pub fn plan_slewed(
     let (pulse, pp, pe, plag) = fit_pulse(&fit, limit.pulse);
     let pm = norm2(&fit.residual(&pe, plag)).sqrt();
     let mut flown_pulse = None;
-    if pm < miss {
+    if pm < miss && keeps_rate(&pp, &s0, limit) {
         flown_pulse = Some(pulse);
         let (_, arcs) = pulse_pieces(&pulse, sail.area_to_mass, &s0, fit.max_tilt, limit);
         plan.schedule = crate::forces::attitude::ArcSchedule::new(arcs).unwrap_or_default();
@@ -803,11 +803,31 @@ fn pulse_pieces(
     // The transition from where the last revolution ended.
     let mut u0 = 0.0;
     if let Some(n0) = limit.start {
+        // The first t at which a turn at the planned rate from n0 reaches the cycle: the
+        // smallest root of turn_length(angle(n0, N(t))) - t, bracketed by a scan and
+        // bisected (the cycle's normal moves too, so a fixed point may not converge).
+        let gap = |t: f64| limit.turn_length(line_angle(&n0, &normal_at(t))) - t;
         let mut t = 0.0;
-        for _ in 0..6 {
-            t = limit
-                .turn_length(line_angle(&n0, &normal_at(t)))
-                .min(TAU - 1e-3);
+        if gap(0.0) > 1e-12 {
+            let (mut lo, mut hi) = (0.0, TAU - 1e-3);
+            let mut u = 0.0;
+            while u < TAU - 1e-3 {
+                let v = (u + 0.02).min(TAU - 1e-3);
+                if gap(v) <= 0.0 {
+                    (lo, hi) = (u, v);
+                    break;
+                }
+                u = v;
+            }
+            for _ in 0..50 {
+                let mid = 0.5 * (lo + hi);
+                if gap(mid) > 0.0 {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            t = hi;
         }
         if t > 1e-9 {
             let goal = normal_at(t);
@@ -927,6 +947,15 @@ impl PulseFit<'_> {
         r[2] += lag - self.limit.lag;
         r
     }
+}
+
+/// Whether every piece of `pieces` (mean u) turns no faster than the limit at the mean rate
+/// of u, for Sun direction `s`.
+fn keeps_rate(pieces: &[SlewPiece], s: &Vector3<f64>, limit: &SlewLimit) -> bool {
+    pieces.iter().all(|q| {
+        let dt = (q.u_end - q.u_start) / limit.u_rate;
+        q.turn_angle(s) <= limit.rate * dt * (1.0 + 1e-9)
+    })
 }
 
 /// A flown profile: its pieces, exact change and along-track lag [m].

@@ -54,7 +54,14 @@ impl AttitudeHistory {
         };
         let (n0, a0, on0) = at(seg.u_start, y0, t0);
         let (n1, a1, on1) = at(seg.u_end, y1, t1);
-        let turned = angle_between(&n0, &n1);
+        // Edge-on at both ends, the two-sided sail's N and -N are one attitude (a profile
+        // may change the sign there): the turn is the line's.
+        let edge = |a: f64| (a - std::f64::consts::FRAC_PI_2).abs() < 1e-6;
+        let turned = if edge(a0) && edge(a1) {
+            angle_between(&n0, &n1).min(angle_between(&n0, &-n1))
+        } else {
+            angle_between(&n0, &n1)
+        };
         // A turn under 1e-10 rad is below what the normals resolve (pieces a few
         // microseconds long at the edges): no measurable rate.
         let rate = if on0 && on1 && turned > 1e-10 {
