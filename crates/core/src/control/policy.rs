@@ -22,7 +22,7 @@ use crate::control::maintain::{
     DiffState, MaintainSettings, Observer, PlanEvent, along_track_at_node, j2_mean_drift, measure,
     osculating_schedule, target,
 };
-use crate::control::planner::{OrbitPath, PlanError, SailLimits, SunPath};
+use crate::control::planner::{OrbitPath, PlanError, PlanWarm, SailLimits, SunPath};
 use crate::dynamics::Environment;
 use crate::environment::sun::SunModel;
 use crate::forces::SailSpec;
@@ -419,6 +419,8 @@ pub struct ClosedLoop {
     schedule: ArcSchedule,
     /// The profile flown at the finite slew rate (None at rate 0).
     slewed: Option<SlewedSchedule>,
+    /// The last plan's solver state, where the next plan's solvers start.
+    warm: PlanWarm,
     events: Vec<PlanEvent>,
 }
 
@@ -463,6 +465,7 @@ impl ClosedLoop {
             observer: Observer::default(),
             schedule: ArcSchedule::default(),
             slewed: None,
+            warm: PlanWarm::default(),
             events: Vec::new(),
         })
     }
@@ -531,6 +534,7 @@ impl Policy for ClosedLoop {
             &self.limits,
             &goal,
             &ms.planner,
+            &mut self.warm,
         )?;
         let in_rev = crate::control::maintain::along_track_in_revolution(
             body.mu,

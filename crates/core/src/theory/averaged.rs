@@ -204,8 +204,18 @@ pub fn gauss_legendre<const N: usize>() -> ([f64; N], [f64; N]) {
 /// The integrand of the first-order average: eq. (1) with gamma = 1, frozen elements
 /// (Omega, i, p, q, k) at argument of latitude u, for OSC acceleration f = (F1, F2, F3).
 pub fn gauss_rates_first_order(mu: f64, el: &OrbitElements, u: f64, f: &Vector3<f64>) -> [f64; 5] {
-    let (su, cu) = u.sin_cos();
-    let (si, ci) = el.inc.sin_cos();
+    gauss_rates_first_order_trig(mu, el, u.sin_cos(), el.inc.sin_cos(), f)
+}
+
+/// [`gauss_rates_first_order`] with (sin u, cos u) and (sin i, cos i) given, for callers that
+/// evaluate many forces at one point (the same numbers, bit for bit).
+pub fn gauss_rates_first_order_trig(
+    mu: f64,
+    el: &OrbitElements,
+    (su, cu): (f64, f64),
+    (si, ci): (f64, f64),
+    f: &Vector3<f64>,
+) -> [f64; 5] {
     let cot = ci / si;
     let r = el.p / (1.0 + el.q * cu + el.k * su);
     let r2_mu = r * r / mu;
@@ -234,7 +244,11 @@ pub fn gauss_rates_first_order(mu: f64, el: &OrbitElements, u: f64, f: &Vector3<
 /// dk (their cos u, sin u average to zero): the kernel is what the averaged model misses in
 /// the revolution the sail flies (docs/method.md, sec. 8.2).
 pub fn along_track_kernel(p: f64, u: f64, rates: &[f64; 5]) -> f64 {
-    let (su, cu) = u.sin_cos();
+    along_track_kernel_trig(p, u, u.sin_cos(), rates)
+}
+
+/// [`along_track_kernel`] with (sin u, cos u) given (the same number, bit for bit).
+pub fn along_track_kernel_trig(p: f64, u: f64, (su, cu): (f64, f64), rates: &[f64; 5]) -> f64 {
     -1.5 * (2.0 * PI - u) * rates[2] - 2.0 * p * su * rates[3] + 2.0 * p * (cu - 1.0) * rates[4]
 }
 
