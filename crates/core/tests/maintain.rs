@@ -138,25 +138,29 @@ fn maintain_needs_the_sail_size() {
     );
 }
 
-#[test]
-fn one_planned_revolution_does_what_the_plan_says() {
-    // Open loop, one revolution of the paper's deputy (after the along-track fix) with a
-    // mirror of 15 m²/kg and the Sun 20 deg off the (13a) direction: the plan cancels the
-    // node drift and raises a by 0.5 m. The independent model is the integrated Gauss
-    // equations (J2 + sail, DOP853 at 1e-13) with and without the sail from the same start,
-    // both mapped to mean elements at the next node. (The 0.02 m allowed on a is what one
-    // bin's second-order terms and the J2 x sail coupling leave; the closed loop's observer
-    // learns what remains.)
+/// The open-loop checks' common start: the paper's deputy after the along-track fix (its
+/// osculating elements `d0` and mean elements), the Sun turned `sun_turn_deg` [deg] about
+/// the polar axis from the (13a) direction and held fixed, the target of one revolution (the
+/// differential J2 node drift cancelled, a raised by 0.5 m), and the environment and
+/// integrator settings (DOP853 at 1e-13) for the integrated Gauss equations.
+struct PaperRevolution {
+    body: sailform_core::Body,
+    d0: sailform_core::OrbitElements,
+    d_mean: sailform_core::OrbitElements,
+    /// Solar radiation pressure [N/m²].
+    pressure: f64,
+    /// The fixed Sun direction (unit vector, inertial).
+    s: nalgebra::Vector3<f64>,
+    target: [f64; 5],
+    env: sailform_core::dynamics::Environment,
+    settings: sailform_core::integrators::Settings,
+}
+
+fn paper_revolution(sun_turn_deg: f64) -> PaperRevolution {
     use nalgebra::{Rotation3, Vector3};
-    use sailform_core::dynamics::{Dynamics, propagate_gauss_u};
-    use sailform_core::maintain::{j2_mean_drift, osculating_schedule};
-    use sailform_core::mean::{
-        EccentricityTarget, MeanRates, match_along_track_rate, osculating_to_mean,
-    };
-    use sailform_core::perturbations::{Force, J2, Sail};
-    use sailform_core::planner::{OrbitPath, PlannerSettings, SailLimits, SunPath, plan_on};
+    use sailform_core::maintain::j2_mean_drift;
+    use sailform_core::mean::{EccentricityTarget, match_along_track_rate, osculating_to_mean};
     use sailform_core::sun::SunModel;
-    use std::f64::consts::TAU;
 
     let f = Scenario::paper().resolve().unwrap().formation;
     let body = f.env.body;
@@ -166,9 +170,78 @@ fn one_planned_revolution_does_what_the_plan_says() {
     let c_mean = osculating_to_mean(&body, &f.chief).unwrap();
     let d_mean = osculating_to_mean(&body, &d0).unwrap();
     let inp = f.design_input(0.0, &f.chief, &d0);
-    let s = Rotation3::from_axis_angle(&Vector3::z_axis(), 20f64.to_radians()) * inp.sun_dir;
+    let s = Rotation3::from_axis_angle(&Vector3::z_axis(), sun_turn_deg.to_radians()) * inp.sun_dir;
     let j2 = j2_mean_drift(&body, &c_mean, &d_mean, body.period(c_mean.a()));
-    let target = [-j2[0], 0.0, 0.5, 0.0, 0.0];
+    let mut env = f.env;
+    env.sun = SunModel::Direction {
+        direction: s,
+        obliquity: 0.409,
+    };
+    let mut settings = f.integrator;
+    settings.rtol = 1e-13;
+    settings.atol = 1e-13;
+    PaperRevolution {
+        body,
+        d0,
+        d_mean,
+        pressure: inp.pressure,
+        s,
+        target: [-j2[0], 0.0, 0.5, 0.0, 0.0],
+        env,
+        settings,
+    }
+}
+
+/// The integrated Gauss equations (in u) over one revolution from `d0`, with `forces` and
+/// the sail flying `schedule`.
+fn one_revolution<C: sailform_core::perturbations::SailControl + ?Sized>(
+    env: &sailform_core::dynamics::Environment,
+    forces: &[sailform_core::perturbations::Force],
+    schedule: &C,
+    d0: &sailform_core::OrbitElements,
+    settings: &sailform_core::integrators::Settings,
+) -> sailform_core::dynamics::PropagationEnd {
+    let dynamics = sailform_core::dynamics::Dynamics {
+        env,
+        forces,
+        control: schedule,
+    };
+    sailform_core::dynamics::propagate_gauss_u(
+        &dynamics,
+        d0,
+        0.0,
+        d0.u + std::f64::consts::TAU,
+        settings,
+        |_| {},
+    )
+    .unwrap()
+}
+
+#[test]
+fn one_planned_revolution_does_what_the_plan_says() {
+    // Open loop, one revolution of the paper's deputy (after the along-track fix) with a
+    // mirror of 15 m²/kg and the Sun 20 deg off the (13a) direction: the plan cancels the
+    // node drift and raises a by 0.5 m. The independent model is the integrated Gauss
+    // equations (J2 + sail, DOP853 at 1e-13) with and without the sail from the same start,
+    // both mapped to mean elements at the next node. (The 0.02 m allowed on a is what one
+    // bin's second-order terms and the J2 x sail coupling leave; the closed loop's observer
+    // learns what remains.)
+    use sailform_core::maintain::osculating_schedule;
+    use sailform_core::mean::{MeanRates, osculating_to_mean};
+    use sailform_core::perturbations::{Force, J2, Sail};
+    use sailform_core::planner::{OrbitPath, PlannerSettings, SailLimits, SunPath, plan_on};
+    use std::f64::consts::TAU;
+
+    let PaperRevolution {
+        body,
+        d0,
+        d_mean,
+        pressure,
+        s,
+        target,
+        env,
+        settings,
+    } = paper_revolution(20.0);
     let rates = MeanRates::of(&body, &d_mean);
     let sail = SailLimits {
         area_to_mass: 15.0,
@@ -185,7 +258,7 @@ fn one_planned_revolution_does_what_the_plan_says() {
         body.radius,
         &path,
         &SunPath::fixed(s),
-        inp.pressure,
+        pressure,
         ShadowModel::None,
         &sail,
         &target,
@@ -195,21 +268,8 @@ fn one_planned_revolution_does_what_the_plan_says() {
     let schedule = osculating_schedule(&body, &d_mean, &p.schedule);
     // The edges moved to osculating u (a valid schedule, not the fallback to mean u).
     assert_ne!(schedule.arcs(), p.schedule.arcs());
-    let mut env = f.env;
-    env.sun = SunModel::Direction {
-        direction: s,
-        obliquity: 0.409,
-    };
-    let mut settings = f.integrator;
-    settings.rtol = 1e-13;
-    settings.atol = 1e-13;
     let end_mean = |forces: &[Force]| {
-        let dynamics = Dynamics {
-            env: &env,
-            forces,
-            control: &schedule,
-        };
-        let end = propagate_gauss_u(&dynamics, &d0, 0.0, d0.u + TAU, &settings, |_| {}).unwrap();
+        let end = one_revolution(&env, forces, &schedule, &d0, &settings);
         let mut e = end.elements;
         e.u -= TAU;
         osculating_to_mean(&body, &e).unwrap()
@@ -250,28 +310,22 @@ fn a_planned_revolution_moves_the_deputy_along_track_as_the_in_revolution_kernel
     // (a mirror of 30 m²/kg, the Sun turned 50 deg about the polar axis from the (13a)
     // direction, the node drift cancelled and a raised by 0.5 m), and the same arcs mirrored
     // in u (u -> 2 pi - u), which puts the pushes at other places in the revolution.
-    use nalgebra::{Rotation3, Vector3};
-    use sailform_core::dynamics::{Dynamics, propagate_gauss_u};
-    use sailform_core::maintain::{along_track_in_revolution, j2_mean_drift};
-    use sailform_core::mean::{
-        EccentricityTarget, MeanRates, match_along_track_rate, osculating_to_mean,
-    };
+    use sailform_core::maintain::along_track_in_revolution;
+    use sailform_core::mean::MeanRates;
     use sailform_core::perturbations::{Force, J2, Sail};
     use sailform_core::planner::{OrbitPath, PlannerSettings, SailLimits, SunPath, plan_on};
-    use sailform_core::sun::SunModel;
     use std::f64::consts::TAU;
 
-    let f = Scenario::paper().resolve().unwrap().formation;
-    let body = f.env.body;
-    let d0 = match_along_track_rate(&body, &f.chief, &f.deputy, EccentricityTarget::MatchChief)
-        .unwrap()
-        .deputy;
-    let c_mean = osculating_to_mean(&body, &f.chief).unwrap();
-    let d_mean = osculating_to_mean(&body, &d0).unwrap();
-    let inp = f.design_input(0.0, &f.chief, &d0);
-    let s = Rotation3::from_axis_angle(&Vector3::z_axis(), 50f64.to_radians()) * inp.sun_dir;
-    let j2 = j2_mean_drift(&body, &c_mean, &d_mean, body.period(c_mean.a()));
-    let target = [-j2[0], 0.0, 0.5, 0.0, 0.0];
+    let PaperRevolution {
+        body,
+        d0,
+        d_mean,
+        pressure,
+        s,
+        target,
+        env,
+        settings,
+    } = paper_revolution(50.0);
     let sail = SailLimits {
         area_to_mass: 30.0,
         reflectivity: 1.0,
@@ -291,21 +345,13 @@ fn a_planned_revolution_moves_the_deputy_along_track_as_the_in_revolution_kernel
             along_track_weight: 0.0,
         },
         &sun,
-        inp.pressure,
+        pressure,
         ShadowModel::None,
         &sail,
         &target,
         &PlannerSettings::default(),
     )
     .unwrap();
-    let mut env = f.env;
-    env.sun = SunModel::Direction {
-        direction: s,
-        obliquity: 0.409,
-    };
-    let mut settings = f.integrator;
-    settings.rtol = 1e-13;
-    settings.atol = 1e-13;
     let mirrored = sailform_core::perturbations::attitude::ArcSchedule::new(
         p.schedule
             .arcs()
@@ -320,14 +366,7 @@ fn a_planned_revolution_moves_the_deputy_along_track_as_the_in_revolution_kernel
     .unwrap();
     let mut checked = Vec::new();
     for schedule in [&p.schedule, &mirrored] {
-        let end = |forces: &[Force]| {
-            let dynamics = Dynamics {
-                env: &env,
-                forces,
-                control: schedule,
-            };
-            propagate_gauss_u(&dynamics, &d0, 0.0, d0.u + TAU, &settings, |_| {}).unwrap()
-        };
+        let end = |forces: &[Force]| one_revolution(&env, forces, schedule, &d0, &settings);
         let without = end(&[Force::J2(J2 { body })]);
         let with = end(&[
             Force::J2(J2 { body }),
@@ -336,7 +375,7 @@ fn a_planned_revolution_moves_the_deputy_along_track_as_the_in_revolution_kernel
         let v = (body.mu / d0.p).sqrt();
         let measured = -v * (with.t - without.t)
             + d0.p * d0.inc.cos() * (with.elements.raan - without.elements.raan);
-        let kernel = along_track_in_revolution(body.mu, &path, &sun, inp.pressure, 1.0, schedule);
+        let kernel = along_track_in_revolution(body.mu, &path, &sun, pressure, 1.0, schedule);
         // First order in the sail, on the frozen orbit: J2's short-period terms, J2 x sail
         // and the sail's second order leave under a per cent here (0.3% and 0.8%).
         assert!(

@@ -24,6 +24,26 @@ fn design_plane() -> (f64, OrbitElements, OrbitElements) {
     (th, deputy, chief)
 }
 
+/// The paper's design (docs/method.md, sec. 5) for these orbits and the Sun along `sun_dir`,
+/// with the paper's obliquity and solar pressure.
+fn paper_design(
+    body: Body,
+    chief: OrbitElements,
+    deputy: OrbitElements,
+    sun_dir: nalgebra::Vector3<f64>,
+) -> sailform_core::design::DesignReport {
+    design(&DesignInput {
+        body,
+        chief,
+        deputy,
+        sun_dir,
+        obliquity: OBLIQUITY_PAPER,
+        pressure: SOLAR_PRESSURE,
+        sail_area_to_mass: None,
+    })
+    .unwrap()
+}
+
 #[test]
 fn black_sail_at_the_design_instant_recovers_the_half_orbit() {
     // A deputy plane that meets (13a-b) exactly, so that S lies along its normal.
@@ -31,16 +51,7 @@ fn black_sail_at_the_design_instant_recovers_the_half_orbit() {
     assert!((longitudes_from_13a(deputy.raan, OBLIQUITY_PAPER)[0] - th).abs() < 1e-12);
     let s = direction_from_longitude(th, OBLIQUITY_PAPER);
     let body = Body::EARTH;
-    let rep = design(&DesignInput {
-        body,
-        chief,
-        deputy,
-        sun_dir: s,
-        obliquity: OBLIQUITY_PAPER,
-        pressure: SOLAR_PRESSURE,
-        sail_area_to_mass: None,
-    })
-    .unwrap();
+    let rep = paper_design(body, chief, deputy, s);
     assert!(
         rep.conditions
             .sun_normal_angle
@@ -321,16 +332,7 @@ fn a_half_size_black_sail_is_too_small_and_the_plan_says_by_how_much() {
     let (th, deputy, chief) = design_plane();
     let s = direction_from_longitude(th, OBLIQUITY_PAPER);
     let body = Body::EARTH;
-    let rep = design(&DesignInput {
-        body,
-        chief,
-        deputy,
-        sun_dir: s,
-        obliquity: OBLIQUITY_PAPER,
-        pressure: SOLAR_PRESSURE,
-        sail_area_to_mass: None,
-    })
-    .unwrap();
+    let rep = paper_design(body, chief, deputy, s);
     let need = rep.required_area_to_mass;
     let d_omega = differential_j2_drift(&body, &chief, &deputy).raan;
     let target = [-d_omega, 0.0, 0.0, 0.0, 0.0];
