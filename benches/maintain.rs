@@ -54,7 +54,9 @@ fn bench_plan(c: &mut Criterion) {
         raan_rate: rates.raan / rates.arg_lat,
         body: Some(&body),
         along_track_weight: 1.0, // as the closed loop plans
-    };
+        short_period: None,
+    }
+    .with_fit(); // as the closed loop plans
     let mut group = c.benchmark_group("maintain");
     group
         .sample_size(20)

@@ -252,6 +252,7 @@ fn one_planned_revolution_does_what_the_plan_says() {
         raan_rate: rates.raan / rates.arg_lat,
         body: Some(&body),
         along_track_weight: 0.0,
+        short_period: None,
     };
     let p = plan_on(
         body.mu,
@@ -343,6 +344,7 @@ fn a_planned_revolution_moves_the_deputy_along_track_as_the_in_revolution_kernel
             raan_rate: rates.raan / rates.arg_lat,
             body: Some(&body),
             along_track_weight: 0.0,
+            short_period: None,
         },
         &sun,
         pressure,

@@ -41,7 +41,7 @@ use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSettingsBuilderError, DefaultSolver, IPSolver, NonnegativeConeT,
     SolverError, SolverStatus, SupportedConeT, ZeroConeT,
 };
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, SMatrix, Vector3};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{PI, TAU};
 
@@ -51,6 +51,7 @@ use crate::forces::attitude::{Arc, ArcSchedule, Attitude, ScheduleError, sun_con
 use crate::forces::sail_acceleration;
 use crate::orbit::elements::OrbitElements;
 use crate::orbit::frames::osc_matrix;
+use crate::orbit::mean::ShortPeriodFit;
 use crate::theory::averaged::{
     SunGeometry, along_track_kernel_trig, gauss_legendre, gauss_rates_first_order_trig,
 };
@@ -602,6 +603,10 @@ pub struct OrbitPath<'a> {
     /// the next node ([`crate::theory::averaged::along_track_kernel`]), so that w = 1 counts
     /// D as one revolution of the drift a change of a gives. 0: the averaged model's da.
     pub along_track_weight: f64,
+    /// The mean-to-osculating map along this orbit as a trigonometric polynomial in u
+    /// ([`ShortPeriodFit`], made by [`OrbitPath::with_fit`]), which [`OrbitPath::at`] then
+    /// evaluates instead of the map; None: the map at each point.
+    pub short_period: Option<ShortPeriodFit>,
 }
 
 impl OrbitPath<'_> {
@@ -612,56 +617,98 @@ impl OrbitPath<'_> {
             raan_rate,
             body: None,
             along_track_weight: 0.0,
+            short_period: None,
+        }
+    }
+
+    /// The same path with its mean-to-osculating map fitted along the revolution
+    /// ([`ShortPeriodFit::new`]: 17 evaluations of the map, and two checks, instead of one
+    /// per point; within [`crate::orbit::mean::FIT_TOLERANCE`] of the map). Unchanged
+    /// without a body, with a fit already, or where the fit is refused.
+    #[must_use]
+    pub fn with_fit(self) -> Self {
+        match (self.body, self.short_period) {
+            (Some(b), None) => OrbitPath {
+                short_period: ShortPeriodFit::new(b, &self.mean, self.raan_rate),
+                ..self
+            },
+            _ => self,
         }
     }
 
     /// The elements at mean argument of latitude `u` [rad]: osculating ones (with their own,
     /// osculating u) when a body is given, else the mean ones.
     pub fn at(&self, u: f64) -> OrbitElements {
-        let m = OrbitElements {
-            raan: self.mean.raan + self.raan_rate * u,
-            u,
-            ..self.mean
-        };
-        match self.body {
-            Some(b) => crate::orbit::mean::mean_to_osculating(b, &m).unwrap_or(m),
-            None => m,
+        match (self.body, &self.short_period) {
+            (Some(_), Some(fit)) => fit.osculating(&self.mean, self.raan_rate, u),
+            (Some(b), None) => {
+                let m = OrbitElements {
+                    raan: self.mean.raan + self.raan_rate * u,
+                    u,
+                    ..self.mean
+                };
+                crate::orbit::mean::mean_to_osculating(b, &m).unwrap_or(m)
+            }
+            (None, _) => OrbitElements {
+                raan: self.mean.raan + self.raan_rate * u,
+                u,
+                ..self.mean
+            },
         }
     }
 }
 
 /// One Gauss-Legendre node of an arc, with everything there that does not depend on the
-/// attitude (made once per node, not once per candidate normal): half-width times weight,
-/// the elements there, their orbital frame, the Sun direction at the mean u (which stands
-/// for the time), the Sun-cone frame about it ([`sun_cone_frame`]), and (sin, cos) of the
-/// elements' u and i.
+/// attitude (made once per node, not once per candidate normal): the Sun direction at the
+/// mean u (which stands for the time), the Sun-cone frame about it ([`sun_cone_frame`]), the
+/// orbital frame (for attitudes other than Sun-cone ones), and the node's row of the
+/// quadrature as a matrix: the first-order rates d(Omega, i, a, q, k)/du are linear in the
+/// sail's acceleration (Gauss's equations), so `d` = half-width x weight x (the rates of
+/// d(Omega, i, p, q, k)/du per unit force in the orbital frame, with a from p, q, k and the
+/// along-track term folded in, as [`nodes_sensitivity`] uses them) x the rotation into the
+/// orbital frame, and the node's share of a column is `d` times the inertial acceleration.
 struct Node {
-    hw: f64,
-    el: OrbitElements,
     m: Matrix3<f64>,
     s: Vector3<f64>,
     cone: (Vector3<f64>, Vector3<f64>),
-    su_cu: (f64, f64),
-    si_ci: (f64, f64),
+    d: SMatrix<f64, 5, 3>,
 }
 
 type ArcNodes = [Node; 8];
 
-fn arc_nodes(orbit: &OrbitPath, sun: &SunPath, u1: f64, u2: f64) -> ArcNodes {
+fn arc_nodes(mu: f64, orbit: &OrbitPath, sun: &SunPath, u1: f64, u2: f64) -> ArcNodes {
     let (x, w) = gauss_legendre::<8>();
     let h = u2 - u1;
     std::array::from_fn(|j| {
         let u = u1 + 0.5 * h * (x[j] + 1.0);
         let el = orbit.at(u);
         let s = sun.at(u);
+        let m = osc_matrix(el.raan, el.inc, el.u);
+        let su_cu = el.u.sin_cos();
+        let si_ci = el.inc.sin_cos();
+        let hw = 0.5 * h * w[j];
+        // a from p, q, k point by point: da = (dp + 2 a (q dq + k dk)) / (1 - e²).
+        let e2 = el.q * el.q + el.k * el.k;
+        let a = el.p / (1.0 - e2);
+        let mut rows = SMatrix::<f64, 5, 3>::zeros();
+        for c in 0..3 {
+            let mut f = Vector3::zeros();
+            f[c] = 1.0;
+            let r = gauss_rates_first_order_trig(mu, &el, su_cu, si_ci, &f);
+            let mut da = (r[2] + 2.0 * a * (el.q * r[3] + el.k * r[4])) / (1.0 - e2);
+            if orbit.along_track_weight != 0.0 {
+                da -= orbit.along_track_weight * along_track_kernel_trig(el.p, el.u, su_cu, &r)
+                    / (3.0 * PI);
+            }
+            for (e, v) in [r[0], r[1], da, r[3], r[4]].into_iter().enumerate() {
+                rows[(e, c)] = hw * v;
+            }
+        }
         Node {
-            hw: 0.5 * h * w[j],
-            el,
-            m: osc_matrix(el.raan, el.inc, el.u),
+            m,
             s,
             cone: sun_cone_frame(&s),
-            su_cu: el.u.sin_cos(),
-            si_ci: el.inc.sin_cos(),
+            d: rows * m,
         }
     })
 }
@@ -702,46 +749,60 @@ impl<'a> NodeAttitude<'a> {
     }
 }
 
-/// The sail's Gauss rates d(Omega, i, p, q, k)/du at one node: the frame and the rates at
-/// the node's (osculating) elements and their own u; the Sun at the mean u.
-fn node_rates(
-    mu: f64,
-    node: &Node,
-    pressure: f64,
-    sail: &SailLimits,
-    attitude: &NodeAttitude,
-) -> [f64; 5] {
-    let n = attitude.normal(node);
-    let f = node.m * sail_acceleration(pressure, sail.area_to_mass, sail.reflectivity, &node.s, &n);
-    gauss_rates_first_order_trig(mu, &node.el, node.su_cu, node.si_ci, &f)
-}
-
+/// The quadrature over an arc's `nodes` of the sail's first-order rates
+/// d(Omega, i, a, q, k)/du flying `attitude` (a from p, q, k point by point, less the
+/// along-track term of [`OrbitPath::along_track_weight`]; see [`Node`]).
 fn nodes_sensitivity(
-    mu: f64,
-    along_track_weight: f64,
     nodes: &ArcNodes,
     pressure: f64,
     sail: &SailLimits,
     attitude: &Attitude,
 ) -> [f64; 5] {
     let att = NodeAttitude::of(attitude);
-    let mut acc = [0.0; 5];
+    let mut acc = nalgebra::Vector5::zeros();
     for node in nodes {
-        let r = node_rates(mu, node, pressure, sail, &att);
-        // a from p, q, k point by point: da = (dp + 2 a (q dq + k dk)) / (1 - e²).
-        let el_u = &node.el;
-        let e2 = el_u.q * el_u.q + el_u.k * el_u.k;
-        let a = el_u.p / (1.0 - e2);
-        let mut da = (r[2] + 2.0 * a * (el_u.q * r[3] + el_u.k * r[4])) / (1.0 - e2);
-        if along_track_weight != 0.0 {
-            da -= along_track_weight * along_track_kernel_trig(el_u.p, el_u.u, node.su_cu, &r)
-                / (3.0 * PI);
-        }
-        for (c, v) in [r[0], r[1], da, r[3], r[4]].into_iter().enumerate() {
-            acc[c] += node.hw * v;
-        }
+        let n = att.normal(node);
+        let f = sail_acceleration(pressure, sail.area_to_mass, sail.reflectivity, &node.s, &n);
+        acc += node.d * f;
     }
-    acc
+    acc.into()
+}
+
+/// The quadratures over an arc's `nodes` of `d` times the Sun direction and times the two
+/// axes of the Sun-cone frame, (S, E1, E2): with them a [`Attitude::SunCone`] column is a
+/// combination of three vectors ([`cone_coefficients`]) instead of a sum over the nodes.
+fn cone_basis(nodes: &ArcNodes) -> [nalgebra::Vector5<f64>; 3] {
+    let mut out = [nalgebra::Vector5::zeros(); 3];
+    for node in nodes {
+        let (e1, e2) = node.cone;
+        out[0] += node.d * node.s;
+        out[1] += node.d * e1;
+        out[2] += node.d * e2;
+    }
+    out
+}
+
+/// The coefficients (on S, e1, e2) of the acceleration of `sail` flying the Sun-cone
+/// attitude (cos beta, azimuth) at pressure `pressure` [N/m²]: the normal is
+/// n = cb S + sb (cp e1 + sp e2) with n.S = cb >= 0, and [`sail_acceleration`] is
+/// k (1 - rho) S + 2 rho k cb n with k = -P cb A/m0, so a = (k (1 - rho) + 2 rho k cb²,
+/// 2 rho k cb sb cp, 2 rho k cb sb sp) [m/s²]. The frame (S, e1, e2) is the same at every node
+/// ([`sun_cone_frame`]), and the rates are linear in the acceleration, so the column is
+/// a . (S, E1, E2) of [`cone_basis`]: the same as [`nodes_sensitivity`] to round-off.
+fn cone_coefficients(pressure: f64, sail: &SailLimits, cos_beta: f64, azimuth: f64) -> [f64; 3] {
+    if sail.area_to_mass == 0.0 {
+        return [0.0; 3];
+    }
+    let cb = cos_beta;
+    let sb = (1.0 - cb * cb).max(0.0).sqrt();
+    let (sp, cp) = azimuth.sin_cos();
+    let k = -pressure * cb * sail.area_to_mass;
+    let kn = k * 2.0 * sail.reflectivity * cb;
+    [
+        k * (1.0 - sail.reflectivity) + kn * cb,
+        kn * sb * cp,
+        kn * sb * sp,
+    ]
 }
 
 /// The averaged per-revolution change of (Omega, i, a, q, k) from a sail flying `attitude` at
@@ -762,14 +823,7 @@ pub fn arc_sensitivity_on(
     u1: f64,
     u2: f64,
 ) -> [f64; 5] {
-    nodes_sensitivity(
-        mu,
-        orbit.along_track_weight,
-        &arc_nodes(orbit, sun, u1, u2),
-        pressure,
-        sail,
-        attitude,
-    )
+    nodes_sensitivity(&arc_nodes(mu, orbit, sun, u1, u2), pressure, sail, attitude)
 }
 
 /// Plans one revolution for the deputy with elements `el` (its own u representation; the node
@@ -1342,6 +1396,16 @@ pub(crate) fn columns(
     let mut cols: Vec<(usize, usize, [f64; 5])> = Vec::with_capacity(nb * cands.len());
     let mut lit_parts: Vec<Option<(f64, f64)>> = Vec::with_capacity(nb);
     let mut lit_total = 0.0;
+    // The Sun-cone candidates' coefficients on (S, e1, e2), once for all bins.
+    let cone: Vec<Option<[f64; 3]>> = cands
+        .iter()
+        .map(|att| match *att {
+            Attitude::SunCone { cos_beta, azimuth } => {
+                Some(cone_coefficients(pressure, sail, cos_beta, azimuth))
+            }
+            _ => None,
+        })
+        .collect();
     for b in 0..nb {
         let (u1, u2) = (b as f64 * du, (b + 1) as f64 * du);
         let part = match shadow {
@@ -1366,9 +1430,13 @@ pub(crate) fn columns(
             continue;
         };
         lit_total += l2 - l1;
-        let nodes = arc_nodes(orbit, sun, l1, l2);
-        for (c, att) in cands.iter().enumerate() {
-            let g = nodes_sensitivity(mu, orbit.along_track_weight, &nodes, pressure, sail, att);
+        let nodes = arc_nodes(mu, orbit, sun, l1, l2);
+        let basis = cone_basis(&nodes);
+        for (c, (att, coef)) in cands.iter().zip(&cone).enumerate() {
+            let g = match coef {
+                Some(a) => (basis[0] * a[0] + basis[1] * a[1] + basis[2] * a[2]).into(),
+                None => nodes_sensitivity(&nodes, pressure, sail, att),
+            };
             if g.iter().any(|x| x.abs() > 0.0) {
                 cols.push((b, c, g));
             }
@@ -1602,14 +1670,18 @@ fn solve_fractions(
             .flat_map(|(_, _, g)| (0..5).map(move |e| (wts[e] * g[e]).abs()))
             .fold(0.0, f64::max)
             .max(1e-300);
-        let mut reach = [0.0f64; 5];
-        for b in 0..nb {
+        // Each bin's largest |w g| per element in one pass over the columns, then their sum
+        // in bin order.
+        let mut bin_max = vec![[0.0f64; 5]; nb];
+        for (b, _, g) in cols {
             for e in 0..5 {
-                reach[e] += cols
-                    .iter()
-                    .filter(|(bb, _, _)| *bb == b)
-                    .map(|(_, _, g)| (wts[e] * g[e]).abs())
-                    .fold(0.0, f64::max);
+                bin_max[*b][e] = bin_max[*b][e].max((wts[e] * g[e]).abs());
+            }
+        }
+        let mut reach = [0.0f64; 5];
+        for m in &bin_max {
+            for e in 0..5 {
+                reach[e] += m[e];
             }
         }
         let w: [f64; 5] = std::array::from_fn(|e| wts[e] / scale);
@@ -1801,23 +1873,29 @@ fn build_arcs(
     let mut arcs = Vec::new();
     let mut duty = 0.0;
     let mut eff = 0.0;
+    // One pass over the columns: each bin's used fraction (summed in column order) and the
+    // columns flown, in bin order (a stable sort keeps their column order within a bin).
+    let mut used = vec![0.0; lit_parts.len()];
+    let mut on: Vec<usize> = Vec::new();
+    for (j, ((bb, _, _), xi)) in cols.iter().zip(x).enumerate() {
+        used[*bb] += xi;
+        if *xi != 0.0 {
+            on.push(j);
+        }
+    }
+    on.sort_by_key(|j| cols[*j].0);
     for (b, part) in lit_parts.iter().enumerate() {
         let Some((u1, u2)) = *part else { continue };
         let du = u2 - u1;
         // The bin's sub-arcs are centred in its lit part: the sensitivity of a fraction x of
         // it is x times the whole part's, which a centred sub-arc matches to second order in
         // the width (one at the start would be off at first order).
-        let used: f64 = cols
+        let mut cursor = u1 + 0.5 * (1.0 - used[b].min(1.0)) * du;
+        for (c, xi) in on
             .iter()
-            .zip(x)
-            .filter(|((bb, _, _), _)| *bb == b)
-            .map(|(_, xi)| *xi)
-            .sum();
-        let mut cursor = u1 + 0.5 * (1.0 - used.min(1.0)) * du;
-        for ((bb, c, _), xi) in cols.iter().zip(x) {
-            if *bb != b || *xi == 0.0 {
-                continue;
-            }
+            .filter(|j| cols[**j].0 == b)
+            .map(|j| (&cols[*j].1, &x[*j]))
+        {
             let len = xi * du;
             let att = cands[*c];
             if let Attitude::SunCone { cos_beta, .. } = att {
@@ -1933,4 +2011,60 @@ fn explain(
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::environment::body::Body;
+
+    /// The Sun-cone columns from the three quadratures of [`cone_basis`] against the direct
+    /// sum over the nodes of each normal's acceleration ([`nodes_sensitivity`], which
+    /// evaluates [`sail_acceleration`] at every node): the same quantity by two routes, so
+    /// equal to round-off (1e-12 of the column's largest weighted entry), for every
+    /// candidate of the default grid, a mirror and a partly reflecting sail, on a lit arc
+    /// of the dawn-dusk orbit with the Sun moving across it.
+    #[test]
+    fn cone_columns_match_the_sum_over_the_nodes() {
+        let body = Body::EARTH;
+        let mean = OrbitElements::new(1.56, 1.738, 7.4e6, 1e-4, -3e-4, 0.0).unwrap();
+        let orbit = OrbitPath {
+            mean,
+            raan_rate: 1.1e-4,
+            body: Some(&body),
+            along_track_weight: 1.0,
+            short_period: None,
+        }
+        .with_fit();
+        let sun = SunPath {
+            start: Vector3::new(0.05, -0.92, 0.39).normalize(),
+            end: Vector3::new(0.06, -0.921, 0.385).normalize(),
+        };
+        let wts = weights(&mean);
+        for reflectivity in [1.0, 0.6] {
+            let sail = SailLimits {
+                area_to_mass: 7.0,
+                reflectivity,
+            };
+            let nodes = arc_nodes(body.mu, &orbit, &sun, 0.3, 0.55);
+            let basis = cone_basis(&nodes);
+            for att in candidates(&PlannerSettings::default(), reflectivity) {
+                let Attitude::SunCone { cos_beta, azimuth } = att else {
+                    panic!("Sun-cone candidates only");
+                };
+                let a = cone_coefficients(4.56e-6, &sail, cos_beta, azimuth);
+                let got: [f64; 5] = (basis[0] * a[0] + basis[1] * a[1] + basis[2] * a[2]).into();
+                let want = nodes_sensitivity(&nodes, 4.56e-6, &sail, &att);
+                let size = (0..5).map(|e| (wts[e] * want[e]).abs()).fold(0.0, f64::max);
+                assert!(size > 0.0);
+                for e in 0..5 {
+                    let d = (wts[e] * (got[e] - want[e])).abs();
+                    assert!(
+                        d <= 1e-12 * size,
+                        "{att:?}, element {e}: {got:?} vs {want:?}"
+                    );
+                }
+            }
+        }
+    }
 }

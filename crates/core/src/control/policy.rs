@@ -517,7 +517,11 @@ impl Policy for ClosedLoop {
             raan_rate: rates.raan / rates.arg_lat,
             body: Some(&body),
             along_track_weight: weight,
-        };
+            short_period: None,
+        }
+        // The map along the revolution fitted once (the planner evaluates it at some
+        // hundreds of points).
+        .with_fit();
         let sun_path = SunPath {
             start: inp.sun_dir,
             end: self.sun.direction(t + period),

@@ -432,6 +432,124 @@ pub fn mean_argument_of_latitude(mean: &OrbitElements) -> f64 {
     mean.u + (true_to_mean(f, mean.e()) - f)
 }
 
+/// Harmonics of the argument of latitude kept by [`ShortPeriodFit`].
+pub const FIT_HARMONICS: usize = 8;
+
+/// Samples of the map along the orbit that [`ShortPeriodFit::new`] takes (2 K + 1 for K
+/// harmonics: the interpolating trigonometric polynomial is then unique).
+const FIT_SAMPLES: usize = 2 * FIT_HARMONICS + 1;
+
+/// The largest interpolation error [`ShortPeriodFit::new`] accepts at its checks, per element
+/// (Omega, i, p, q, k, u): 1e-12 rad and 1e-12 in the angles and q, k, and 1e-5 m in p
+/// (1.4e-12 of p at 7400 km).
+pub const FIT_TOLERANCE: [f64; 6] = [1e-12, 1e-12, 1e-5, 1e-12, 1e-12, 1e-12];
+
+/// The first-order mean-to-osculating map ([`mean_to_osculating`]) along one revolution of a
+/// mean orbit whose only moving elements are the argument of latitude u and the node
+/// (Omega = Omega_0 + rate u), as trigonometric polynomials in u.
+///
+/// Along such an orbit the map's offsets osc - mean of (Omega, i, p, q, k, u) depend on u
+/// alone (the short-period terms of Brouwer's theory depend on a, e, i, omega and f = u -
+/// omega, not on Omega; the long-period ones are constant here) and are periodic in u with
+/// period 2 pi. They are smooth: harmonic m of u carries a factor of about e^|m - 2| (the
+/// terms in f, 2 omega + 2 f and their products with powers of e cos f; Schaub & Junkins,
+/// appendix F), so the trigonometric polynomial of degree [`FIT_HARMONICS`] interpolating
+/// them at [`FIT_SAMPLES`] equally spaced u (the discrete Fourier transform of the samples;
+/// e.g. Press et al., *Numerical Recipes*, sec. 12.1) reproduces them to the round-off of the
+/// map for the near-circular orbits of the formation tools. The fit checks itself against the
+/// map at two points halfway between its samples (where interpolation errors peak) and is
+/// refused ([`ShortPeriodFit::new`] gives None) if any element is off by more than
+/// [`FIT_TOLERANCE`]; the closed loop's planner, which evaluates the map some
+/// hundreds of times per revolution, then maps each point itself.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShortPeriodFit {
+    /// Per element (Omega, i, p, q, k, u): the mean offset, then (cos, sin) coefficients of
+    /// harmonics 1..=K.
+    coef: [[f64; FIT_SAMPLES]; 6],
+}
+
+impl ShortPeriodFit {
+    /// The fit of the map along the mean orbit `mean` (its u ignored) with node rate
+    /// `raan_rate` [rad per rad of u], for `body`; None if the map fails at a sample or the
+    /// fit misses its checks by more than [`FIT_TOLERANCE`].
+    pub fn new(body: &Body, mean: &OrbitElements, raan_rate: f64) -> Option<Self> {
+        let offsets = |u: f64| -> Option<[f64; 6]> {
+            let m = OrbitElements {
+                raan: mean.raan + raan_rate * u,
+                u,
+                ..*mean
+            };
+            let o = mean_to_osculating(body, &m).ok()?;
+            Some([
+                o.raan - m.raan,
+                o.inc - m.inc,
+                o.p - m.p,
+                o.q - m.q,
+                o.k - m.k,
+                o.u - m.u,
+            ])
+        };
+        let mut coef = [[0.0; FIT_SAMPLES]; 6];
+        let n = FIT_SAMPLES as f64;
+        for j in 0..FIT_SAMPLES {
+            let u = TAU * j as f64 / n;
+            let g = offsets(u)?;
+            for (c, gi) in coef.iter_mut().zip(g) {
+                c[0] += gi / n;
+                for m in 1..=FIT_HARMONICS {
+                    // The angle m u reduced exactly: (m j mod N) of the N equal steps.
+                    let (s, co) = (TAU * ((m * j) % FIT_SAMPLES) as f64 / n).sin_cos();
+                    c[2 * m - 1] += 2.0 * gi * co / n;
+                    c[2 * m] += 2.0 * gi * s / n;
+                }
+            }
+        }
+        let fit = ShortPeriodFit { coef };
+        for j in [0.5, FIT_SAMPLES as f64 / 2.0 + 1.0] {
+            let u = TAU * j / n;
+            let exact = offsets(u)?;
+            let got = fit.offsets(u);
+            if (0..6).any(|e| (exact[e] - got[e]).abs() > FIT_TOLERANCE[e]) {
+                return None;
+            }
+        }
+        Some(fit)
+    }
+
+    /// The offsets osc - mean of (Omega, i, p, q, k, u) at mean argument of latitude `u`
+    /// [rad] (any branch) [rad, rad, m, -, -, rad].
+    #[inline]
+    pub fn offsets(&self, u: f64) -> [f64; 6] {
+        let (s1, c1) = crate::dynamics::trig::sin_cos(u);
+        let mut out: [f64; 6] = std::array::from_fn(|e| self.coef[e][0]);
+        let (mut s, mut c) = (s1, c1);
+        for m in 1..=FIT_HARMONICS {
+            for (o, k) in out.iter_mut().zip(&self.coef) {
+                *o += k[2 * m - 1] * c + k[2 * m] * s;
+            }
+            // cos and sin of (m + 1) u by the angle-addition recurrence.
+            (s, c) = (s * c1 + c * s1, c * c1 - s * s1);
+        }
+        out
+    }
+
+    /// The osculating elements at mean argument of latitude `u` [rad] of the mean orbit
+    /// `mean` with node rate `raan_rate` the fit was made for: [`mean_to_osculating`] of the
+    /// mean elements there, to within [`FIT_TOLERANCE`].
+    #[inline]
+    pub fn osculating(&self, mean: &OrbitElements, raan_rate: f64, u: f64) -> OrbitElements {
+        let d = self.offsets(u);
+        OrbitElements {
+            raan: mean.raan + raan_rate * u + d[0],
+            inc: mean.inc + d[1],
+            p: mean.p + d[2],
+            q: mean.q + d[3],
+            k: mean.k + d[4],
+            u: u + d[5],
+        }
+    }
+}
+
 /// First-order secular J2 rates of mean elements (Brouwer/Kozai; Vallado eqs. 9-41): for
 /// mean semi-major axis `a` [m], eccentricity `e` and inclination `inc` [rad], returns
 /// (dOmega/dt, domega/dt, dM/dt) [rad/s], dM/dt including the mean motion n.
@@ -677,6 +795,51 @@ mod tests {
                 let m = true_to_mean(f, e);
                 assert!((m - f).abs() < PI);
                 assert!((mean_to_true(m, e) - f).abs() < 1e-14 * f.abs().max(1.0));
+            }
+        }
+    }
+
+    #[test]
+    fn the_short_period_fit_matches_the_map_along_the_orbit() {
+        // Reference: the map itself (mean_to_osculating) at 2,000 points of each orbit, none
+        // of them a sample of the fit; bound: FIT_TOLERANCE per element. Orbits: the
+        // dawn-dusk SSO and the paper's orbit (7400 km), a low-inclination one, and
+        // eccentric ones up to e = 0.02 at 700 km.
+        let body = Body::EARTH;
+        let rate = -2e-4;
+        for (inc, p, e, w) in [
+            (1.738, 7.4e6, 0.0, 0.0),
+            (1.738, 7.4e6, 1.1e-3, 1.6),
+            (1.218, 7.4e6, 2e-4, -0.7),
+            (0.17, 7.0e6, 5e-3, 2.5),
+            (0.9, 7.07e6, 0.02, 0.4),
+        ] {
+            let mean =
+                OrbitElements::new(0.3, inc, p, e * f64::cos(w), e * f64::sin(w), 0.0).unwrap();
+            let fit = ShortPeriodFit::new(&body, &mean, rate).expect("fit within tolerance");
+            for j in 0..2000 {
+                let u = -1.0 + 9.0 * (j as f64 + 0.37) / 2000.0;
+                let m = OrbitElements {
+                    raan: mean.raan + rate * u,
+                    u,
+                    ..mean
+                };
+                let x = mean_to_osculating(&body, &m).unwrap();
+                let y = fit.osculating(&mean, rate, u);
+                let d = [
+                    x.raan - y.raan,
+                    x.inc - y.inc,
+                    x.p - y.p,
+                    x.q - y.q,
+                    x.k - y.k,
+                    x.u - y.u,
+                ];
+                for (el, (dv, tol)) in d.iter().zip(FIT_TOLERANCE).enumerate() {
+                    assert!(
+                        dv.abs() <= tol,
+                        "e {e}, i {inc}, u {u}: element {el} off by {dv} (tolerance {tol})"
+                    );
+                }
             }
         }
     }
