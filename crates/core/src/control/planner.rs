@@ -823,7 +823,33 @@ pub fn arc_sensitivity_on(
     u1: f64,
     u2: f64,
 ) -> [f64; 5] {
-    nodes_sensitivity(&arc_nodes(mu, orbit, sun, u1, u2), pressure, sail, attitude)
+    // One attitude: the rates of its own acceleration at each node (the 5x3 matrices of
+    // [`arc_nodes`] pay off only over many candidate normals).
+    let (x, w) = gauss_legendre::<8>();
+    let h = u2 - u1;
+    let mut acc = [0.0; 5];
+    for (xj, wj) in x.iter().zip(w) {
+        let u = u1 + 0.5 * h * (xj + 1.0);
+        let el = orbit.at(u);
+        let s = sun.at(u);
+        let m = osc_matrix(el.raan, el.inc, el.u);
+        let n = attitude.normal(&s, &m);
+        let f = m * sail_acceleration(pressure, sail.area_to_mass, sail.reflectivity, &s, &n);
+        let su_cu = el.u.sin_cos();
+        let r = gauss_rates_first_order_trig(mu, &el, su_cu, el.inc.sin_cos(), &f);
+        // a from p, q, k point by point: da = (dp + 2 a (q dq + k dk)) / (1 - e²).
+        let e2 = el.q * el.q + el.k * el.k;
+        let a = el.p / (1.0 - e2);
+        let mut da = (r[2] + 2.0 * a * (el.q * r[3] + el.k * r[4])) / (1.0 - e2);
+        if orbit.along_track_weight != 0.0 {
+            da -= orbit.along_track_weight * along_track_kernel_trig(el.p, el.u, su_cu, &r)
+                / (3.0 * PI);
+        }
+        for (c, v) in [r[0], r[1], da, r[3], r[4]].into_iter().enumerate() {
+            acc[c] += 0.5 * h * wj * v;
+        }
+    }
+    acc
 }
 
 /// Plans one revolution for the deputy with elements `el` (its own u representation; the node
@@ -2023,7 +2049,8 @@ mod tests {
     /// evaluates [`sail_acceleration`] at every node): the same quantity by two routes, so
     /// equal to round-off (1e-12 of the column's largest weighted entry), for every
     /// candidate of the default grid, a mirror and a partly reflecting sail, on a lit arc
-    /// of the dawn-dusk orbit with the Sun moving across it.
+    /// of the dawn-dusk orbit with the Sun moving across it; and the exact arcs' route
+    /// ([`arc_sensitivity_on`], one acceleration per node) against the same sum.
     #[test]
     fn cone_columns_match_the_sum_over_the_nodes() {
         let body = Body::EARTH;
@@ -2055,9 +2082,17 @@ mod tests {
                 let a = cone_coefficients(4.56e-6, &sail, cos_beta, azimuth);
                 let got: [f64; 5] = (basis[0] * a[0] + basis[1] * a[1] + basis[2] * a[2]).into();
                 let want = nodes_sensitivity(&nodes, 4.56e-6, &sail, &att);
+                // The single-attitude route of the exact arcs, too.
+                let arc =
+                    arc_sensitivity_on(body.mu, &orbit, &sun, 4.56e-6, &sail, &att, 0.3, 0.55);
                 let size = (0..5).map(|e| (wts[e] * want[e]).abs()).fold(0.0, f64::max);
                 assert!(size > 0.0);
                 for e in 0..5 {
+                    let d = (wts[e] * (arc[e] - want[e])).abs();
+                    assert!(
+                        d <= 1e-12 * size,
+                        "{att:?}, element {e}: {arc:?} vs {want:?}"
+                    );
                     let d = (wts[e] * (got[e] - want[e])).abs();
                     assert!(
                         d <= 1e-12 * size,
