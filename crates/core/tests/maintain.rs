@@ -354,18 +354,26 @@ fn a_planned_revolution_moves_the_deputy_along_track_as_the_in_revolution_kernel
         &PlannerSettings::default(),
     )
     .unwrap();
-    let mirrored = sailform_core::perturbations::attitude::ArcSchedule::new(
-        p.schedule
-            .arcs()
-            .iter()
-            .map(|a| sailform_core::perturbations::attitude::Arc {
-                u_start: (TAU - a.u_end).rem_euclid(TAU),
-                u_end: (TAU - a.u_end).rem_euclid(TAU) + (a.u_end - a.u_start),
-                ..*a
-            })
-            .collect(),
-    )
-    .unwrap();
+    let mut arcs: Vec<_> = p
+        .schedule
+        .arcs()
+        .iter()
+        .map(|a| sailform_core::perturbations::attitude::Arc {
+            u_start: (TAU - a.u_end).rem_euclid(TAU),
+            u_end: (TAU - a.u_end).rem_euclid(TAU) + (a.u_end - a.u_start),
+            ..*a
+        })
+        .collect();
+    // Arcs that touch keep touching: the mirrored end rounded past the next start is cut
+    // there (a few ulps).
+    arcs.sort_by(|a, b| a.u_start.total_cmp(&b.u_start));
+    for j in 1..arcs.len() {
+        let next = arcs[j].u_start;
+        if arcs[j - 1].u_end > next {
+            arcs[j - 1].u_end = next;
+        }
+    }
+    let mirrored = sailform_core::perturbations::attitude::ArcSchedule::new(arcs).unwrap();
     let mut checked = Vec::new();
     for schedule in [&p.schedule, &mirrored] {
         let end = |forces: &[Force]| one_revolution(&env, forces, schedule, &d0, &settings);

@@ -520,7 +520,7 @@ impl ShortPeriodFit {
     /// [rad] (any branch) [rad, rad, m, -, -, rad].
     #[inline]
     pub fn offsets(&self, u: f64) -> [f64; 6] {
-        let (s1, c1) = crate::dynamics::trig::sin_cos(u);
+        let (s1, c1) = u.sin_cos();
         let mut out: [f64; 6] = std::array::from_fn(|e| self.coef[e][0]);
         let (mut s, mut c) = (s1, c1);
         for m in 1..=FIT_HARMONICS {
