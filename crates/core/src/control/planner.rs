@@ -1212,6 +1212,10 @@ impl Corrected<'_> {
         let mut cur_cols = used_cols.to_vec();
         // The exact change of every arc integrated so far.
         let mut done: Vec<(Arc, [f64; 5])> = Vec::new();
+        // The fraction of the exact error each correction takes (halved when a pass does
+        // not shrink it; see below) and the last pass's largest weighted error [m].
+        let mut step = 1.0;
+        let mut last_off = f64::INFINITY;
         loop {
             let (xu, status) = solve_polished(
                 &cur_cols,
@@ -1284,8 +1288,17 @@ impl Corrected<'_> {
             if pass == 8 || off < 1e-4 || failed {
                 return Ok(best.expect("set above").1);
             }
+            // A full correction converges when the exact change moves by less than twice the
+            // goal's move. Where a new arc ordering makes it move more (measured up to 2.02
+            // times, in the a row near the edge of a bin), full corrections flip between two
+            // profiles that miss on either side by metres. A pass from the third on that does
+            // not shrink the error below 0.7 of the last halves the step.
+            if pass >= 3 && off > 0.7 * last_off {
+                step *= 0.5;
+            }
+            last_off = off;
             for e in 0..5 {
-                goal[e] += target[e] - exact[e];
+                goal[e] += step * (target[e] - exact[e]);
             }
             if pass == 1 {
                 // The corrections re-solve on the columns the first pass flies: a fraction
