@@ -66,6 +66,7 @@ fn the_corrections_meet_a_target_where_full_steps_flip_between_two_profiles() {
             raan_rate,
             body: Some(&body),
             along_track_weight: 1.0,
+            short_period: None,
         },
         &sun,
         pressure,
