@@ -50,7 +50,7 @@ use crate::environment::shared_error::Shared;
 use crate::forces::attitude::{Arc, ArcSchedule, Attitude, ScheduleError, sun_cone_frame};
 use crate::forces::sail_acceleration;
 use crate::orbit::elements::OrbitElements;
-use crate::orbit::frames::osc_matrix;
+use crate::orbit::frames::osc_matrix_trig;
 use crate::orbit::mean::ShortPeriodFit;
 use crate::theory::averaged::{
     SunGeometry, along_track_kernel_trig, gauss_legendre, gauss_rates_first_order_trig,
@@ -683,9 +683,10 @@ fn arc_nodes(mu: f64, orbit: &OrbitPath, sun: &SunPath, u1: f64, u2: f64) -> Arc
         let u = u1 + 0.5 * h * (x[j] + 1.0);
         let el = orbit.at(u);
         let s = sun.at(u);
-        let m = osc_matrix(el.raan, el.inc, el.u);
         let su_cu = el.u.sin_cos();
         let si_ci = el.inc.sin_cos();
+        let (so, co) = el.raan.sin_cos();
+        let m = osc_matrix_trig(so, co, si_ci.0, si_ci.1, su_cu.0, su_cu.1);
         let hw = 0.5 * h * w[j];
         // a from p, q, k point by point: da = (dp + 2 a (q dq + k dk)) / (1 - e²).
         let e2 = el.q * el.q + el.k * el.k;
@@ -739,12 +740,23 @@ impl<'a> NodeAttitude<'a> {
     }
 
     fn normal(&self, node: &Node) -> Vector3<f64> {
+        self.normal_at(&node.s, node.cone, &node.m)
+    }
+
+    /// The normal for Sun direction `s`, its Sun-cone frame `cone` and the orbital frame
+    /// `m`.
+    fn normal_at(
+        &self,
+        s: &Vector3<f64>,
+        cone: (Vector3<f64>, Vector3<f64>),
+        m: &Matrix3<f64>,
+    ) -> Vector3<f64> {
         match *self {
             NodeAttitude::Cone { cb, sb, sp, cp } => {
-                let (e1, e2) = node.cone;
-                node.s * cb + (e1 * cp + e2 * sp) * sb
+                let (e1, e2) = cone;
+                s * cb + (e1 * cp + e2 * sp) * sb
             }
-            NodeAttitude::Other(a) => a.normal(&node.s, &node.m),
+            NodeAttitude::Other(a) => a.normal(s, m),
         }
     }
 }
@@ -828,15 +840,22 @@ pub fn arc_sensitivity_on(
     let (x, w) = gauss_legendre::<8>();
     let h = u2 - u1;
     let mut acc = [0.0; 5];
+    let att = NodeAttitude::of(attitude);
     for (xj, wj) in x.iter().zip(w) {
         let u = u1 + 0.5 * h * (xj + 1.0);
         let el = orbit.at(u);
         let s = sun.at(u);
-        let m = osc_matrix(el.raan, el.inc, el.u);
-        let n = attitude.normal(&s, &m);
-        let f = m * sail_acceleration(pressure, sail.area_to_mass, sail.reflectivity, &s, &n);
         let su_cu = el.u.sin_cos();
-        let r = gauss_rates_first_order_trig(mu, &el, su_cu, el.inc.sin_cos(), &f);
+        let si_ci = el.inc.sin_cos();
+        let (so, co) = el.raan.sin_cos();
+        let m = osc_matrix_trig(so, co, si_ci.0, si_ci.1, su_cu.0, su_cu.1);
+        let cone = match att {
+            NodeAttitude::Cone { .. } => sun_cone_frame(&s),
+            NodeAttitude::Other(_) => (Vector3::zeros(), Vector3::zeros()),
+        };
+        let n = att.normal_at(&s, cone, &m);
+        let f = m * sail_acceleration(pressure, sail.area_to_mass, sail.reflectivity, &s, &n);
+        let r = gauss_rates_first_order_trig(mu, &el, su_cu, si_ci, &f);
         // a from p, q, k point by point: da = (dp + 2 a (q dq + k dk)) / (1 - e²).
         let e2 = el.q * el.q + el.k * el.k;
         let a = el.p / (1.0 - e2);
