@@ -374,6 +374,21 @@ def test_the_paper_orbit_holds_within_50_m_for_10_days_at_30_m2_per_kg() -> None
     assert o.max_deviation < 50.0
 
 
+def test_the_paper_orbit_at_30_m2_per_kg_fails_and_its_verdict_names_the_sail() -> None:
+    # Past day 20 the Sun is some 57 deg from the paper orbit's normal with 29 % of it in
+    # shadow, and no profile on the loop's columns holds the 50 m box much longer (the
+    # horizon LP, docs/method.md sec. 8.6): the run fails, and its verdict names the cause,
+    # the sail, with the requirement LP's number, which exceeds the sail it flew.
+    d = _loop_only("maintain-paper.toml", 22.0, 30.0)
+    d["maintain"]["max_slew_rate_deg_s"] = 0.0
+    o = sailform.maintain(d).outcomes["maintain_reflective"]
+    assert not o.within_limit
+    assert o.first_exceeded_days is not None and o.first_exceeded_days > 10.0
+    assert "the sail is too small" in o.reason, o.reason
+    needed = float(o.reason.split("the target needs A/m0 >= ")[1].split(" ")[0])
+    assert needed > 30.0, o.reason
+
+
 def test_a_sail_too_small_fails_and_its_verdict_names_the_shortfall() -> None:
     # 1 m^2/kg on the SSO cannot cancel the differential node drift (the requirement LP needs
     # several m^2/kg there): every plan misses by far more than the 0.2 m reporting threshold,

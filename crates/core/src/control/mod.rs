@@ -4,6 +4,7 @@
 
 pub mod design;
 mod fractions;
+pub mod horizon;
 pub mod maintain;
 pub mod planner;
 pub mod policy;
