@@ -228,7 +228,8 @@ fn row(h: &Horizon, n: usize) -> String {
 fn print_the_paper_orbit_bound() {
     // The grid from SAILFORM_HORIZON_GRID="bins,tilt_deg,tilts,azimuths" (default the
     // shipped file's 24,80,8,8), A/m0 from SAILFORM_HORIZON_AM (default 30 m²/kg), the span
-    // from SAILFORM_HORIZON_DAYS="start,end" (default 18,22).
+    // from SAILFORM_HORIZON_DAYS="start,end" (default 18,22); SAILFORM_HORIZON_TABLE=0 prints
+    // the last day alone.
     let env = |k: &str, d: &str| std::env::var(k).unwrap_or_else(|_| d.to_string());
     let nums =
         |s: String| -> Vec<f64> { s.split(',').map(|x| x.trim().parse().unwrap()).collect() };
@@ -253,10 +254,38 @@ fn print_the_paper_orbit_bound() {
         "end day | Sun-normal [deg] | shadow | A/m0 needed [m^2/kg] | smallest box [m] | without cross / radial / along [m]"
     );
     let mut day = days[0] + 1.0;
-    while day <= days[1] + 1e-9 {
+    while env("SAILFORM_HORIZON_TABLE", "1") != "0" && day <= days[1] + 1e-9 {
         let k = (((day - days[0]) * per_day).round() as usize).clamp(1, n);
         println!("{}", row(&h, k));
         day += 1.0;
+    }
+    // The sail each revolution needs on the design orbit (the requirement LP of sec. 8.4 on
+    // its own columns), at each whole day to day 30.
+    if env("SAILFORM_HORIZON_TABLE", "1") != "0" {
+        let to30 = revolutions(
+            &setup,
+            &ms,
+            days[0] * DAY,
+            ((30.0 - days[0]) * per_day) as usize,
+        )
+        .unwrap();
+        let needed: Vec<String> = to30
+            .revolutions
+            .iter()
+            .step_by(per_day.round() as usize)
+            .map(|r| {
+                format!(
+                    "day {:.1}: {}",
+                    r.t / DAY,
+                    r.required_area_to_mass
+                        .map_or("none".to_string(), |v| format!("{v:.1}"))
+                )
+            })
+            .collect();
+        println!(
+            "A/m0 needed [m^2/kg] on the design orbit: {}",
+            needed.join(", ")
+        );
     }
     match held_until(&setup, &ms, days[0] * DAY, n, 50.0).unwrap() {
         Some(t) => println!(
