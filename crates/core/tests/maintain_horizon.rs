@@ -228,8 +228,8 @@ fn row(h: &Horizon, n: usize) -> String {
 fn print_the_paper_orbit_bound() {
     // The grid from SAILFORM_HORIZON_GRID="bins,tilt_deg,tilts,azimuths" (default the
     // shipped file's 24,80,8,8), A/m0 from SAILFORM_HORIZON_AM (default 30 m²/kg), the span
-    // from SAILFORM_HORIZON_DAYS="start,end" (default 18,22); SAILFORM_HORIZON_TABLE=0 prints
-    // the last day alone.
+    // from SAILFORM_HORIZON_DAYS="start,end" (default 18,22); SAILFORM_HORIZON_TABLE=0 leaves
+    // out the table of boxes, SAILFORM_HORIZON_HELD=0 the last day.
     let env = |k: &str, d: &str| std::env::var(k).unwrap_or_else(|_| d.to_string());
     let nums =
         |s: String| -> Vec<f64> { s.split(',').map(|x| x.trim().parse().unwrap()).collect() };
@@ -261,7 +261,7 @@ fn print_the_paper_orbit_bound() {
     }
     // The sail each revolution needs on the design orbit (the requirement LP of sec. 8.4 on
     // its own columns), at each whole day to day 30.
-    if env("SAILFORM_HORIZON_TABLE", "1") != "0" {
+    {
         let to30 = revolutions(
             &setup,
             &ms,
@@ -286,6 +286,9 @@ fn print_the_paper_orbit_bound() {
             "A/m0 needed [m^2/kg] on the design orbit: {}",
             needed.join(", ")
         );
+    }
+    if env("SAILFORM_HORIZON_HELD", "1") == "0" {
+        return;
     }
     match held_until(&setup, &ms, days[0] * DAY, n, 50.0).unwrap() {
         Some(t) => println!(
