@@ -21,7 +21,8 @@
 //!   once (the mean and osculating u differ by 2 (q sin u - k cos u); sec. 8.2's kernel is
 //!   the same sum, seen at the next node).
 //! - **The box** at every bin edge u: the first-order relative motion of near-circular orbits
-//!   (Schaub & Junkins, sec. 14.6): cross-track r (di sin u - sin(i) dOmega cos u), radial
+//!   in orbit-element differences (Schaub & Junkins): cross-track
+//!   r (di sin u - sin(i) dOmega cos u), radial
 //!   da - r (dq cos u + dk sin u), along-track s + 2 r (dq sin u - dk cos u), each within L.
 //!
 //! The LP minimises L over revolutions [t0, t0 + n T], with the state at t0 free (any state a
@@ -303,7 +304,8 @@ pub fn revolutions(
 }
 
 /// The outputs at a bin edge at mean u: (cross-track, radial, along-track) [m] as rows of
-/// coefficients on the state (first-order relative motion, Schaub & Junkins sec. 14.6).
+/// coefficients on the state (first-order relative motion in orbit-element differences,
+/// Schaub & Junkins).
 pub fn box_rows(u: f64) -> [[f64; NS]; 3] {
     let (s, c) = u.sin_cos();
     [
@@ -494,7 +496,7 @@ mod tests {
     #[test]
     fn the_box_rows_are_the_relative_motion_of_a_circular_orbit() {
         // At u = 0 the cross-track offset is the node's, -r sin(i) dOmega; at u = pi / 2 the
-        // inclination's, r di (Schaub & Junkins, sec. 14.6).
+        // inclination's, r di (relative motion in orbit-element differences, Schaub & Junkins).
         let r0 = box_rows(0.0);
         assert_eq!(r0[0], [-1.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
         let r1 = box_rows(0.5 * PI);
