@@ -460,7 +460,8 @@ pub fn smallest_box(h: &Horizon, axes: [bool; 3]) -> Option<BoxBound> {
 /// The last node passage [s] up to which some profile on the loop's columns keeps the
 /// deviation within `box_m` [m] from a free state at `t0` [s], searched by bisection on the
 /// number of revolutions up to `max_revs` (None: held over all of them; the LP's answer is
-/// monotone in the span). Each step solves [`smallest_box`].
+/// monotone in the span). Each step solves [`smallest_box`]; a span whose LP Clarabel
+/// stops on without an answer counts as not held.
 ///
 /// # Errors
 /// As [`revolutions`].
