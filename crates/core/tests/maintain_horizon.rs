@@ -126,6 +126,7 @@ fn the_columns_move_the_deputy_along_track_as_the_in_revolution_kernel_says() {
         raan_rate: h.raan_rate,
         body: Some(&body),
         along_track_weight: 0.0,
+        short_period: None,
     };
     let du = TAU / h.bins as f64;
     let mut checked = 0;

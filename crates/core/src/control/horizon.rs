@@ -234,6 +234,7 @@ pub fn revolutions(
             raan_rate: rd.raan / rd.arg_lat,
             body: Some(&body),
             along_track_weight: 0.0,
+            short_period: None,
         };
         let sun = SunPath {
             start: inp.sun_dir,
