@@ -1,0 +1,98 @@
+//! The closed loop at a finite slew rate on the dawn-dusk SSO (docs/method.md, sec. 8.5): the
+//! first planned revolution, flown by the full simulation with the normal turning at the
+//! rate limit, against what the planner's model of the flown profile says it does.
+
+use sailform_core::formation::simulate_runs;
+use sailform_core::scenario::Scenario;
+use std::f64::consts::PI;
+
+const SSO: &str = include_str!("../../../scenarios/maintain-sso.toml");
+
+#[test]
+fn the_first_slewed_sso_revolution_does_what_its_plan_says_within_the_rate() {
+    // The shipped dawn-dusk SSO (8 m^2/kg mirror) at 0.05 deg/s, for the first revolution
+    // and a half. The independent model is the simulation itself: the integrated equations
+    // of motion with J2 and the sail's force at the attitude of the moment, measured at the
+    // deputy's next node passage through the same mean-element map the loop uses. The plan's
+    // numbers are the planner's first-order quadrature along the flown turns
+    // (`control::slew::change_and_lag`):
+    // - the node: the plan's own residual (the weakest pass through the Sun there pushes the
+    //   node some 0.8 m further than the J2 drift asks, sec. 8.5), and the measured error of
+    //   the node after the revolution (the J2 drift plus the sail's change, minus the
+    //   target, which is minus the J2 drift) is that residual: within 0.05 m, some 5e-4 of
+    //   the node change itself (the first-order model's relative error, sec. 8.2);
+    // - the mean a: the plan's change (+3.96 m here, the turns' in-plane pushes of some
+    //   50 m of a each way not quite cancelling) within 0.05 m (1e-3 of those pushes);
+    // - the along-track separation at the next node: with no standing offset of a yet, the
+    //   drift within the revolution is -(3/2) pi da (a change spread over the revolution)
+    //   less the profile's lag (its path's displacement beyond that), which the plan's a
+    //   residual carries (3 pi (da - target) + lag). Within 1 m: 3 % of the 37 m lag, the
+    //   order of what the circular-orbit lag model leaves out (J2's short-period terms and
+    //   the eccentricity, a few 1e-3 of the 50 m pushes each way).
+    // The flown normal (the attitude history sampled by the integration, at every piece
+    // edge, against the run's own clock) never turns faster than the limit, and does turn
+    // at it.
+    let text = SSO
+        .replacen("duration_days = 365", "duration_periods = 1.5", 1)
+        .replacen(
+            "sails = [\"black\", \"reflective\"]",
+            "sails = [\"reflective\"]\nmax_slew_rate_deg_s = 0.05",
+            1,
+        );
+    let r = Scenario::from_toml_str(&text).unwrap().resolve().unwrap();
+    let specs: Vec<_> = r
+        .runs
+        .iter()
+        .filter(|s| s.label == "maintain_reflective")
+        .cloned()
+        .collect();
+    assert_eq!(specs.len(), 1);
+    let runs = simulate_runs(&r.formation, &specs, true, &mut |_| true).unwrap();
+    let run = &runs[0];
+    let limit = 0.05f64.to_radians();
+    let flown = run.attitude.as_ref().unwrap();
+    assert!(flown.max_slew_rate() <= limit, "{}", flown.max_slew_rate());
+    assert!(
+        flown.max_slew_rate() > 0.9 * limit,
+        "{}",
+        flown.max_slew_rate()
+    );
+
+    let ev = &run.plan_events;
+    assert_eq!(ev.len(), 2, "two node passages");
+    let (plan, after) = (&ev[0], &ev[1]);
+    assert_eq!(plan.error.elements, [0.0; 5]);
+    let chief = r.formation.chief;
+    let w_node = chief.p * chief.inc.sin();
+    // The node.
+    let node = after.error.elements[0] * w_node;
+    assert!(
+        (node - plan.residual_m[0]).abs() < 0.05,
+        "node {node} m vs the plan's residual {} m",
+        plan.residual_m[0]
+    );
+    // The mean a.
+    let da = plan.achieved[2];
+    assert!(da > 1.0, "{da}");
+    assert!(
+        (after.error.elements[2] - da).abs() < 0.05,
+        "a {} m vs the plan's {da} m",
+        after.error.elements[2]
+    );
+    // The along-track separation at the next node.
+    let lag = plan.residual_m[2] - 3.0 * PI * (plan.achieved[2] - plan.target[2]);
+    assert!(lag.abs() > 10.0, "{lag}");
+    let predicted = -1.5 * PI * da - lag;
+    eprintln!(
+        "node {node} vs {}; a {} vs {da}; along-track {} vs {predicted} (lag {lag}); rate {}",
+        plan.residual_m[0],
+        after.error.elements[2],
+        after.error.along_track,
+        flown.max_slew_rate().to_degrees()
+    );
+    assert!(
+        (after.error.along_track - predicted).abs() < 1.0,
+        "along-track {} m vs {predicted} m (lag {lag} m)",
+        after.error.along_track
+    );
+}
