@@ -96,3 +96,75 @@ fn the_first_slewed_sso_revolution_does_what_its_plan_says_within_the_rate() {
         after.error.along_track
     );
 }
+
+#[test]
+fn one_pass_of_a_mirror_through_the_sun_at_the_rate_limit_matches_its_closed_form() {
+    // A mirror (eps' = 1) on a circular frozen orbit with the Sun on the orbit normal turns
+    // at the planned rate from edge-on, through the Sun direction at u = pi / 2, to edge-on
+    // on the far side: N(x) = cos(w x) S + sin(w x) e, x = u - pi / 2, |x| <= L = pi / (2 w),
+    // w = RATE_MARGIN rate / n_u (radians of turn per radian of u). By eq. (6) the force
+    // across the plane is -2 P (A/m0) cos^3(w x), so by the Gauss equations (sec. 3.1)
+    // p sin(i) Delta Omega = -(p^3 / mu) 2 P (A/m0) int cos^3(w x) cos(x) dx and Delta i = 0
+    // (an odd integrand), with cos^3 y = (3 cos y + cos 3y) / 4 and
+    // int_{-L}^{L} cos(k x) cos(x) dx = sin((k - 1) L) / (k - 1) + sin((k + 1) L) / (k + 1)
+    // (closed form, independent of the code's quadrature). On the dawn-dusk SSO's orbit
+    // (p = 7400 km, 8 m^2/kg, 0.05 deg/s) this weakest pass through the Sun moves the node
+    // by 96.4 m, while the J2 drift it has to cancel is 95.4 m per revolution: with the Sun
+    // within about 11 deg of the orbit normal no pulse through the Sun can push the node as
+    // little as the drift asks (docs/method.md, sec. 8.5).
+    use nalgebra::Vector3;
+    use sailform_core::control::slew::{RATE_MARGIN, SlewLimit, change};
+    use sailform_core::control::Attitude;
+    use sailform_core::forces::{Pointing, SlewPiece};
+    use sailform_core::orbit::elements::OrbitElements;
+    use sailform_core::planner::{OrbitPath, SunPath};
+    use sailform_core::shadow::ShadowModel;
+    const MU: f64 = 3.986_004_418e14;
+    let (p, inc, raan) = (7.4e6, 99.58f64.to_radians(), 1.56);
+    let el = OrbitElements::circular(raan, inc, p, 0.0).unwrap();
+    let s = Vector3::new(raan.sin() * inc.sin(), -raan.cos() * inc.sin(), inc.cos());
+    let (pressure, am) = (4.56e-6, 8.0);
+    let limit = SlewLimit {
+        rate: 0.05f64.to_radians(),
+        u_rate: (MU / (p * p * p)).sqrt(),
+        start: None,
+        pulse: None,
+        lag: 0.0,
+    };
+    let w = RATE_MARGIN * limit.rate / limit.u_rate;
+    let half = limit.turn_length(PI / 2.0);
+    assert!((half - PI / (2.0 * w)).abs() < 1e-12);
+    let cone = |cos_beta: f64, azimuth: f64| Pointing::of(Attitude::SunCone { cos_beta, azimuth });
+    let (off_in, on, off_out) = (cone(0.0, 0.3 + PI), cone(1.0, 0.3), cone(0.0, 0.3));
+    let uc = PI / 2.0;
+    let turn = |u_start, u_end, from, to| SlewPiece {
+        u_start,
+        u_end,
+        area_to_mass: am,
+        from,
+        to,
+        f_start: 0.0,
+        f_end: 1.0,
+    };
+    let pieces = [
+        turn(uc - half, uc, off_in, on),
+        turn(uc, uc + half, on, off_out),
+    ];
+    let got = change(
+        MU,
+        6.378e6,
+        &OrbitPath::frozen(&el, 0.0),
+        &SunPath::fixed(s),
+        pressure,
+        ShadowModel::None,
+        1.0,
+        &pieces,
+    );
+    let int = |k: f64| ((k - 1.0) * half).sin() / (k - 1.0) + ((k + 1.0) * half).sin() / (k + 1.0);
+    let node = -(p * p * p / MU) * 2.0 * pressure * am * (3.0 * int(w) + int(3.0 * w)) / 4.0;
+    let got_node = got[0] * p * inc.sin();
+    eprintln!("node {got_node} m vs {node} m; di {}", got[1] * p);
+    assert!((got_node - node).abs() < 1e-9 * node.abs(), "{got_node} vs {node}");
+    assert!(node.abs() > 96.0 && node.abs() < 97.0, "{node}");
+    assert!((got[1] * p).abs() < 1e-9 * node.abs(), "{}", got[1] * p);
+}
