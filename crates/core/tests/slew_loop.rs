@@ -113,8 +113,8 @@ fn one_pass_of_a_mirror_through_the_sun_at_the_rate_limit_matches_its_closed_for
     // within about 11 deg of the orbit normal no pulse through the Sun can push the node as
     // little as the drift asks (docs/method.md, sec. 8.5).
     use nalgebra::Vector3;
-    use sailform_core::control::slew::{RATE_MARGIN, SlewLimit, change};
     use sailform_core::control::Attitude;
+    use sailform_core::control::slew::{RATE_MARGIN, SlewLimit, change};
     use sailform_core::forces::{Pointing, SlewPiece};
     use sailform_core::orbit::elements::OrbitElements;
     use sailform_core::planner::{OrbitPath, SunPath};
@@ -164,7 +164,10 @@ fn one_pass_of_a_mirror_through_the_sun_at_the_rate_limit_matches_its_closed_for
     let node = -(p * p * p / MU) * 2.0 * pressure * am * (3.0 * int(w) + int(3.0 * w)) / 4.0;
     let got_node = got[0] * p * inc.sin();
     eprintln!("node {got_node} m vs {node} m; di {}", got[1] * p);
-    assert!((got_node - node).abs() < 1e-9 * node.abs(), "{got_node} vs {node}");
+    assert!(
+        (got_node - node).abs() < 1e-9 * node.abs(),
+        "{got_node} vs {node}"
+    );
     assert!(node.abs() > 96.0 && node.abs() < 97.0, "{node}");
     assert!((got[1] * p).abs() < 1e-9 * node.abs(), "{}", got[1] * p);
 }

@@ -654,9 +654,78 @@ pub fn plan_slewed(
         }
     }
     let (mut miss, mut plan, (mut pieces, mut exact, mut lag)) = best.expect("at least one pass");
-    // The pulse, fitted on the flown change itself.
-    let (pulse, pp, pe, plag) = fit_pulse(&fit, limit.pulse);
-    let pm = norm2(&fit.residual(&pe, plag)).sqrt();
+    // The pulse, fitted on the change of its own periodic cycle, flown after the last
+    // revolution's pulse has run its course (`handover`).
+    let periodic = SlewLimit {
+        start: None,
+        ..*limit
+    };
+    let fit_p = PulseFit {
+        limit: &periodic,
+        ..fit
+    };
+    // A revolution that starts inside the last pulse (its turn in begun before the node)
+    // flies that pulse on until it is edge-on, and hands over to the new one there
+    // ([`handover`]): this revolution's change is mostly the last pulse's (C, flown on from
+    // n0), and the new one acts from the end of this revolution on, so it makes up, in its
+    // own revolution, what C misses of this revolution's target: 2 T - C (the two
+    // revolutions together meet 2 T).
+    let carried = limit
+        .start
+        .filter(|n0| n0.dot(&s0).abs() > CARRY_ON_MIN)
+        .zip(limit.pulse);
+    let mut goal2 = *target;
+    if let Some((_, old)) = carried {
+        let (_, c, _) = fit.fly(&old);
+        for e in 0..5 {
+            goal2[e] = 2.0 * target[e] - c[e];
+        }
+    }
+    let fit_p = PulseFit {
+        target: &goal2,
+        ..fit_p
+    };
+    let (fitted, pp, pe, plag) = fit_pulse(&fit_p, limit.pulse);
+    let (pulse, pp, pe, plag, planned_residual) = match carried {
+        Some((n0, old)) => {
+            match handover(
+                &old,
+                &fitted,
+                &n0,
+                sail.area_to_mass,
+                &s0,
+                fit.max_tilt,
+                limit,
+            ) {
+                Some(h) => {
+                    let (ex, lg) = change_and_lag(
+                        body.mu,
+                        body.radius,
+                        orbit,
+                        sun,
+                        pressure,
+                        shadow,
+                        sail.reflectivity,
+                        &h,
+                    );
+                    (fitted, h, ex, lg, fit_p.residual(&pe, plag))
+                }
+                // No room for the hand-over: the last pulse flown on for one more
+                // revolution.
+                None => {
+                    let (pc, ex, lg) = fit.fly(&old);
+                    (old, pc, ex, lg, fit.residual(&ex, lg))
+                }
+            }
+        }
+        // From where another profile ended, or edge-on: the turn into the cycle first.
+        None if limit.start.is_some() => {
+            let (pc, ex, lg) = fit.fly(&fitted);
+            (fitted, pc, ex, lg, fit.residual(&ex, lg))
+        }
+        None => (fitted, pp, pe, plag, fit.residual(&pe, plag)),
+    };
+    let pm = norm2(&planned_residual).sqrt();
     let mut flown_pulse = None;
     if pm < miss && keeps_rate(&pp, &s0, limit) {
         flown_pulse = Some(pulse);
@@ -681,7 +750,11 @@ pub fn plan_slewed(
     }
     plan.target = *target;
     plan.achieved = exact;
-    plan.residual_m = fit.residual(&exact, lag);
+    plan.residual_m = if flown_pulse.is_some() {
+        planned_residual
+    } else {
+        fit.residual(&exact, lag)
+    };
     if miss > SHORTFALL_M {
         let mut named = false;
         for l in &mut plan.limits {
@@ -810,8 +883,11 @@ fn pulse_pieces(
         // smallest root of turn_length(angle(n0, N(t))) - t, bracketed by a scan and
         // bisected (the cycle's normal moves too, so a fixed point may not converge).
         let gap = |t: f64| limit.turn_length(line_angle(&n0, &normal_at(t))) - t;
+        // A start within 1e-6 rad of the cycle (rounding of the Sun-relative pointings, far
+        // below any attitude control's resolution) joins the cycle at once: a turn that
+        // short would be timed below the precision of the angle itself.
         let mut t = 0.0;
-        if gap(0.0) > 1e-12 {
+        if line_angle(&n0, &normal_at(0.0)) > 1e-6 && gap(0.0) > 1e-12 {
             let (mut lo, mut hi) = (0.0, TAU - 1e-3);
             let mut u = 0.0;
             while u < TAU - 1e-3 {
@@ -906,6 +982,88 @@ fn pulse_pieces(
     })
     .collect();
     (pieces, holds)
+}
+
+/// |N . S| above which the normal a revolution starts from is inside the last pulse (not
+/// edge-on), so that the revolution flies that pulse on and hands over ([`handover`]).
+const CARRY_ON_MIN: f64 = 1e-6;
+
+/// The flown pieces of a revolution that starts at `n0` on the way through the last
+/// revolution's pulse `old` and hands over to `new`: `old`'s cycle (from `n0`) until its turn
+/// out ends edge-on, a turn edge-on (no force) to the line `new` starts its turn in from,
+/// held until `new`'s periodic cycle begins that turn, and `new`'s cycle from there to 2 pi.
+/// None when there is no room for the turn between the two or a cycle is not laid out so.
+fn handover(
+    old: &Pulse,
+    new: &Pulse,
+    n0: &Vector3<f64>,
+    area_to_mass: f64,
+    s: &Vector3<f64>,
+    max_tilt: f64,
+    limit: &SlewLimit,
+) -> Option<Vec<SlewPiece>> {
+    let id = Matrix3::identity();
+    let edge = |n: &Vector3<f64>| n.dot(s).abs() < 1e-9;
+    let from_n0 = SlewLimit {
+        start: Some(*n0),
+        ..*limit
+    };
+    let (op, _) = pulse_pieces(old, area_to_mass, s, max_tilt, &from_n0);
+    let ue = op.iter().position(|q| {
+        !edge(&q.normal_at(q.u_start, s, &id)) && edge(&q.normal_at(q.u_end, s, &id))
+    })?;
+    let periodic = SlewLimit {
+        start: None,
+        ..*limit
+    };
+    let (np, _) = pulse_pieces(new, area_to_mass, s, max_tilt, &periodic);
+    let un = np.iter().rposition(|q| {
+        edge(&q.normal_at(q.u_start, s, &id)) && !edge(&q.normal_at(q.u_end, s, &id))
+    })?;
+    let (u_e, u_n) = (op[ue].u_end, np[un].u_start);
+    let a = op[ue].normal_at(u_e, s, &id);
+    let b0 = np[un].normal_at(u_n, s, &id);
+    let flip = a.dot(&b0) < 0.0;
+    let b = if flip { -b0 } else { b0 };
+    let l_t = limit.turn_length(line_angle(&a, &b));
+    if u_e + l_t > u_n {
+        return None;
+    }
+    let mut pieces: Vec<SlewPiece> = op[..=ue].to_vec();
+    if l_t > 1e-12 {
+        pieces.push(SlewPiece {
+            u_start: u_e,
+            u_end: u_e + l_t,
+            area_to_mass,
+            from: Pointing::of_normal(&a, s),
+            to: Pointing::of_normal(&b, s),
+            f_start: 0.0,
+            f_end: 1.0,
+        });
+    }
+    if u_n > u_e + l_t + 1e-12 {
+        pieces.push(SlewPiece::hold(
+            u_e + l_t,
+            u_n,
+            area_to_mass,
+            Pointing::of_normal(&b, s),
+        ));
+    }
+    for q in &np[un..] {
+        let mut q = *q;
+        if flip {
+            q.from.sign = -q.from.sign;
+            q.to.sign = -q.to.sign;
+        }
+        pieces.push(q);
+    }
+    for k in 1..pieces.len() {
+        pieces[k].u_start = pieces[k - 1].u_end;
+    }
+    if let Some(last) = pieces.last_mut() {
+        last.u_end = TAU;
+    }
+    Some(pieces)
 }
 
 /// The revolution's problem for [`fit_pulse`]: the physics of [`change`] and the target.
