@@ -9,9 +9,9 @@ use std::f64::consts::PI;
 const SSO: &str = include_str!("../../../scenarios/maintain-sso.toml");
 
 #[test]
-fn the_first_slewed_sso_revolution_does_what_its_plan_says_within_the_rate() {
-    // The shipped dawn-dusk SSO (8 m^2/kg mirror) at 0.05 deg/s, for the first revolution
-    // and a half. The independent model is the simulation itself: the integrated equations
+fn the_first_slewed_sso_revolutions_do_what_their_plans_say_within_the_rate() {
+    // The shipped dawn-dusk SSO (8 m^2/kg mirror) at 0.05 deg/s, for two revolutions and a
+    // half. The independent model is the simulation itself: the integrated equations
     // of motion with J2 and the sail's force at the attitude of the moment, measured at the
     // deputy's next node passage through the same mean-element map the loop uses. The plan's
     // numbers are the planner's first-order quadrature along the flown turns
@@ -29,11 +29,16 @@ fn the_first_slewed_sso_revolution_does_what_its_plan_says_within_the_rate() {
     //   residual carries (3 pi (da - target) + lag). Within 1 m: 3 % of the 37 m lag, the
     //   order of what the circular-orbit lag model leaves out (J2's short-period terms and
     //   the eccentricity, a few 1e-3 of the 50 m pushes each way).
+    // The second revolution starts inside the first one's pulse and hands over to its own
+    // (docs/method.md, sec. 8.5): its plan meets what it aims at (2 T - C) within 3 m
+    // weighted (1.8 m measured; chasing the new pulse from mid-turn instead missed by 32 m),
+    // and the flown revolution changes the mean a as the plan's quadrature of the flown
+    // pieces says, within the same 0.05 m (the J2 drift of the mean a is nil).
     // The flown normal (the attitude history sampled by the integration, at every piece
     // edge, against the run's own clock) never turns faster than the limit, and does turn
     // at it.
     let text = SSO
-        .replacen("duration_days = 365", "duration_periods = 1.5", 1)
+        .replacen("duration_days = 365", "duration_periods = 2.5", 1)
         .replacen(
             "sails = [\"black\", \"reflective\"]",
             "sails = [\"reflective\"]\nmax_slew_rate_deg_s = 0.05",
@@ -59,7 +64,7 @@ fn the_first_slewed_sso_revolution_does_what_its_plan_says_within_the_rate() {
     );
 
     let ev = &run.plan_events;
-    assert_eq!(ev.len(), 2, "two node passages");
+    assert_eq!(ev.len(), 3, "three node passages");
     let (plan, after) = (&ev[0], &ev[1]);
     assert_eq!(plan.error.elements, [0.0; 5]);
     let chief = r.formation.chief;
@@ -83,12 +88,23 @@ fn the_first_slewed_sso_revolution_does_what_its_plan_says_within_the_rate() {
     let lag = plan.residual_m[2] - 3.0 * PI * (plan.achieved[2] - plan.target[2]);
     assert!(lag.abs() > 10.0, "{lag}");
     let predicted = -1.5 * PI * da - lag;
+    let second = &ev[1];
+    let miss = second.residual_m.iter().map(|r| r * r).sum::<f64>().sqrt();
+    assert!(miss < 3.0, "second plan misses by {miss} m");
+    let da2 = ev[2].error.elements[2] - second.error.elements[2];
+    assert!(
+        (da2 - second.achieved[2]).abs() < 0.05,
+        "second revolution: a {da2} m vs the plan's {} m",
+        second.achieved[2]
+    );
     eprintln!(
-        "node {node} vs {}; a {} vs {da}; along-track {} vs {predicted} (lag {lag}); rate {}",
+        "node {node} vs {}; a {} vs {da}; along-track {} vs {predicted} (lag {lag}); rate {}; \
+         second miss {miss}, a {da2} vs {}",
         plan.residual_m[0],
         after.error.elements[2],
         after.error.along_track,
-        flown.max_slew_rate().to_degrees()
+        flown.max_slew_rate().to_degrees(),
+        second.achieved[2]
     );
     assert!(
         (after.error.along_track - predicted).abs() < 1.0,
