@@ -157,7 +157,9 @@ pub enum ShortfallCause {
     TiltLimit,
     /// A black sail with the Sun off the orbit normal: its force is always along -S.
     BlackSailCoupling,
-    /// The per-revolution slew limit narrowed the normals.
+    /// The attitude's turns: the per-revolution slew budget (`max_slew`) narrowed the
+    /// normals, or, at a finite slew rate, the turns at the rate limit leave no profile that
+    /// meets the target (docs/method.md, sec. 8.5).
     SlewLimit,
     /// A sail of this size meets the target on the bins' linear model (the requirement LP on
     /// the plan's own columns says so), but the profile's exact arcs miss it: the bins are
@@ -177,7 +179,9 @@ impl std::fmt::Display for ShortfallCause {
             ShortfallCause::BlackSailCoupling => {
                 "black-sail coupling (the force is along -S, the Sun off the normal)"
             }
-            ShortfallCause::SlewLimit => "the slew limit (normals narrowed to fit the turns)",
+            ShortfallCause::SlewLimit => {
+                "the slew limit (the turns the attitude may make leave no profile that meets the target)"
+            }
             ShortfallCause::Bins => {
                 "the bins (the sail suffices on the bins' linear model, the exact arcs miss)"
             }
