@@ -42,12 +42,10 @@ use crate::control::maintain::{MaintainSettings, j2_mean_drift};
 use crate::control::planner::{
     OrbitPath, REQUIRED_TOL_M, SailLimits, SunPath, candidates, columns,
 };
-use crate::control::policy::{ControlError, Setup};
+use crate::control::policy::{ClosedLoop, ControlError, Setup};
 use crate::forces::attitude::Attitude;
 use crate::orbit::elements::OrbitElements;
-use crate::orbit::mean::{
-    EccentricityTarget, MeanRates, match_along_track_rate, osculating_to_mean,
-};
+use crate::orbit::mean::{MeanRates, osculating_to_mean};
 
 /// The states' count: (r sin(i) dOmega, r di, da, r dq, r dk, s) [m].
 const NS: usize = 6;
@@ -149,17 +147,7 @@ pub fn revolutions(
         });
     };
     let body = setup.env.body;
-    let deputy0 = if settings.match_along_track {
-        match_along_track_rate(
-            &body,
-            &setup.chief,
-            &setup.deputy,
-            EccentricityTarget::MatchChief,
-        )?
-        .deputy
-    } else {
-        setup.deputy
-    };
+    let deputy0 = ClosedLoop::start_deputy(setup, settings)?;
     let c0 = osculating_to_mean(&body, &setup.chief)?;
     let d0 = osculating_to_mean(&body, &deputy0)?;
     let rc = MeanRates::of(&body, &c0);

@@ -425,6 +425,29 @@ pub struct ClosedLoop {
 }
 
 impl ClosedLoop {
+    /// The deputy the loop starts from: the scenario's or, with
+    /// `settings.match_along_track`, the same with its mean semi-major axis re-initialised so
+    /// that the mean along-track rates match (the chief's eccentricity the target).
+    ///
+    /// # Errors
+    /// [`ControlError::Mean`] if the mean-element map fails.
+    pub(crate) fn start_deputy(
+        setup: &Setup,
+        settings: &MaintainSettings,
+    ) -> Result<OrbitElements, ControlError> {
+        Ok(if settings.match_along_track {
+            match_along_track_rate(
+                &setup.env.body,
+                &setup.chief,
+                &setup.deputy,
+                EccentricityTarget::MatchChief,
+            )?
+            .deputy
+        } else {
+            setup.deputy
+        })
+    }
+
     /// The loop for `setup` with `settings`; with `settings.match_along_track` the deputy's
     /// mean semi-major axis is re-initialised so that the mean along-track rates match.
     ///
@@ -439,17 +462,7 @@ impl ClosedLoop {
                 requirement: "the maintain strategy needs the sail's actual A/m0 [m^2/kg]",
             });
         };
-        let start = if settings.match_along_track {
-            match_along_track_rate(
-                &setup.env.body,
-                &setup.chief,
-                &setup.deputy,
-                EccentricityTarget::MatchChief,
-            )?
-            .deputy
-        } else {
-            setup.deputy
-        };
+        let start = Self::start_deputy(setup, settings)?;
         Ok(ClosedLoop {
             setup: *setup,
             settings: *settings,
