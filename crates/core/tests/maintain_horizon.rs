@@ -8,9 +8,12 @@
 
 use std::f64::consts::{PI, TAU};
 
-use sailform_core::control::horizon::{Horizon, held_until, revolutions, smallest_box};
+use sailform_core::control::horizon::{
+    Generation, Horizon, held_until, held_until_every_normal, required_every_normal, revolutions,
+    smallest_box, smallest_box_every_normal,
+};
 use sailform_core::control::policy::{Setup, Strategy};
-use sailform_core::forces::attitude::{Arc, ArcSchedule};
+use sailform_core::forces::attitude::{Arc, ArcSchedule, Attitude};
 use sailform_core::formation::{Formation, simulate_all};
 use sailform_core::maintain::{MaintainSettings, along_track_in_revolution};
 use sailform_core::mean::MeanRates;
@@ -201,6 +204,93 @@ fn the_flown_loop_holds_no_longer_than_the_bound() {
     );
 }
 
+#[test]
+fn the_priced_column_at_a_grid_normal_is_the_loops_column() {
+    // The columns over every normal come from a map a -> change made of three single-arc
+    // quadratures (the planner's arc_sensitivity_on, node by node, on the fitted
+    // mean-to-osculating map); the loop's columns from its bin-wide Sun-cone quadratures on
+    // the map itself. Two computations of the same integral: at every normal of the loop's
+    // grid, in every lit bin, at the day-20 geometry, they must agree to the fit's
+    // tolerance (1e-5 m in p: some 1e-12 relative), here within 1e-9 of the column.
+    let (f, ms, _) = paper(30.0, (24, 80.0, 8, 8));
+    let (_, setup) = later(&f, 20.0);
+    let h = revolutions(&setup, &ms, 0.0, 1).unwrap();
+    let rev = &h.revolutions[0];
+    let mut checked = 0;
+    for col in &rev.cols {
+        let Attitude::SunCone { cos_beta, azimuth } = col.attitude else {
+            panic!("the loop's candidates are Sun-cone normals");
+        };
+        let priced = rev.change_at(col.bin, &h.sail, cos_beta, azimuth).unwrap();
+        let size = col.change.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (p, c) in priced.iter().zip(&col.change) {
+            assert!(
+                (p - c).abs() <= 1e-9 * size,
+                "bin {} {:?}: {priced:?} vs {:?}",
+                col.bin,
+                col.attitude,
+                col.change
+            );
+        }
+        checked += 1;
+    }
+    assert!(checked > 1000, "{checked}");
+}
+
+#[test]
+fn every_normal_never_holds_a_larger_box_than_the_loops_columns() {
+    // The LP over every normal contains the LP over the loop's normals, so its value can be
+    // no larger. Column generation starts from the face-on normal alone (not from the loop's
+    // columns), so both checks below fail if the pricing misses the columns that matter or
+    // if its bound is wrong: the restricted box it ends on must be no larger than the
+    // loop's-columns box, and its lower bound over every normal no larger still. A coarse
+    // grid (12 bins, 4 tilts x 4 azimuths to 80 deg), 5 revolutions from the day-20.5
+    // geometry, where the box is some tens of metres. The requirement LP over every normal
+    // (Clarabel) against the loop's (the simplex method on its columns) likewise.
+    let (f, ms, _) = paper(30.0, (12, 80.0, 4, 4));
+    let (_, setup) = later(&f, 20.5);
+    let h = revolutions(&setup, &ms, 0.0, 5).unwrap();
+    let fixed = smallest_box(&h, [true; 3]).unwrap().box_m;
+    let every = smallest_box_every_normal(&h, [true; 3], &[], &Generation::default()).unwrap();
+    assert!(fixed > 5.0, "{fixed} m");
+    assert!(
+        every.upper.box_m <= fixed * (1.0 + 1e-6),
+        "{every:?} vs {fixed} m"
+    );
+    assert!(every.lower_m <= every.upper.box_m + 1e-6, "{every:?}");
+    assert!(
+        every.upper.box_m - every.lower_m <= 1e-3,
+        "{:?}",
+        every.rounds
+    );
+    assert!(every.rounds.len() > 1, "{:?}", every.rounds);
+    let loop_needs = h.revolutions[0].required_area_to_mass.unwrap();
+    let (up, lo, _) = required_every_normal(&h, 0, &Generation::default()).unwrap();
+    assert!(
+        up <= loop_needs * (1.0 + 1e-6),
+        "{up} vs {loop_needs} m^2/kg"
+    );
+    assert!(
+        lo <= up * (1.0 + 1e-9) && up - lo <= 1e-5 * up,
+        "{lo} - {up}"
+    );
+}
+
+/// Whether the printing test also prices every normal (SAILFORM_HORIZON_EVERY, default 1).
+fn every_normal() -> bool {
+    std::env::var("SAILFORM_HORIZON_EVERY").map_or(true, |v| v != "0")
+}
+
+/// The column generation of the printing test: normals priced to the tilt
+/// SAILFORM_HORIZON_TILT [deg] from the Sun (default 90, every normal).
+fn generation() -> Generation {
+    let tilt: f64 = std::env::var("SAILFORM_HORIZON_TILT").map_or(90.0, |v| v.parse().unwrap());
+    Generation {
+        max_tilt: tilt.to_radians(),
+        ..Generation::default()
+    }
+}
+
 /// One line of the table: the smallest box over [start, end] days, all axes held and with
 /// one left free.
 fn row(h: &Horizon, n: usize) -> String {
@@ -210,8 +300,23 @@ fn row(h: &Horizon, n: usize) -> String {
     };
     let last = &span.revolutions[n - 1];
     let l = |axes| smallest_box(&span, axes).map_or(f64::NAN, |b| b.box_m);
+    let every = if every_normal() {
+        smallest_box_every_normal(&span, [true; 3], &[], &generation()).map_or(
+            " | none".to_string(),
+            |r| {
+                format!(
+                    " | {:7.2} ({:7.2}, {} rounds)",
+                    r.lower_m,
+                    r.upper.box_m,
+                    r.rounds.len()
+                )
+            },
+        )
+    } else {
+        String::new()
+    };
     format!(
-        "{:7.2} | {:5.1} | {:4.1}% | {:>6} | {:7.1} | {:7.1} / {:7.1} / {:7.1}",
+        "{:7.2} | {:5.1} | {:4.1}% | {:>6} | {:7.1} | {:7.1} / {:7.1} / {:7.1}{every}",
         (last.t + h.period) / DAY,
         last.sun_normal_angle.to_degrees(),
         100.0 * last.shadow_fraction,
@@ -230,7 +335,9 @@ fn print_the_paper_orbit_bound() {
     // The grid from SAILFORM_HORIZON_GRID="bins,tilt_deg,tilts,azimuths" (default the
     // shipped file's 24,80,8,8), A/m0 from SAILFORM_HORIZON_AM (default 30 m²/kg), the span
     // from SAILFORM_HORIZON_DAYS="start,end" (default 18,22); SAILFORM_HORIZON_TABLE=0 leaves
-    // out the table of boxes, SAILFORM_HORIZON_HELD=0 the last day.
+    // out the table of boxes, SAILFORM_HORIZON_HELD=0 the last day; SAILFORM_HORIZON_EVERY=0
+    // leaves out the LPs over every normal, SAILFORM_HORIZON_TILT (deg, default 90) limits
+    // the normals they price.
     let env = |k: &str, d: &str| std::env::var(k).unwrap_or_else(|_| d.to_string());
     let nums =
         |s: String| -> Vec<f64> { s.split(',').map(|x| x.trim().parse().unwrap()).collect() };
@@ -252,7 +359,12 @@ fn print_the_paper_orbit_bound() {
         h.revolutions[0].t / DAY
     );
     println!(
-        "end day | Sun-normal [deg] | shadow | A/m0 needed [m^2/kg] | smallest box [m] | without cross / radial / along [m]"
+        "end day | Sun-normal [deg] | shadow | A/m0 needed [m^2/kg] | smallest box [m] | without cross / radial / along [m]{}",
+        if every_normal() {
+            " | every normal: bound (restricted box) [m]"
+        } else {
+            ""
+        }
     );
     let mut day = days[0] + 1.0;
     while env("SAILFORM_HORIZON_TABLE", "1") != "0" && day <= days[1] + 1e-9 {
@@ -274,9 +386,18 @@ fn print_the_paper_orbit_bound() {
             .revolutions
             .iter()
             .step_by(per_day.round() as usize)
-            .map(|r| {
+            .enumerate()
+            .map(|(j, r)| {
+                let every = if every_normal() {
+                    required_every_normal(&to30, j * per_day.round() as usize, &generation())
+                        .map_or(" (every normal: none)".to_string(), |(up, lo, _)| {
+                            format!(" (every normal: {lo:.1}-{up:.1})")
+                        })
+                } else {
+                    String::new()
+                };
                 format!(
-                    "day {:.1}: {}",
+                    "day {:.1}: {}{every}",
                     r.t / DAY,
                     r.required_area_to_mass
                         .map_or("none".to_string(), |v| format!("{v:.1}"))
@@ -298,5 +419,16 @@ fn print_the_paper_orbit_bound() {
             h.revolutions[0].t / DAY
         ),
         None => println!("50 m can be held to day {:.2}", days[1]),
+    }
+    if every_normal() {
+        let (held, gap, rounds) =
+            held_until_every_normal(&setup, &ms, days[0] * DAY, n, 50.0, &generation()).unwrap();
+        match held {
+            Some(t) => println!(
+                "no profile over every normal holds 50 m past day {:.2} (largest gap {gap:.2e} m, at most {rounds} rounds)",
+                t / DAY
+            ),
+            None => println!("over every normal 50 m may be held to day {:.2}", days[1]),
+        }
     }
 }
