@@ -29,6 +29,13 @@
 //! history before t0 could have left): the smallest box that any profile on these columns
 //! can hold over that span, a lower bound for every loop that flies them, the one-revolution
 //! planner included.
+//!
+//! [`smallest_box_every_normal`] solves the same LP over every normal a flat sail can take
+//! in every bin, by column generation: each bin's column is linear in the sail's
+//! acceleration coefficients on the Sun-cone frame ([`HorizonRevolution::bases`]), so the
+//! restricted LP's duals price every normal in closed form in the azimuth and on a fine grid
+//! in the tilt with a curvature bound ([`price_normal`]), and the dual objective less the
+//! largest reduced costs bounds the LP over every normal from below.
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
