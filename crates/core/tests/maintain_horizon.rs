@@ -408,6 +408,26 @@ fn print_the_paper_orbit_bound() {
             "A/m0 needed [m^2/kg] on the design orbit: {}",
             needed.join(", ")
         );
+        // The revolution nearest day 25.
+        let k = (((25.0 - days[0]) * per_day).round().max(0.0) as usize)
+            .min(to30.revolutions.len() - 1);
+        let r = &to30.revolutions[k];
+        println!(
+            "at day {:.2}: the loop's normals need {} m^2/kg{}",
+            r.t / DAY,
+            r.required_area_to_mass
+                .map_or("none".to_string(), |v| format!("{v:.2}")),
+            if every_normal() {
+                required_every_normal(&to30, k, &generation()).map_or(
+                    ", every normal none".to_string(),
+                    |(up, lo, n)| {
+                        format!(", every normal {lo:.2} (restricted {up:.2}, {n} rounds)")
+                    },
+                )
+            } else {
+                String::new()
+            }
+        );
     }
     if env("SAILFORM_HORIZON_HELD", "1") == "0" {
         return;
