@@ -2,7 +2,9 @@
 //! closed loop's columns can hold over many revolutions. Its pieces are checked against
 //! closed-form theory and the planner's in-revolution quadrature, and its bound against the
 //! closed loop flown in the full simulation, which is one such profile and so must not hold
-//! longer. The table in docs/validation.md is printed by the ignored test at the end:
+//! longer. The same LP over every flat-sail normal (column generation) is checked against the
+//! loop's columns. The tables in docs/validation.md are printed by the ignored test at the
+//! end (the LPs over every normal take some ten minutes in release on the default span):
 //!
 //!   cargo test --release -p sailform-core --test maintain_horizon -- --ignored --nocapture
 
