@@ -172,6 +172,7 @@ fn newton(
 ) -> Option<usize> {
     let mut h = Matrix5::zeros();
     let (mut phi, mut g) = evaluate(p, delta, lambda, x, scratch, Some(&mut h));
+    let mut t_last: f64 = 1.0;
     for it in 0..max_iter {
         if g.norm() <= tol {
             return Some(it);
@@ -181,25 +182,120 @@ fn newton(
         if slope.is_nan() || slope >= 0.0 {
             return None;
         }
-        let mut t = 1.0;
+        // Armijo backtracking by halves from t = 1 (with room for round-off once phi has
+        // converged to its last digits). phi is convex along d, so the steps that pass form
+        // an interval [0, t_max] and backtracking takes the largest power of two in it.
+        // Where the step switches columns on, that is some 2^-23 (the dual's curvature jumps
+        // by 1 / delta), and successive steps of one solve need much the same: so the search
+        // starts at twice the last step and doubles while the test passes, which finds the
+        // same power of two in a few trials instead of some twenty.
+        let armijo =
+            |t: f64, phi_c: f64| phi_c <= phi + 1e-4 * t * slope + 1e-15 * (1.0 + phi.abs());
+        let mut t = (2.0 * t_last).min(1.0);
         let mut accepted = false;
-        for _ in 0..40 {
-            let cand = *lambda + d * t;
-            let (phi_c, _) = evaluate(p, delta, &cand, trial, scratch, None);
-            // Armijo, with room for round-off once phi has converged to its last digits.
-            if phi_c <= phi + 1e-4 * t * slope + 1e-15 * (1.0 + phi.abs()) {
-                *lambda = cand;
+        let mut trials = 0;
+        while trials < 40 {
+            trials += 1;
+            let (phi_c, _) = evaluate(p, delta, &(*lambda + d * t), trial, scratch, None);
+            if armijo(t, phi_c) {
                 accepted = true;
                 break;
             }
             t *= 0.5;
         }
+        if accepted && trials == 1 {
+            while t < 1.0 {
+                let up = 2.0 * t;
+                let (phi_c, _) = evaluate(p, delta, &(*lambda + d * up), trial, scratch, None);
+                if !armijo(up, phi_c) {
+                    break;
+                }
+                t = up;
+            }
+        }
         if !accepted {
             return None;
         }
+        *lambda += d * t;
+        t_last = t;
         (phi, g) = evaluate(p, delta, lambda, x, scratch, Some(&mut h));
     }
     None
+}
+
+/// From `start`, Newton's method at `delta`, then at delta / 10 and so on down to
+/// [`DELTA`] (each stage from the last one's multipliers), each stage at most `max_iter`
+/// steps; the multipliers at [`DELTA`] (with `x` the fractions there), or None.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the problem, the continuation's start and stopping rule, and its buffers"
+)]
+fn continuation(
+    p: &Problem,
+    start: Vector5<f64>,
+    mut delta: f64,
+    max_iter: usize,
+    tol: f64,
+    x: &mut [f64],
+    trial: &mut [f64],
+    scratch: &mut Vec<f64>,
+) -> Option<Vector5<f64>> {
+    let bv = Vector5::from(p.b);
+    let mut lambda = start;
+    loop {
+        let stage_tol = if delta <= DELTA {
+            tol
+        } else {
+            1e-6 * (1.0 + bv.norm())
+        };
+        newton(
+            p,
+            delta,
+            &mut lambda,
+            x,
+            trial,
+            scratch,
+            stage_tol,
+            max_iter,
+        )?;
+        if delta <= DELTA {
+            return Some(lambda);
+        }
+        delta = if delta * 0.1 < 1.5 * DELTA {
+            DELTA
+        } else {
+            delta * 0.1
+        };
+    }
+}
+
+/// Columns per bin that a warm start's restricted problem keeps (the lowest reduced costs
+/// at the warm multipliers; see [`solve`]).
+const KEEP_PER_BIN: usize = 8;
+
+/// The columns of `p` that a warm start at `lambda` keeps: in each bin those with a
+/// negative reduced cost q_j = c + a_j . lambda (the ones with fractions there) and the
+/// [`KEEP_PER_BIN`] lowest; their indices, in order.
+fn warm_columns(p: &Problem, lambda: &Vector5<f64>) -> Vec<usize> {
+    let mut keep = Vec::new();
+    let mut q: Vec<(f64, usize)> = Vec::new();
+    for &(s, e, _) in p.bins {
+        q.clear();
+        q.extend((s..e).map(|j| (p.c + dot(&p.a[j], lambda), j)));
+        if q.len() > KEEP_PER_BIN {
+            q.select_nth_unstable_by(KEEP_PER_BIN - 1, |a, b| a.0.total_cmp(&b.0));
+            let cut = q[KEEP_PER_BIN - 1].0;
+            keep.extend(
+                q.iter()
+                    .filter(|(v, _)| *v <= cut || *v < 0.0)
+                    .map(|(_, j)| *j),
+            );
+        } else {
+            keep.extend(q.iter().map(|(_, j)| *j));
+        }
+    }
+    keep.sort_unstable();
+    keep
 }
 
 /// The fractions minimising the problem, and the multipliers at the optimum; None if
@@ -213,6 +309,13 @@ fn newton(
 /// [`DELTA`] directly, for at most [`WARM_ITER`] steps; then the continuation's last stages
 /// from there; then the whole continuation. Every path stops at the same test of the
 /// gradient, so the answer is the same optimum to that tolerance.
+///
+/// A warm start on many columns first solves the problem restricted to the columns likely
+/// to fly ([`warm_columns`]: a few per bin, where the closed loop's bins have some 65), and
+/// takes its multipliers when the whole problem's gradient there passes the same test:
+/// every column left out then has a fraction of zero at those multipliers (its v_j is at or
+/// below its bin's threshold), so the whole problem's fractions and gradient are the
+/// restricted one's. Otherwise Newton's method goes on over every column from there.
 pub(crate) fn solve(p: &Problem, warm: Option<[f64; 5]>) -> Option<(Vec<f64>, [f64; 5])> {
     let n = p.a.len();
     let mut x = vec![0.0; n];
@@ -222,53 +325,69 @@ pub(crate) fn solve(p: &Problem, warm: Option<[f64; 5]>) -> Option<(Vec<f64>, [f
     // The fractions move by (change of lambda) / delta, so at double precision the gradient
     // lambda - (A x - b) is resolved to about 1e-16 / delta (measured: it stalls at 5e-10).
     let tol = 1e-8 * (1.0 + bv.norm());
-    let run = |start: Vector5<f64>,
-               mut delta: f64,
-               max_iter: usize,
-               x: &mut [f64],
-               trial: &mut [f64],
-               scratch: &mut Vec<f64>|
-     -> Option<Vector5<f64>> {
-        let mut lambda = start;
-        loop {
-            let stage_tol = if delta <= DELTA {
-                tol
-            } else {
-                1e-6 * (1.0 + bv.norm())
-            };
-            newton(
-                p,
-                delta,
-                &mut lambda,
-                x,
-                trial,
-                scratch,
-                stage_tol,
-                max_iter,
-            )?;
-            if delta <= DELTA {
-                return Some(lambda);
-            }
-            delta = if delta * 0.1 < 1.5 * DELTA {
-                DELTA
-            } else {
-                delta * 0.1
-            };
-        }
-    };
     // From multipliers near the answer (the last solve's), the last stage, or the last
     // stages, suffice.
     if let Some(w) = warm {
         let w = Vector5::from(w);
         if w.iter().all(|v| v.is_finite()) {
+            let mut start = w;
+            if n > 2 * KEEP_PER_BIN * p.bins.len() {
+                let keep = warm_columns(p, &w);
+                let a: Vec<[f64; 5]> = keep.iter().map(|&j| p.a[j]).collect();
+                let mut bins = Vec::with_capacity(p.bins.len());
+                let mut k = 0;
+                for &(s, e, cap) in p.bins {
+                    let k0 = k;
+                    while k < keep.len() && keep[k] < e {
+                        debug_assert!(keep[k] >= s);
+                        k += 1;
+                    }
+                    if k > k0 {
+                        bins.push((k0, k, cap));
+                    }
+                }
+                let sub = Problem {
+                    a: &a,
+                    bins: &bins,
+                    b: p.b,
+                    c: p.c,
+                };
+                let m = a.len();
+                let (mut xs, mut ts) = (vec![0.0; m], vec![0.0; m]);
+                if let Some(l) = continuation(
+                    &sub,
+                    w,
+                    DELTA,
+                    WARM_ITER,
+                    tol,
+                    &mut xs,
+                    &mut ts,
+                    &mut scratch,
+                ) {
+                    let (_, g) = evaluate(p, DELTA, &l, &mut x, &mut scratch, None);
+                    if g.norm() <= tol {
+                        return Some((x, l.into()));
+                    }
+                    start = l;
+                }
+            }
             for (delta, max_iter) in [(DELTA, WARM_ITER), (1e3 * DELTA, MAX_ITER)] {
-                if let Some(l) = run(w, delta, max_iter, &mut x, &mut trial, &mut scratch) {
+                if let Some(l) = continuation(
+                    p,
+                    start,
+                    delta,
+                    max_iter,
+                    tol,
+                    &mut x,
+                    &mut trial,
+                    &mut scratch,
+                ) {
                     return Some((x, l.into()));
                 }
             }
         }
     }
-    let l = run(-bv, 1.0, MAX_ITER, &mut x, &mut trial, &mut scratch)?;
+    let l = continuation(p, -bv, 1.0, MAX_ITER, tol, &mut x, &mut trial, &mut scratch)?;
     Some((x, l.into()))
 }
 
@@ -376,6 +495,77 @@ mod tests {
             for &(s, e, cap) in &bins {
                 assert!(x[s..e].iter().all(|v| *v >= 0.0));
                 assert!(x[s..e].iter().sum::<f64>() <= cap + 1e-12);
+            }
+        }
+    }
+
+    /// A warm start on many columns, which solves first on the columns its multipliers
+    /// keep ([`warm_columns`]), against the cold continuation over every column (another
+    /// path to the optimum, started from nothing): the same objective and multipliers, on
+    /// deterministic pseudo-random problems of 6 bins of 40 columns, warm-started from the
+    /// optimum of a problem with a target moved by some percent (as one correction pass or
+    /// revolution starts from the last).
+    #[test]
+    fn a_warm_start_on_the_kept_columns_gives_the_cold_optimum() {
+        let (bins_n, per) = (6, 40);
+        let mut seed = 42u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let a: Vec<[f64; 5]> = (0..bins_n * per)
+            .map(|_| std::array::from_fn(|_| rnd()))
+            .collect();
+        let bins: Vec<(usize, usize, f64)> = (0..bins_n)
+            .map(|k| (k * per, (k + 1) * per, if k % 2 == 0 { 1.0 } else { 0.6 }))
+            .collect();
+        let objective = |x: &[f64], b: &[f64; 5], c: f64| {
+            let mut z = [0.0; 5];
+            for (aj, xj) in a.iter().zip(x) {
+                for e in 0..5 {
+                    z[e] += aj[e] * xj;
+                }
+            }
+            let r: f64 = (0..5).map(|e| (z[e] - b[e]).powi(2)).sum();
+            0.5 * r + c * x.iter().sum::<f64>() + 0.5 * DELTA * x.iter().map(|v| v * v).sum::<f64>()
+        };
+        for (k, b) in [
+            [0.5, 0.4, 0.3, 0.2, 0.1],
+            [2.0, -1.0, 1.5, 0.5, -0.5],
+            [-1.0, 0.2, 0.3, -0.2, 0.0],
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let c = 1e-3 * (k + 1) as f64;
+            let moved = b.map(|v| 1.03 * v + 0.01);
+            let before = Problem {
+                a: &a,
+                bins: &bins,
+                b: moved,
+                c,
+            };
+            let (_, warm) = solve(&before, None).unwrap();
+            let p = Problem {
+                a: &a,
+                bins: &bins,
+                b,
+                c,
+            };
+            let kept = warm_columns(&p, &Vector5::from(warm));
+            assert!(kept.len() < a.len() / 2, "{} kept", kept.len());
+            let (cold, l_cold) = solve(&p, None).unwrap();
+            let (hot, l_hot) = solve(&p, Some(warm)).unwrap();
+            let (fc, fh) = (objective(&cold, &b, c), objective(&hot, &b, c));
+            assert!((fc - fh).abs() <= 1e-10 * (1.0 + fc.abs()), "{k}: {fc} vs {fh}");
+            for e in 0..5 {
+                assert!((l_cold[e] - l_hot[e]).abs() <= 1e-7, "{k}: {l_cold:?} vs {l_hot:?}");
+            }
+            for &(s, e, cap) in &bins {
+                assert!(hot[s..e].iter().all(|v| *v >= 0.0));
+                assert!(hot[s..e].iter().sum::<f64>() <= cap + 1e-12);
             }
         }
     }

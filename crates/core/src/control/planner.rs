@@ -947,7 +947,7 @@ pub fn plan_on(
 }
 
 /// What one revolution's plan leaves to start the next one's solvers from: the dual
-/// multipliers of its first QP solve, and the columns of its sizing LP's optimum. Only
+/// multipliers of its first QP solve, and the columns and basis of its sizing LP's optimum. Only
 /// starting points: the QP is strictly convex and its solver stops at the same test of the
 /// gradient from any start (falling back to a cold start when the warm one fails), and the
 /// sizing LP's optimum is certified on every column whatever set it starts from. The closed
@@ -957,8 +957,8 @@ pub fn plan_on(
 pub struct PlanWarm {
     /// The multipliers [m] of the last plan's first QP solve.
     pub(crate) dual: Option<[f64; 5]>,
-    /// The (bin, candidate) pairs the last sizing LP's optimum flies, sorted.
-    pub(crate) sizing: Vec<(usize, usize)>,
+    /// The last sizing LP's optimum: the (bin, candidate) pairs it flies and its basis.
+    pub(crate) sizing: crate::control::sizing::SizingWarm,
 }
 
 /// [`plan_on`], its solvers started from `warm` (the last revolution's, updated here).
@@ -1062,7 +1062,7 @@ pub fn plan_on_warm(
     // The sail this revolution needs (the requirement LP on the plan's own columns, started
     // from the last revolution's optimum), which also names a shortfall's cause; None as
     // well when both of its solvers fail, which the cause then says.
-    let sizing = crate::control::sizing::smallest_sail_on(
+    let sizing = crate::control::sizing::smallest_sail_warm(
         &cols,
         sail.area_to_mass,
         nb,

@@ -159,6 +159,27 @@ pub(crate) fn solve_with_duals(
     kind: &[Row],
     b: &[f64],
 ) -> (Outcome, Option<Vec<f64>>) {
+    let (outcome, duals, _) = solve_with_basis(c, a, kind, b);
+    (outcome, duals)
+}
+
+/// A variable of a final basis: a column of `a`, or the slack of a `<=` row.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum BasicVar {
+    /// Column j of `a`.
+    Column(usize),
+    /// The slack of row i (a `<=` row).
+    Slack(usize),
+}
+
+/// [`solve_with_duals`], and at an optimum the final basis (one variable per row); None when
+/// a row was found redundant or an artificial variable is left in it.
+pub(crate) fn solve_with_basis(
+    c: &[f64],
+    a: &[f64],
+    kind: &[Row],
+    b: &[f64],
+) -> (Outcome, Option<Vec<f64>>, Option<Vec<BasicVar>>) {
     let n = c.len();
     let m = kind.len();
     debug_assert_eq!(a.len(), m * n);
@@ -176,7 +197,7 @@ pub(crate) fn solve_with_duals(
                 Row::Le => b[i] >= 0.0,
             };
             if !ok {
-                return (Outcome::Infeasible, None);
+                return (Outcome::Infeasible, None, None);
             }
             continue;
         }
@@ -235,11 +256,11 @@ pub(crate) fn solve_with_duals(
             }
         }
         if !tab.optimise(width - 1, max_iter) {
-            return (Outcome::Failed, None);
+            return (Outcome::Failed, None, None);
         }
         let infeasibility = -tab.t[obj + width - 1];
         if infeasibility > 1e-9 * bmax {
-            return (Outcome::Infeasible, None);
+            return (Outcome::Infeasible, None, None);
         }
         // Artificials left in the basis (at zero): pivot them out, or drop their rows.
         for k in 0..mr {
@@ -273,7 +294,7 @@ pub(crate) fn solve_with_duals(
         tab.t[obj + j] = d;
     }
     if !tab.optimise(n + ns, max_iter) {
-        return (Outcome::Failed, None);
+        return (Outcome::Failed, None, None);
     }
     let mut x = vec![0.0; n];
     for k in 0..mr {
@@ -296,7 +317,7 @@ pub(crate) fn solve_with_duals(
             (Row::Le, false) => ax >= bi - tol,
         };
         if !ok {
-            return (Outcome::Failed, None);
+            return (Outcome::Failed, None, None);
         }
     }
     let duals = (!tab.dead.contains(&true)).then(|| {
@@ -308,7 +329,32 @@ pub(crate) fn solve_with_duals(
         }
         y
     });
-    (Outcome::Optimal(x), duals)
+    // Every row has a basic variable; rows without a column (all-zero rows, skipped above)
+    // keep their slack. The k-th scaled row's slack column is n + (its rank among the Le
+    // rows).
+    let basis = (m == mr && !tab.dead.contains(&true))
+        .then(|| {
+            let mut slack_row = Vec::with_capacity(ns);
+            for &(i, _, _, kd) in &rows {
+                if kd == Row::Le {
+                    slack_row.push(i);
+                }
+            }
+            tab.basis
+                .iter()
+                .map(|&j| {
+                    if j < n {
+                        Some(BasicVar::Column(j))
+                    } else if j < n + ns {
+                        Some(BasicVar::Slack(slack_row[j - n]))
+                    } else {
+                        None
+                    }
+                })
+                .collect::<Option<Vec<_>>>()
+        })
+        .flatten();
+    (Outcome::Optimal(x), duals, basis)
 }
 
 #[cfg(test)]

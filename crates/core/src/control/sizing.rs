@@ -14,7 +14,7 @@ use clarabel::solver::{
     SolverError, SolverStatus, ZeroConeT,
 };
 
-use crate::control::simplex::{Outcome, Row, solve, solve_with_duals};
+use crate::control::simplex::{BasicVar, Outcome, Row, solve, solve_with_basis};
 use crate::environment::shared_error::Shared;
 
 /// One LP column: its bin and its per-revolution change at A/m0 = 1 m²/kg.
@@ -280,6 +280,444 @@ const PRICE_BATCH: usize = 64;
 /// Rounds of pricing before the whole LP is solved instead.
 const PRICE_ROUNDS: usize = 10;
 
+/// A variable of [`smallest_sail_on`]'s LP as a warm start names it, so that it can be found
+/// again among the next revolution's columns: a column by its (bin, candidate), the peak s,
+/// or the slack of a row (an element's upper row 2e or lower row 2e + 1, or a bin's row).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Basic {
+    /// The y of a (bin, candidate) column.
+    Column(usize, usize),
+    /// The peak per-bin sum s.
+    Peak,
+    /// The slack of element row 2e (upper bound) or 2e + 1 (lower bound).
+    ElementSlack(usize),
+    /// The slack of a bin's row.
+    BinSlack(usize),
+}
+
+/// What [`smallest_sail_warm`] keeps from one solve to the next: the optimum's columns
+/// (the restricted LP's starting set) and its basis.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(crate) struct SizingWarm {
+    /// The (bin, candidate) pairs the last optimum flies, sorted.
+    pub(crate) columns: Vec<(usize, usize)>,
+    /// The last optimum's basis (empty: none).
+    pub(crate) basis: Vec<Basic>,
+}
+
+/// Reduced costs and pivots of the warm revised simplex method: as the tableau's
+/// (`control/simplex.rs`), on rows scaled to a largest coefficient of 1.
+const WARM_COST_TOL: f64 = 1e-11;
+const WARM_PIVOT_TOL: f64 = 1e-9;
+
+/// The whole LP of [`smallest_sail_on`] in the form the warm revised simplex method works
+/// on: every row `<=`, with a slack; variables the columns' y (0..n), the peak s (n), then
+/// the slacks (n + 1 + i). Element rows 2e and 2e + 1 are scaled by `scale[e]` (their
+/// largest coefficient becomes 1); bin rows have coefficients 1 and -1.
+struct WarmLp<'a> {
+    cols: &'a [(usize, usize, [f64; 5])],
+    /// The scaled coefficients of each column in the upper element rows.
+    coef: Vec<[f64; 5]>,
+    /// The row of each bin (`usize::MAX`: no columns, no row).
+    bin_row: Vec<usize>,
+    /// The bin of each bin row (rows 10..).
+    row_bin: Vec<usize>,
+    rhs: Vec<f64>,
+}
+
+impl<'a> WarmLp<'a> {
+    /// The LP of [`smallest_sail_on`] on `cols` (changes at the sail's `area_to_mass`).
+    fn new(
+        cols: &'a [(usize, usize, [f64; 5])],
+        area_to_mass: f64,
+        bins: usize,
+        wts: &[f64; 5],
+        target: &[f64; 5],
+        tol_m: f64,
+    ) -> Self {
+        let mut big = [0.0_f64; 5];
+        for (_, _, g) in cols {
+            for e in 0..5 {
+                big[e] = big[e].max((wts[e] * g[e] / area_to_mass).abs());
+            }
+        }
+        let scale: [f64; 5] =
+            std::array::from_fn(|e| if big[e] > 0.0 { 1.0 / big[e] } else { 1.0 });
+        let coef = cols
+            .iter()
+            .map(|(_, _, g)| std::array::from_fn(|e| scale[e] * (wts[e] * g[e] / area_to_mass)))
+            .collect();
+        let mut bin_row = vec![usize::MAX; bins];
+        let mut row_bin = Vec::new();
+        for (b, _, _) in cols {
+            if bin_row[*b] == usize::MAX {
+                bin_row[*b] = 10 + row_bin.len();
+                row_bin.push(*b);
+            }
+        }
+        let mut rhs = Vec::with_capacity(10 + row_bin.len());
+        for e in 0..5 {
+            let wt = wts[e] * target[e];
+            rhs.extend([scale[e] * (wt + tol_m), scale[e] * (-wt + tol_m)]);
+        }
+        rhs.resize(10 + row_bin.len(), 0.0);
+        WarmLp {
+            cols,
+            coef,
+            bin_row,
+            row_bin,
+            rhs,
+        }
+    }
+
+    /// The variables of the basis `names` in this LP, completed with the slacks of the bin
+    /// rows it lacks; None unless that makes one variable per row.
+    fn start(&self, names: &[Basic]) -> Option<Vec<usize>> {
+        let m = self.rows();
+        let mut basis: Vec<usize> = names.iter().filter_map(|v| self.find(*v)).collect();
+        basis.sort_unstable();
+        basis.dedup();
+        let n = self.cols.len();
+        for r in 10..m {
+            if basis.len() >= m {
+                break;
+            }
+            if !names.contains(&Basic::BinSlack(self.row_bin[r - 10])) {
+                basis.push(n + 1 + r);
+            }
+        }
+        (basis.len() == m).then_some(basis)
+    }
+
+    fn rows(&self) -> usize {
+        self.rhs.len()
+    }
+
+    fn vars(&self) -> usize {
+        self.cols.len() + 1 + self.rows()
+    }
+
+    /// y . a_k for every variable k, written into `out` (length vars).
+    fn dots(&self, y: &[f64], out: &mut [f64]) {
+        let n = self.cols.len();
+        let yd: [f64; 5] = std::array::from_fn(|e| y[2 * e] - y[2 * e + 1]);
+        for (k, (c, (b, _, _))) in self.coef.iter().zip(self.cols).enumerate() {
+            out[k] = y[self.bin_row[*b]]
+                + yd[0] * c[0]
+                + yd[1] * c[1]
+                + yd[2] * c[2]
+                + yd[3] * c[3]
+                + yd[4] * c[4];
+        }
+        out[n] = -y[10..].iter().sum::<f64>();
+        out[n + 1..].copy_from_slice(y);
+    }
+
+    /// The column of the variable k, written into `out` (length rows).
+    fn column(&self, k: usize, out: &mut [f64]) {
+        let n = self.cols.len();
+        out.fill(0.0);
+        if k < n {
+            for e in 0..5 {
+                out[2 * e] = self.coef[k][e];
+                out[2 * e + 1] = -self.coef[k][e];
+            }
+            out[self.bin_row[self.cols[k].0]] = 1.0;
+        } else if k == n {
+            out[10..].fill(-1.0);
+        } else {
+            out[k - n - 1] = 1.0;
+        }
+    }
+
+    /// The cost of the variable k (only s costs).
+    fn cost(&self, k: usize) -> f64 {
+        if k == self.cols.len() { 1.0 } else { 0.0 }
+    }
+
+    /// The variable a warm start names, if it exists in this LP.
+    fn find(&self, v: Basic) -> Option<usize> {
+        let n = self.cols.len();
+        match v {
+            Basic::Column(b, c) => self.cols.binary_search_by(|x| (x.0, x.1).cmp(&(b, c))).ok(),
+            Basic::Peak => Some(n),
+            Basic::ElementSlack(i) => (i < 10).then_some(n + 1 + i),
+            Basic::BinSlack(b) => match self.bin_row.get(b) {
+                Some(&r) if r != usize::MAX => Some(n + 1 + r),
+                _ => None,
+            },
+        }
+    }
+
+    /// The name of the variable k.
+    fn name(&self, k: usize) -> Basic {
+        let n = self.cols.len();
+        if k < n {
+            Basic::Column(self.cols[k].0, self.cols[k].1)
+        } else if k == n {
+            Basic::Peak
+        } else if k - n - 1 < 10 {
+            Basic::ElementSlack(k - n - 1)
+        } else {
+            Basic::BinSlack(self.row_bin[k - n - 1 - 10])
+        }
+    }
+}
+
+/// The inverse of the basis matrix of `basis` (row-major), by Gauss-Jordan elimination with
+/// partial pivoting, or None if it is singular.
+fn basis_inverse(lp: &WarmLp, basis: &[usize]) -> Option<Vec<f64>> {
+    let m = lp.rows();
+    // [B | I], row-major, 2m wide.
+    let w = 2 * m;
+    let mut t = vec![0.0; m * w];
+    let mut col = vec![0.0; m];
+    for (p, &k) in basis.iter().enumerate() {
+        lp.column(k, &mut col);
+        for i in 0..m {
+            t[i * w + p] = col[i];
+        }
+    }
+    for i in 0..m {
+        t[i * w + m + i] = 1.0;
+    }
+    for c in 0..m {
+        let (r, big) = (c..m)
+            .map(|i| (i, t[i * w + c].abs()))
+            .fold((c, -1.0), |a, b| if b.1 > a.1 { b } else { a });
+        if big <= 1e-12 {
+            return None;
+        }
+        if r != c {
+            for j in 0..w {
+                t.swap(r * w + j, c * w + j);
+            }
+        }
+        let piv = t[c * w + c];
+        for j in c..w {
+            t[c * w + j] /= piv;
+        }
+        let (before, rest) = t.split_at_mut(c * w);
+        let (row_c, after) = rest.split_at_mut(w);
+        for row in before.chunks_exact_mut(w).chain(after.chunks_exact_mut(w)) {
+            let f = row[c];
+            if f != 0.0 {
+                for (v, x) in row[c..].iter_mut().zip(&row_c[c..]) {
+                    *v -= f * x;
+                }
+            }
+        }
+    }
+    let mut out = vec![0.0; m * m];
+    for i in 0..m {
+        out[i * m..(i + 1) * m].copy_from_slice(&t[i * w + m..(i + 1) * w]);
+    }
+    out.iter().all(|v| v.is_finite()).then_some(out)
+}
+
+/// [`smallest_sail_on`]'s whole LP by the revised simplex method (Chvatal, ch. 7 and 10;
+/// Nocedal & Wright, ch. 13) from the basis `start`: the primal method when that basis is
+/// feasible, the dual method when its reduced costs are (the target moved the right-hand
+/// sides), and None when it is neither, is singular, or the iterations run out (the caller
+/// solves cold). At the end the basis is factorised afresh and both its feasibility and
+/// its reduced costs on every variable are checked, which certifies the optimum of the
+/// whole LP. Returns s and the optimal basis.
+fn warm_revised(lp: &WarmLp, start: &[usize]) -> Option<(f64, Vec<usize>, Vec<(usize, usize)>)> {
+    let m = lp.rows();
+    let nv = lp.vars();
+    if start.len() != m {
+        return None;
+    }
+    let mut basis = start.to_vec();
+    let mut is_basic = vec![false; nv];
+    for &k in &basis {
+        if is_basic[k] {
+            return None;
+        }
+        is_basic[k] = true;
+    }
+    let bmax = lp.rhs.iter().fold(1.0_f64, |a, v| a.max(v.abs()));
+    let p_tol = 1e-9 * bmax;
+    let mut binv = basis_inverse(lp, &basis)?;
+    let solve_xb = |binv: &[f64]| -> Vec<f64> {
+        (0..m)
+            .map(|i| (0..m).map(|j| binv[i * m + j] * lp.rhs[j]).sum())
+            .collect()
+    };
+    let mut xb = solve_xb(&binv);
+    let mut y = vec![0.0; m];
+    let mut d = vec![0.0; nv];
+    let mut alpha = vec![0.0; m];
+    let mut col = vec![0.0; m];
+    let mut row = vec![0.0; m];
+    let mut row_a = vec![0.0; nv];
+    // The duals y = c_B B^-1 and the reduced costs c_k - y . a_k of the non-basic variables.
+    let price = |binv: &[f64], basis: &[usize], is_basic: &[bool], y: &mut [f64], d: &mut [f64]| {
+        y.fill(0.0);
+        for (p, &k) in basis.iter().enumerate() {
+            let c = lp.cost(k);
+            if c != 0.0 {
+                for i in 0..m {
+                    y[i] += c * binv[p * m + i];
+                }
+            }
+        }
+        lp.dots(y, d);
+        for k in 0..nv {
+            d[k] = if is_basic[k] { 0.0 } else { lp.cost(k) - d[k] };
+        }
+    };
+    let max_iter = 2 * m + 20;
+    let mut done = false;
+    let mut pivots = 0;
+    for _ in 0..max_iter {
+        price(&binv, &basis, &is_basic, &mut y, &mut d);
+        let (q_min, d_min) =
+            d.iter().enumerate().fold(
+                (0, 0.0),
+                |acc, (k, &v)| if v < acc.1 { (k, v) } else { acc },
+            );
+        let (p_min, x_min) =
+            xb.iter().enumerate().fold(
+                (0, 0.0),
+                |acc, (p, &v)| if v < acc.1 { (p, v) } else { acc },
+            );
+        let primal_ok = x_min >= -p_tol;
+        let dual_ok = d_min >= -WARM_COST_TOL;
+        let (p, q) = if primal_ok && dual_ok {
+            done = true;
+            break;
+        } else if primal_ok {
+            // Primal: q enters; the ratio test picks the row that leaves.
+            let q = q_min;
+            lp.column(q, &mut col);
+            for i in 0..m {
+                alpha[i] = (0..m).map(|j| binv[i * m + j] * col[j]).sum();
+            }
+            let mut leave: Option<(usize, f64, f64)> = None;
+            for i in 0..m {
+                if alpha[i] > WARM_PIVOT_TOL {
+                    let ratio = xb[i].max(0.0) / alpha[i];
+                    let better = match leave {
+                        None => true,
+                        Some((_, r, a)) => {
+                            if (ratio - r).abs() <= 1e-12 * (1.0 + r) {
+                                alpha[i] > a
+                            } else {
+                                ratio < r
+                            }
+                        }
+                    };
+                    if better {
+                        leave = Some((i, ratio, alpha[i]));
+                    }
+                }
+            }
+            (leave?.0, q)
+        } else if dual_ok {
+            // Dual: the most negative basic variable leaves; the ratio test on its row
+            // picks the variable that enters.
+            let p = p_min;
+            row.copy_from_slice(&binv[p * m..(p + 1) * m]);
+            lp.dots(&row, &mut row_a);
+            let mut enter: Option<(usize, f64, f64)> = None;
+            for k in 0..nv {
+                if is_basic[k] {
+                    continue;
+                }
+                let a = row_a[k];
+                if a < -WARM_PIVOT_TOL {
+                    let ratio = d[k].max(0.0) / -a;
+                    let better = match enter {
+                        None => true,
+                        Some((_, r, ak)) => {
+                            if (ratio - r).abs() <= 1e-12 * (1.0 + r) {
+                                -a > ak
+                            } else {
+                                ratio < r
+                            }
+                        }
+                    };
+                    if better {
+                        enter = Some((k, ratio, -a));
+                    }
+                }
+            }
+            // No entering variable: the LP is infeasible; the cold path says so.
+            let q = enter?.0;
+            lp.column(q, &mut col);
+            for i in 0..m {
+                alpha[i] = (0..m).map(|j| binv[i * m + j] * col[j]).sum();
+            }
+            if alpha[p].abs() <= WARM_PIVOT_TOL {
+                return None;
+            }
+            (p, q)
+        } else {
+            return None;
+        };
+        // The pivot on (p, q): B^-1 and x_B updated.
+        let piv = alpha[p];
+        for j in 0..m {
+            binv[p * m + j] /= piv;
+        }
+        xb[p] /= piv;
+        for i in 0..m {
+            let f = alpha[i];
+            if i != p && f != 0.0 {
+                for j in 0..m {
+                    binv[i * m + j] -= f * binv[p * m + j];
+                }
+                xb[i] -= f * xb[p];
+            }
+        }
+        is_basic[basis[p]] = false;
+        is_basic[q] = true;
+        basis[p] = q;
+        pivots += 1;
+    }
+    if !done {
+        return None;
+    }
+    if pivots > 0 {
+        // The certificate, on a fresh factorisation (without pivots, the loop's last test
+        // was made on one).
+        let binv = basis_inverse(lp, &basis)?;
+        xb = solve_xb(&binv);
+        if xb.iter().any(|v| *v < -p_tol) {
+            return None;
+        }
+        price(&binv, &basis, &is_basic, &mut y, &mut d);
+        if d.iter().any(|v| *v < -PRICE_TOL) {
+            return None;
+        }
+    }
+    // And the rows themselves, at the solution.
+    let mut x = vec![0.0; nv];
+    for (p, &k) in basis.iter().enumerate() {
+        x[k] = xb[p].max(0.0);
+    }
+    let mut ax = vec![0.0; m];
+    for &k in &basis {
+        if k <= lp.cols.len() && x[k] > 0.0 {
+            lp.column(k, &mut col);
+            for i in 0..m {
+                ax[i] += x[k] * col[i];
+            }
+        }
+    }
+    if ax.iter().zip(&lp.rhs).any(|(a, b)| *a > b + 1e-8 * bmax) {
+        return None;
+    }
+    let mut used: Vec<(usize, usize)> = basis
+        .iter()
+        .filter(|&&k| k < lp.cols.len() && x[k] > 0.0)
+        .map(|&k| (lp.cols[k].0, lp.cols[k].1))
+        .collect();
+    used.sort_unstable();
+    Some((x[lp.cols.len()], basis, used))
+}
+
 /// The smallest A/m0 [m²/kg] with which some profile on the planner's columns `cols` (bin,
 /// candidate, change per revolution at the sail's A/m0 `area_to_mass` [m²/kg]) meets
 /// `target` within `tol_m` metres on every element (weights `wts`):
@@ -314,9 +752,57 @@ pub(crate) fn smallest_sail_on(
     tol_m: f64,
     warm: &mut Vec<(usize, usize)>,
 ) -> Result<Option<f64>, LpError> {
+    sizing_cold(
+        cols,
+        area_to_mass,
+        bins,
+        wts,
+        target,
+        tol_m,
+        warm,
+        &mut Vec::new(),
+    )
+}
+
+/// [`smallest_sail_on`], which also writes the optimum's basis into `basis` (cleared when
+/// the solve that ends it does not give one).
+#[expect(
+    clippy::too_many_arguments,
+    reason = "smallest_sail_on's inputs and the basis it returns"
+)]
+fn sizing_cold(
+    cols: &[(usize, usize, [f64; 5])],
+    area_to_mass: f64,
+    bins: usize,
+    wts: &[f64; 5],
+    target: &[f64; 5],
+    tol_m: f64,
+    warm: &mut Vec<(usize, usize)>,
+    basis: &mut Vec<Basic>,
+) -> Result<Option<f64>, LpError> {
+    basis.clear();
     if area_to_mass.is_nan() || area_to_mass <= 0.0 || cols.is_empty() {
         return Ok(None);
     }
+    // The basis of an LP on the columns `idx` (rows as lp_rows builds them).
+    let name = |b: &[BasicVar], idx: &[usize], lp: &LpRows, out: &mut Vec<Basic>| {
+        out.clear();
+        for v in b {
+            out.push(match *v {
+                BasicVar::Column(j) if j < idx.len() => {
+                    Basic::Column(cols[idx[j]].0, cols[idx[j]].1)
+                }
+                BasicVar::Column(_) => Basic::Peak,
+                BasicVar::Slack(i) if i < 10 => Basic::ElementSlack(i),
+                BasicVar::Slack(i) => Basic::BinSlack(
+                    lp.bin_row
+                        .iter()
+                        .position(|r| *r == i)
+                        .expect("a bin's row"),
+                ),
+            });
+        }
+    };
     let hold = [Hold::Within; 5];
     let unit: Vec<Column> = cols
         .iter()
@@ -340,7 +826,8 @@ pub(crate) fn smallest_sail_on(
             let idx: Vec<usize> = (0..cols.len()).filter(|&j| inside[j]).collect();
             let sub: Vec<Column> = idx.iter().map(|&j| unit[j]).collect();
             let lp = lp_rows(&sub, bins, wts, target, &hold, tol_m);
-            let (Outcome::Optimal(x), Some(y)) = solve_with_duals(&lp.c, &lp.a, &lp.kind, &lp.rhs)
+            let (Outcome::Optimal(x), Some(y), b) =
+                solve_with_basis(&lp.c, &lp.a, &lp.kind, &lp.rhs)
             else {
                 break;
             };
@@ -364,6 +851,9 @@ pub(crate) fn smallest_sail_on(
             }
             if priced.is_empty() {
                 let s = x.last().map_or(0.0, |s| s.max(0.0));
+                if let Some(b) = b {
+                    name(&b, &idx, &lp, basis);
+                }
                 keep(&x, &mut idx.into_iter(), warm);
                 return Ok(Some(s));
             }
@@ -375,8 +865,13 @@ pub(crate) fn smallest_sail_on(
     }
     // The whole LP.
     let lp = lp_rows(&unit, bins, wts, target, &hold, tol_m);
-    match solve(&lp.c, &lp.a, &lp.kind, &lp.rhs) {
+    let (outcome, _, b) = solve_with_basis(&lp.c, &lp.a, &lp.kind, &lp.rhs);
+    match outcome {
         Outcome::Optimal(x) => {
+            if let Some(b) = b {
+                let all: Vec<usize> = (0..cols.len()).collect();
+                name(&b, &all, &lp, basis);
+            }
             keep(&x, &mut (0..cols.len()), warm);
             Ok(x.last().map(|s| s.max(0.0)))
         }
@@ -389,6 +884,52 @@ pub(crate) fn smallest_sail_on(
             Ok(min_peak_clarabel(&unit, bins, wts, target, &hold, tol_m, None)?.map(|(s, _)| s))
         }
     }
+}
+
+/// [`smallest_sail_on`] from the last revolution's optimal basis (`warm`, updated here).
+///
+/// The LP changes little from one revolution to the next: its columns move with the
+/// geometry and its right-hand sides with the target. So the last optimum's basis, found
+/// again among this revolution's variables by name (a bin's row that it lacks keeps its
+/// slack), starts the revised simplex method on the whole LP ([`warm_revised`]), primal or
+/// dual as the basis allows, and usually needs a few pivots where a cold solve needs some
+/// forty. Its answer is certified optimal for the whole LP (a feasible basis whose reduced
+/// costs are all non-negative), the same optimum as [`smallest_sail_on`]'s to the solvers'
+/// tolerances; when the warm start cannot be used, [`smallest_sail_on`] solves it.
+///
+/// # Errors
+/// As [`smallest_sail_on`].
+pub(crate) fn smallest_sail_warm(
+    cols: &[(usize, usize, [f64; 5])],
+    area_to_mass: f64,
+    bins: usize,
+    wts: &[f64; 5],
+    target: &[f64; 5],
+    tol_m: f64,
+    warm: &mut SizingWarm,
+) -> Result<Option<f64>, LpError> {
+    if area_to_mass.is_nan() || area_to_mass <= 0.0 || cols.is_empty() {
+        warm.basis.clear();
+        return Ok(None);
+    }
+    if !warm.basis.is_empty() {
+        let lp = WarmLp::new(cols, area_to_mass, bins, wts, target, tol_m);
+        if let Some((s, basis, used)) = lp.start(&warm.basis).and_then(|b| warm_revised(&lp, &b)) {
+            warm.basis = basis.iter().map(|&k| lp.name(k)).collect();
+            warm.columns = used;
+            return Ok(Some(s.max(0.0)));
+        }
+    }
+    sizing_cold(
+        cols,
+        area_to_mass,
+        bins,
+        wts,
+        target,
+        tol_m,
+        &mut warm.columns,
+        &mut warm.basis,
+    )
 }
 
 #[cfg(test)]
@@ -463,5 +1004,99 @@ mod tests {
             .unwrap();
             assert!((cold - want).abs() <= 1e-7 * want, "{cold} vs {want}");
         }
+    }
+
+    /// The revised simplex method from the last optimum's basis against the whole LP by
+    /// Clarabel's interior-point method at 1e-11 (an independent solver) and against the cold
+    /// column generation, over a sequence of slowly changing LPs as the closed loop asks them
+    /// (columns turning and a target moving a little from one to the next, 8 bins of 40
+    /// normals): each warm start is taken (not left to the cold path) and gives the same
+    /// peak.
+    #[test]
+    fn the_warm_basis_gives_the_cold_optimum() {
+        let (bins, cands) = (8, 40);
+        let mut seed = 987654321u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        // Each column and the rate at which it turns.
+        let mut base: Vec<(usize, usize, [f64; 5], [f64; 5])> = Vec::new();
+        for b in 0..bins {
+            for c in 0..cands {
+                let g = std::array::from_fn(|_| rnd());
+                base.push((b, c, g, std::array::from_fn(|_| rnd())));
+            }
+        }
+        let wts = [1.0, 2.0, 0.5, 1.5, 1.0];
+        let area_to_mass = 7.0;
+        let mut warm = SizingWarm::default();
+        let mut taken = 0;
+        for step in 0..12 {
+            let t = 0.02 * step as f64;
+            let cols: Vec<(usize, usize, [f64; 5])> = base
+                .iter()
+                .map(|(b, c, g, dg)| (*b, *c, std::array::from_fn(|e| g[e] + t * dg[e])))
+                .collect();
+            let mut target = [0.0; 5];
+            for (j, (_, c, g)) in cols.iter().enumerate() {
+                if c % 11 == 0 && j % 3 != 0 {
+                    for e in 0..5 {
+                        target[e] += (0.1 + 0.01 * step as f64) * g[e];
+                    }
+                }
+            }
+            let unit: Vec<Column> = cols
+                .iter()
+                .map(|(b, _, g)| (*b, g.map(|v| v / area_to_mass)))
+                .collect();
+            let (want, _) = min_peak_clarabel(
+                &unit,
+                bins,
+                &wts,
+                &target,
+                &[Hold::Within; 5],
+                0.01,
+                Some(1e-11),
+            )
+            .unwrap()
+            .unwrap();
+            if !warm.basis.is_empty() {
+                let lp = WarmLp::new(&cols, area_to_mass, bins, &wts, &target, 0.01);
+                if let Some((s, _, _)) = lp.start(&warm.basis).and_then(|b| warm_revised(&lp, &b)) {
+                    assert!(
+                        (s - want).abs() <= 1e-7 * want,
+                        "step {step}: {s} vs {want}"
+                    );
+                    taken += 1;
+                }
+            }
+            let got = smallest_sail_warm(&cols, area_to_mass, bins, &wts, &target, 0.01, &mut warm)
+                .unwrap()
+                .unwrap();
+            assert!(
+                (got - want).abs() <= 1e-7 * want,
+                "step {step}: {got} vs {want}"
+            );
+            assert_eq!(warm.basis.len(), 10 + bins);
+            let cold = smallest_sail_on(
+                &cols,
+                area_to_mass,
+                bins,
+                &wts,
+                &target,
+                0.01,
+                &mut Vec::new(),
+            )
+            .unwrap()
+            .unwrap();
+            assert!(
+                (got - cold).abs() <= 1e-9 * cold,
+                "step {step}: {got} vs {cold}"
+            );
+        }
+        assert!(taken >= 9, "the warm start was taken {taken} times of 11");
     }
 }
