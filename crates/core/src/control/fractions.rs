@@ -559,9 +559,15 @@ mod tests {
             let (cold, l_cold) = solve(&p, None).unwrap();
             let (hot, l_hot) = solve(&p, Some(warm)).unwrap();
             let (fc, fh) = (objective(&cold, &b, c), objective(&hot, &b, c));
-            assert!((fc - fh).abs() <= 1e-10 * (1.0 + fc.abs()), "{k}: {fc} vs {fh}");
+            assert!(
+                (fc - fh).abs() <= 1e-10 * (1.0 + fc.abs()),
+                "{k}: {fc} vs {fh}"
+            );
             for e in 0..5 {
-                assert!((l_cold[e] - l_hot[e]).abs() <= 1e-7, "{k}: {l_cold:?} vs {l_hot:?}");
+                assert!(
+                    (l_cold[e] - l_hot[e]).abs() <= 1e-7,
+                    "{k}: {l_cold:?} vs {l_hot:?}"
+                );
             }
             for &(s, e, cap) in &bins {
                 assert!(hot[s..e].iter().all(|v| *v >= 0.0));

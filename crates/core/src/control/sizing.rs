@@ -515,6 +515,9 @@ fn basis_inverse(lp: &WarmLp, basis: &[usize]) -> Option<Vec<f64>> {
     out.iter().all(|v| v.is_finite()).then_some(out)
 }
 
+/// The peak s, the optimal basis (variable indices) and the (bin, candidate) pairs it flies.
+type WarmOptimum = (f64, Vec<usize>, Vec<(usize, usize)>);
+
 /// [`smallest_sail_on`]'s whole LP by the revised simplex method (Chvatal, ch. 7 and 10;
 /// Nocedal & Wright, ch. 13) from the basis `start`: the primal method when that basis is
 /// feasible, the dual method when its reduced costs are (the target moved the right-hand
@@ -522,7 +525,7 @@ fn basis_inverse(lp: &WarmLp, basis: &[usize]) -> Option<Vec<f64>> {
 /// solves cold). At the end the basis is factorised afresh and both its feasibility and
 /// its reduced costs on every variable are checked, which certifies the optimum of the
 /// whole LP. Returns s and the optimal basis.
-fn warm_revised(lp: &WarmLp, start: &[usize]) -> Option<(f64, Vec<usize>, Vec<(usize, usize)>)> {
+fn warm_revised(lp: &WarmLp, start: &[usize]) -> Option<WarmOptimum> {
     let m = lp.rows();
     let nv = lp.vars();
     if start.len() != m {
