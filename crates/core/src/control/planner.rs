@@ -685,37 +685,182 @@ fn arc_nodes(mu: f64, orbit: &OrbitPath, sun: &SunPath, u1: f64, u2: f64) -> Arc
     let h = u2 - u1;
     std::array::from_fn(|j| {
         let u = u1 + 0.5 * h * (x[j] + 1.0);
-        let el = orbit.at(u);
-        let s = sun.at(u);
-        let su_cu = el.u.sin_cos();
-        let si_ci = el.inc.sin_cos();
-        let (so, co) = el.raan.sin_cos();
-        let m = osc_matrix_trig(so, co, si_ci.0, si_ci.1, su_cu.0, su_cu.1);
-        let hw = 0.5 * h * w[j];
-        // a from p, q, k point by point: da = (dp + 2 a (q dq + k dk)) / (1 - e²).
-        let e2 = el.q * el.q + el.k * el.k;
-        let a = el.p / (1.0 - e2);
-        let mut rows = SMatrix::<f64, 5, 3>::zeros();
-        for c in 0..3 {
-            let mut f = Vector3::zeros();
-            f[c] = 1.0;
-            let r = gauss_rates_first_order_trig(mu, &el, su_cu, si_ci, &f);
-            let mut da = (r[2] + 2.0 * a * (el.q * r[3] + el.k * r[4])) / (1.0 - e2);
-            if orbit.along_track_weight != 0.0 {
-                da -= orbit.along_track_weight * along_track_kernel_trig(el.p, el.u, su_cu, &r)
-                    / (3.0 * PI);
-            }
-            for (e, v) in [r[0], r[1], da, r[3], r[4]].into_iter().enumerate() {
-                rows[(e, c)] = hw * v;
-            }
-        }
-        Node {
-            m,
-            s,
-            cone: sun_cone_frame(&s),
-            d: rows * m,
-        }
+        node_at(mu, orbit, sun, u, 0.5 * h * w[j])
     })
+}
+
+/// The [`Node`] at mean u `u` [rad] with quadrature weight `hw` [rad].
+fn node_at(mu: f64, orbit: &OrbitPath, sun: &SunPath, u: f64, hw: f64) -> Node {
+    let el = orbit.at(u);
+    let s = sun.at(u);
+    let su_cu = el.u.sin_cos();
+    let si_ci = el.inc.sin_cos();
+    let (so, co) = el.raan.sin_cos();
+    let m = osc_matrix_trig(so, co, si_ci.0, si_ci.1, su_cu.0, su_cu.1);
+    // a from p, q, k point by point: da = (dp + 2 a (q dq + k dk)) / (1 - e²).
+    let e2 = el.q * el.q + el.k * el.k;
+    let a = el.p / (1.0 - e2);
+    let mut rows = SMatrix::<f64, 5, 3>::zeros();
+    for c in 0..3 {
+        let mut f = Vector3::zeros();
+        f[c] = 1.0;
+        let r = gauss_rates_first_order_trig(mu, &el, su_cu, si_ci, &f);
+        let mut da = (r[2] + 2.0 * a * (el.q * r[3] + el.k * r[4])) / (1.0 - e2);
+        if orbit.along_track_weight != 0.0 {
+            da -= orbit.along_track_weight * along_track_kernel_trig(el.p, el.u, su_cu, &r)
+                / (3.0 * PI);
+        }
+        for (e, v) in [r[0], r[1], da, r[3], r[4]].into_iter().enumerate() {
+            rows[(e, c)] = hw * v;
+        }
+    }
+    Node {
+        m,
+        s,
+        cone: sun_cone_frame(&s),
+        d: rows * m,
+    }
+}
+
+/// Chebyshev points per bin of the exact arcs' interpolants ([`BinRates`]).
+const ARC_CHEB: usize = 12;
+
+/// The rates of one bin's lit part [lo, hi] (mean u [rad]) at [`ARC_CHEB`] Chebyshev points
+/// of the first kind, everything there but the attitude ([`Node`] with weight 1), for the
+/// exact change of the correction passes' arcs. The rates along the bin are smooth (the
+/// orbit's harmonics of u, the fitted short-period map's up to degree 8, and the Sun's slow
+/// motion), so their interpolating polynomial of degree 11 integrates any sub-arc of the bin
+/// to round-off (the remainder of the k-th harmonic over a bin of width w is about
+/// (k w / 2)^12 / (2^11 12!), 1e-12 for k = 8 at 24 bins), where a new 8-point Gauss-Legendre
+/// quadrature per arc and pass re-evaluated the orbit, the Sun and the frames each time:
+/// the passes move an arc's edges, not its normal or its bin (Trefethen, *Approximation
+/// Theory and Approximation Practice*, ch. 8 and 19).
+struct BinRates {
+    lo: f64,
+    hi: f64,
+    /// The Chebyshev points x_i in [-1, 1].
+    x: [f64; ARC_CHEB],
+    nodes: Vec<Node>,
+}
+
+impl BinRates {
+    fn new(mu: f64, orbit: &OrbitPath, sun: &SunPath, lo: f64, hi: f64) -> Self {
+        let x: [f64; ARC_CHEB] =
+            std::array::from_fn(|i| (PI * (i as f64 + 0.5) / ARC_CHEB as f64).cos());
+        let nodes = x
+            .iter()
+            .map(|xi| node_at(mu, orbit, sun, 0.5 * (lo + hi) + 0.5 * (hi - lo) * xi, 1.0))
+            .collect();
+        BinRates { lo, hi, x, nodes }
+    }
+
+    /// The weights of the interpolant's integral over [u1, u2] (within [lo, hi]) on the
+    /// nodes: with x = (2u - lo - hi) / (hi - lo), the interpolant is sum_k c_k T_k(x) with
+    /// c_k = (2 / N) sum_i f_i T_k(x_i) (c_0 halved), and T_k integrates to
+    /// (T_{k+1} / (k + 1) - T_{k-1} / (k - 1)) / 2 (k >= 2), x²/2 (k = 1), x (k = 0).
+    fn weights(&self, u1: f64, u2: f64) -> [f64; ARC_CHEB] {
+        let half = 0.5 * (self.hi - self.lo);
+        let mid = 0.5 * (self.hi + self.lo);
+        let ends = [(u1 - mid) / half, (u2 - mid) / half];
+        // T_0 .. T_N at both ends.
+        let mut t = [[0.0; ARC_CHEB + 1]; 2];
+        for (te, &x) in t.iter_mut().zip(&ends) {
+            te[0] = 1.0;
+            te[1] = x;
+            for k in 1..ARC_CHEB {
+                te[k + 1] = 2.0 * x * te[k] - te[k - 1];
+            }
+        }
+        let antider = |te: &[f64; ARC_CHEB + 1], x: f64, k: usize| -> f64 {
+            match k {
+                0 => x,
+                1 => 0.5 * x * x,
+                _ => 0.5 * (te[k + 1] / (k + 1) as f64 - te[k - 1] / (k - 1) as f64),
+            }
+        };
+        let int: [f64; ARC_CHEB] =
+            std::array::from_fn(|k| antider(&t[1], ends[1], k) - antider(&t[0], ends[0], k));
+        std::array::from_fn(|i| {
+            // T_k(x_i) by the recurrence.
+            let xi = self.x[i];
+            let (mut t0, mut t1) = (1.0, xi);
+            let mut w = int[0] + 2.0 * xi * int[1];
+            for ik in &int[2..] {
+                let t2 = 2.0 * xi * t1 - t0;
+                w += 2.0 * t2 * ik;
+                (t0, t1) = (t1, t2);
+            }
+            w * half / ARC_CHEB as f64
+        })
+    }
+
+    /// The change of (Omega, i, a, q, k) from `sail` flying `attitude` over [u1, u2].
+    fn arc(
+        &self,
+        pressure: f64,
+        sail: &SailLimits,
+        attitude: &Attitude,
+        u1: f64,
+        u2: f64,
+    ) -> [f64; 5] {
+        let att = NodeAttitude::of(attitude);
+        let w = self.weights(u1, u2);
+        let mut acc = nalgebra::Vector5::zeros();
+        for (node, wi) in self.nodes.iter().zip(w) {
+            let n = att.normal(node);
+            let f = sail_acceleration(pressure, sail.area_to_mass, sail.reflectivity, &node.s, &n);
+            acc += node.d * f * wi;
+        }
+        acc.into()
+    }
+}
+
+/// The exact change of `arc` from the bins' interpolants (`rates`, made on first use) when
+/// it lies within lit parts of bins (`lit_parts`, of width `du` in u), one piece per bin;
+/// None when it does not.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the orbit, the Sun, the sail, the bins and their interpolants"
+)]
+fn arc_from_bins(
+    mu: f64,
+    orbit: &OrbitPath,
+    sun: &SunPath,
+    pressure: f64,
+    sail: &SailLimits,
+    lit_parts: &[Option<(f64, f64)>],
+    rates: &mut [Option<BinRates>],
+    arc: &Arc,
+) -> Option<[f64; 5]> {
+    let nb = lit_parts.len();
+    let du = TAU / nb as f64;
+    let sail = SailLimits {
+        area_to_mass: arc.area_to_mass,
+        ..*sail
+    };
+    let mut out = [0.0; 5];
+    let mut cursor = arc.u_start;
+    let mut b = ((arc.u_start / du).floor().max(0.0) as usize).min(nb - 1);
+    while cursor < arc.u_end - 1e-12 {
+        let (lo, hi) = lit_parts.get(b).copied().flatten()?;
+        if cursor < lo - 1e-12 || cursor > hi + 1e-12 {
+            return None;
+        }
+        let end = arc.u_end.min(hi);
+        if end > cursor {
+            let r = rates[b].get_or_insert_with(|| BinRates::new(mu, orbit, sun, lo, hi));
+            let g = r.arc(pressure, &sail, &arc.attitude, cursor.max(lo), end);
+            for e in 0..5 {
+                out[e] += g[e];
+            }
+        }
+        cursor = end;
+        b += 1;
+        if b >= nb && cursor < arc.u_end - 1e-12 {
+            return None;
+        }
+    }
+    Some(out)
 }
 
 /// An attitude's normal at a node, with a [`Attitude::SunCone`]'s sin(beta) and (sin, cos)
@@ -1313,8 +1458,9 @@ impl Corrected<'_> {
         // the first from `first`.
         let mut warm: Option<[f64; 5]> = *first;
         let mut cur_cols = used_cols.to_vec();
-        // The exact change of every arc integrated so far.
+        // The exact change of every arc integrated so far, and the bins' interpolants.
         let mut done: Vec<(Arc, [f64; 5])> = Vec::new();
+        let mut rates: Vec<Option<BinRates>> = (0..nb).map(|_| None).collect();
         // The fraction of the exact error each correction takes (halved when a pass does
         // not shrink it; see below) and the last pass's largest weighted error [m].
         let mut step = 1.0;
@@ -1351,19 +1497,23 @@ impl Corrected<'_> {
                 let g = match done.iter().find(|(b, _)| b == a) {
                     Some((_, g)) => *g,
                     None => {
-                        let g = arc_sensitivity_on(
-                            mu,
-                            orbit,
-                            sun,
-                            pressure,
-                            &SailLimits {
-                                area_to_mass: a.area_to_mass,
-                                ..*sail
-                            },
-                            &a.attitude,
-                            a.u_start,
-                            a.u_end,
-                        );
+                        let g =
+                            arc_from_bins(mu, orbit, sun, pressure, sail, lit_parts, &mut rates, a)
+                                .unwrap_or_else(|| {
+                                    arc_sensitivity_on(
+                                        mu,
+                                        orbit,
+                                        sun,
+                                        pressure,
+                                        &SailLimits {
+                                            area_to_mass: a.area_to_mass,
+                                            ..*sail
+                                        },
+                                        &a.attitude,
+                                        a.u_start,
+                                        a.u_end,
+                                    )
+                                });
                         done.push((*a, g));
                         g
                     }
@@ -2135,6 +2285,103 @@ mod tests {
                         "{att:?}, element {e}: {got:?} vs {want:?}"
                     );
                 }
+            }
+        }
+    }
+
+    /// The exact arcs from the bins' interpolants ([`BinRates`], [`arc_from_bins`]) against
+    /// an 8-point Gauss-Legendre quadrature on each arc itself ([`arc_sensitivity_on`], the
+    /// same rates integrated independently): sub-arcs of one lit bin at both ends and
+    /// inside it, and an arc over two bins, for every default candidate of a mirror, a
+    /// partly reflecting and a black sail on the dawn-dusk orbit with the Sun moving; equal to 1e-11 of
+    /// the arc's largest weighted entry.
+    #[test]
+    fn bin_interpolants_integrate_the_arcs() {
+        let body = Body::EARTH;
+        let mean = OrbitElements::new(1.56, 1.738, 7.4e6, 1e-4, -3e-4, 0.0).unwrap();
+        let orbit = OrbitPath {
+            mean,
+            raan_rate: 1.1e-4,
+            body: Some(&body),
+            along_track_weight: 1.0,
+            short_period: None,
+        }
+        .with_fit();
+        let sun = SunPath {
+            start: Vector3::new(0.05, -0.92, 0.39).normalize(),
+            end: Vector3::new(0.06, -0.921, 0.385).normalize(),
+        };
+        let wts = weights(&mean);
+        let nb = 24;
+        let du = TAU / nb as f64;
+        // Bins 3 and 4 lit whole, bin 7 lit in part.
+        let mut lit: Vec<Option<(f64, f64)>> = vec![None; nb];
+        lit[3] = Some((3.0 * du, 4.0 * du));
+        lit[4] = Some((4.0 * du, 5.0 * du));
+        lit[7] = Some((7.0 * du + 0.031, 8.0 * du - 0.007));
+        let (l1, l2) = lit[7].unwrap();
+        let arcs = [
+            (3.0 * du, 3.0 * du + 0.4 * du),
+            (3.0 * du + 0.05, 3.0 * du + 0.11),
+            (3.5 * du, 4.0 * du),
+            (3.2 * du, 4.7 * du),
+            (l1, l1 + 0.6 * (l2 - l1)),
+            (l1 + 0.01, l2),
+        ];
+        let mut rates: Vec<Option<BinRates>> = (0..nb).map(|_| None).collect();
+        for reflectivity in [1.0, 0.6, 0.0] {
+            let sail = SailLimits {
+                area_to_mass: 7.0,
+                reflectivity,
+            };
+            for att in candidates(&PlannerSettings::default(), reflectivity) {
+                for &(u1, u2) in &arcs {
+                    let arc = Arc {
+                        u_start: u1,
+                        u_end: u2,
+                        area_to_mass: 6.5,
+                        attitude: att,
+                    };
+                    let got = arc_from_bins(
+                        body.mu, &orbit, &sun, 4.56e-6, &sail, &lit, &mut rates, &arc,
+                    )
+                    .expect("within lit bins");
+                    let want = arc_sensitivity_on(
+                        body.mu,
+                        &orbit,
+                        &sun,
+                        4.56e-6,
+                        &SailLimits {
+                            area_to_mass: 6.5,
+                            ..sail
+                        },
+                        &att,
+                        u1,
+                        u2,
+                    );
+                    let size = (0..5).map(|e| (wts[e] * want[e]).abs()).fold(0.0, f64::max);
+                    assert!(size > 0.0);
+                    for e in 0..5 {
+                        let d = (wts[e] * (got[e] - want[e])).abs();
+                        assert!(
+                            d <= 1e-11 * size,
+                            "{att:?} on [{u1}, {u2}], element {e}: {got:?} vs {want:?}"
+                        );
+                    }
+                }
+                // An arc that leaves the lit bins is not theirs.
+                let outside = Arc {
+                    u_start: 4.5 * du,
+                    u_end: 5.5 * du,
+                    area_to_mass: 6.5,
+                    attitude: att,
+                };
+                assert!(
+                    arc_from_bins(
+                        body.mu, &orbit, &sun, 4.56e-6, &sail, &lit, &mut rates, &outside
+                    )
+                    .is_none()
+                );
             }
         }
     }
