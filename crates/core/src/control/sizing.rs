@@ -1084,6 +1084,16 @@ mod tests {
                 "step {step}: {got} vs {want}"
             );
             assert_eq!(warm.basis.len(), 10 + bins);
+            // The same LP from its own optimal basis: optimal as it stands (no pivot), the
+            // same peak.
+            let lp = WarmLp::new(&cols, area_to_mass, bins, &wts, &target, 0.01);
+            let start = lp.start(&warm.basis).expect("the optimum's own variables");
+            let (again, basis, _) = warm_revised(&lp, &start).expect("optimal as it stands");
+            assert_eq!(basis, start);
+            assert!(
+                (again - want).abs() <= 1e-7 * want,
+                "step {step}: {again} vs {want}"
+            );
             let cold = smallest_sail_on(
                 &cols,
                 area_to_mass,
