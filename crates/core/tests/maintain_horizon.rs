@@ -4,7 +4,7 @@
 //! closed loop flown in the full simulation, which is one such profile and so must not hold
 //! longer. The same LP over every flat-sail normal (column generation) is checked against the
 //! loop's columns. The tables in docs/validation.md are printed by the ignored test at the
-//! end (the LPs over every normal take some ten minutes in release on the default span):
+//! end (with the LPs over every normal, 10-40 minutes in release on the default span):
 //!
 //!   cargo test --release -p sailform-core --test maintain_horizon -- --ignored --nocapture
 
