@@ -21,12 +21,13 @@ fn the_first_slewed_sso_revolutions_do_what_their_plans_say_within_the_rate() {
     //   the node after the revolution (the J2 drift plus the sail's change, minus the
     //   target, which is minus the J2 drift) is that residual: within 0.05 m, some 5e-4 of
     //   the node change itself (the first-order model's relative error, sec. 8.2);
-    // - the mean a: the plan's change (+3.96 m here, the turns' in-plane pushes of some
+    // - the mean a: the plan's change (+2.15 m here, the turns' in-plane pushes of some
     //   50 m of a each way not quite cancelling) within 0.05 m (1e-3 of those pushes);
     // - the along-track separation at the next node: with no standing offset of a yet, the
     //   drift within the revolution is -(3/2) pi da (a change spread over the revolution)
     //   less the profile's lag (its path's displacement beyond that), which the plan's a
-    //   residual carries (3 pi (da - target) + lag). Within 1 m: 3 % of the 37 m lag, the
+    //   residual carries (3 pi (da - target) + lag / 2 in the first revolution,
+    //   `FIRST_LAG_SHARE`). Within 1 m: 2.5 % of the 40 m lag, the
     //   order of what the circular-orbit lag model leaves out (J2's short-period terms and
     //   the eccentricity, a few 1e-3 of the 50 m pushes each way).
     // The second revolution starts inside the first one's pulse and hands over to its own
@@ -34,6 +35,11 @@ fn the_first_slewed_sso_revolutions_do_what_their_plans_say_within_the_rate() {
     // weighted (1.8 m measured; chasing the new pulse from mid-turn instead missed by 32 m),
     // and the flown revolution changes the mean a as the plan's quadrature of the flown
     // pieces says, within the same 0.05 m (the J2 drift of the mean a is nil).
+    // The start-up (sec. 8.5): a lag L that recurs every revolution is held by a standing
+    // offset of a, -L / (3 pi) (the drift of a over one revolution is -3 pi da, closed
+    // form); the first pulse is flown twice, so the two revolutions together set it up: the
+    // measured change of the mean a over both within 5 % of -L / (3 pi) (4.25 m against
+    // 4.29 m; counting the whole lag in the first plan raised a by 7.8 m).
     // The flown normal (the attitude history sampled by the integration, at every piece
     // edge, against the run's own clock) never turns faster than the limit, and does turn
     // at it.
@@ -85,7 +91,8 @@ fn the_first_slewed_sso_revolutions_do_what_their_plans_say_within_the_rate() {
         after.error.elements[2]
     );
     // The along-track separation at the next node.
-    let lag = plan.residual_m[2] - 3.0 * PI * (plan.achieved[2] - plan.target[2]);
+    let lag = (plan.residual_m[2] - 3.0 * PI * (plan.achieved[2] - plan.target[2]))
+        / sailform_core::control::slew::FIRST_LAG_SHARE;
     assert!(lag.abs() > 10.0, "{lag}");
     let predicted = -1.5 * PI * da - lag;
     let second = &ev[1];
@@ -97,9 +104,15 @@ fn the_first_slewed_sso_revolutions_do_what_their_plans_say_within_the_rate() {
         "second revolution: a {da2} m vs the plan's {} m",
         second.achieved[2]
     );
+    let standing = -lag / (3.0 * PI);
+    let both = ev[2].error.elements[2];
+    assert!(
+        (both - standing).abs() < 0.05 * standing.abs(),
+        "a over two revolutions {both} m vs the standing offset {standing} m"
+    );
     eprintln!(
         "node {node} vs {}; a {} vs {da}; along-track {} vs {predicted} (lag {lag}); rate {}; \
-         second miss {miss}, a {da2} vs {}",
+         second miss {miss}, a {da2} vs {}; a over both {both} vs {standing}",
         plan.residual_m[0],
         after.error.elements[2],
         after.error.along_track,

@@ -62,6 +62,15 @@ pub const PASSES: usize = 5;
 /// The fraction of each revolution's miss the next pass corrects the target by.
 pub const STEP: f64 = 0.5;
 
+/// The share of its along-track lag's change (from none) that the first revolution's plan
+/// makes up by its change of a (docs/method.md, sec. 8.5). A profile's lag recurs every
+/// revolution, so it is held by a standing offset of a, -lag / (3 pi); the first pulse is
+/// flown twice before a new one takes over (from the node in its own revolution, and again,
+/// as the revolution that hands over, over most of the next one), so each flight sets up half
+/// of that offset. Counting the whole change in the first plan raised a twice over and left
+/// 50 m along-track within a quarter of a day on the dawn-dusk SSO at 0.05 deg/s.
+pub const FIRST_LAG_SHARE: f64 = 0.5;
+
 /// The slew limit and what the profile starts from.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SlewLimit {
@@ -613,6 +622,13 @@ pub fn plan_slewed(
         limit,
         target,
         wts,
+        // The first revolution (the sail starts at the profile's own attitude, with no
+        // pulse before it).
+        lag_share: if limit.start.is_none() && limit.pulse.is_none() {
+            FIRST_LAG_SHARE
+        } else {
+            1.0
+        },
     };
     // The plan's own arcs flown with their turns, the target corrected by half the miss.
     let mut goal = *target;
@@ -1078,6 +1094,9 @@ struct PulseFit<'a> {
     limit: &'a SlewLimit,
     target: &'a [f64; 5],
     wts: [f64; 5],
+    /// The share of the lag's change counted in the a row: [`FIRST_LAG_SHARE`] in the first
+    /// revolution, else 1.
+    lag_share: f64,
 }
 
 impl PulseFit<'_> {
@@ -1105,7 +1124,7 @@ impl PulseFit<'_> {
     /// does).
     fn residual(&self, exact: &[f64; 5], lag: f64) -> [f64; 5] {
         let mut r: [f64; 5] = std::array::from_fn(|e| self.wts[e] * (exact[e] - self.target[e]));
-        r[2] += lag - self.limit.lag;
+        r[2] += self.lag_share * (lag - self.limit.lag);
         r
     }
 }
