@@ -16,18 +16,19 @@ fn the_first_slewed_sso_revolutions_do_what_their_plans_say_within_the_rate() {
     // deputy's next node passage through the same mean-element map the loop uses. The plan's
     // numbers are the planner's first-order quadrature along the flown turns
     // (`control::slew::change_and_lag`):
-    // - the node: the plan's own residual (the weakest pass through the Sun there pushes the
-    //   node some 0.8 m further than the J2 drift asks, sec. 8.5), and the measured error of
+    // - the node: the plan's own residual (0.4 mm here: the fitted pulse, its holds some
+    //   30 deg off the Sun and its two turns' axes 100 deg apart, meets the target; the
+    //   pass straight through the Sun overshoots, sec. 8.5), and the measured error of
     //   the node after the revolution (the J2 drift plus the sail's change, minus the
     //   target, which is minus the J2 drift) is that residual: within 0.05 m, some 5e-4 of
     //   the node change itself (the first-order model's relative error, sec. 8.2);
-    // - the mean a: the plan's change (+2.15 m here, the turns' in-plane pushes of some
+    // - the mean a: the plan's change (+1.19 m here, the turns' in-plane pushes of some
     //   50 m of a each way not quite cancelling) within 0.05 m (1e-3 of those pushes);
     // - the along-track separation at the next node: with no standing offset of a yet, the
     //   drift within the revolution is -(3/2) pi da (a change spread over the revolution)
     //   less the profile's lag (its path's displacement beyond that), which the plan's a
     //   residual carries (3 pi (da - target) + lag / 2 in the first revolution,
-    //   `FIRST_LAG_SHARE`). Within 1 m: 2.5 % of the 40 m lag, the
+    //   `FIRST_LAG_SHARE`). Within 1 m: 4 % of the 22.5 m lag, the
     //   order of what the circular-orbit lag model leaves out (J2's short-period terms and
     //   the eccentricity, a few 1e-3 of the 50 m pushes each way).
     // The second revolution starts inside the first one's pulse and hands over to its own
@@ -38,8 +39,11 @@ fn the_first_slewed_sso_revolutions_do_what_their_plans_say_within_the_rate() {
     // The start-up (sec. 8.5): a lag L that recurs every revolution is held by a standing
     // offset of a, -L / (3 pi) (the drift of a over one revolution is -3 pi da, closed
     // form); the first pulse is flown twice, so the two revolutions together set it up: the
-    // measured change of the mean a over both within 5 % of -L / (3 pi) (4.25 m against
-    // 4.29 m; counting the whole lag in the first plan raised a by 7.8 m).
+    // measured change of the mean a over both within 10 % of -L / (3 pi) (2.27 m against
+    // 2.39 m: the second revolution's own target and the new pulse's start, from 344 deg
+    // of u, change a too; counting the whole lag in the first plan raised a by twice the
+    // offset, 7.8 m against 3.95 m, with the pulses found before the split starting
+    // pulses of the fit).
     // The flown normal (the attitude history sampled by the integration, at every piece
     // edge, against the run's own clock) never turns faster than the limit, and does turn
     // at it.
@@ -107,7 +111,7 @@ fn the_first_slewed_sso_revolutions_do_what_their_plans_say_within_the_rate() {
     let standing = -lag / (3.0 * PI);
     let both = ev[2].error.elements[2];
     assert!(
-        (both - standing).abs() < 0.05 * standing.abs(),
+        (both - standing).abs() < 0.1 * standing.abs(),
         "a over two revolutions {both} m vs the standing offset {standing} m"
     );
     eprintln!(
@@ -139,8 +143,9 @@ fn one_pass_of_a_mirror_through_the_sun_at_the_rate_limit_matches_its_closed_for
     // (closed form, independent of the code's quadrature). On the dawn-dusk SSO's orbit
     // (p = 7400 km, 8 m^2/kg, 0.05 deg/s) this weakest pass through the Sun moves the node
     // by 96.4 m, while the J2 drift it has to cancel is 95.4 m per revolution: with the Sun
-    // within about 11 deg of the orbit normal no pulse through the Sun can push the node as
-    // little as the drift asks (docs/method.md, sec. 8.5).
+    // within about 11 deg of the orbit normal no pulse whose turn passes through the Sun
+    // direction can push the node as little as the drift asks, and the loop's pulses pass
+    // it at a distance (docs/method.md, sec. 8.5).
     use nalgebra::Vector3;
     use sailform_core::control::Attitude;
     use sailform_core::control::slew::{RATE_MARGIN, SlewLimit, change};

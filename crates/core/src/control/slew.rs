@@ -607,7 +607,7 @@ pub fn plan_slewed(
 ) -> Result<SlewedPlan, PlanError> {
     let wts = weights(&orbit.mean);
     let s0 = sun.at(0.0);
-    let fit = PulseFit {
+    let mut fit = PulseFit {
         body,
         orbit,
         sun,
@@ -622,13 +622,7 @@ pub fn plan_slewed(
         limit,
         target,
         wts,
-        // The first revolution (the sail starts at the profile's own attitude, with no
-        // pulse before it).
-        lag_share: if limit.start.is_none() && limit.pulse.is_none() {
-            FIRST_LAG_SHARE
-        } else {
-            1.0
-        },
+        lag_share: 1.0,
     };
     // The plan's own arcs flown with their turns, the target corrected by half the miss.
     let mut goal = *target;
@@ -697,11 +691,24 @@ pub fn plan_slewed(
             goal2[e] = 2.0 * target[e] - c[e];
         }
     }
-    let fit_p = PulseFit {
+    let mut fit_p = PulseFit {
         target: &goal2,
         ..fit_p
     };
-    let (fitted, pp, pe, plag) = fit_pulse(&fit_p, limit.pulse);
+    let (mut fitted, mut pp, mut pe, mut plag) = fit_pulse(&fit_p, limit.pulse);
+    // The first revolution (the sail starts at the profile's own attitude, with no pulse
+    // before it) whose pulse runs through the node is flown twice: refitted with
+    // [`FIRST_LAG_SHARE`] of its lag's change.
+    let id = Matrix3::identity();
+    if limit.start.is_none()
+        && limit.pulse.is_none()
+        && pp[0].normal_at(0.0, &s0, &id).dot(&s0).abs() > CARRY_ON_MIN
+    {
+        fit.lag_share = FIRST_LAG_SHARE;
+        fit_p.lag_share = FIRST_LAG_SHARE;
+        (fitted, pp, pe, plag) = fit_pulse(&fit_p, Some(fitted));
+        miss = norm2(&fit.residual(&exact, lag)).sqrt();
+    }
     let (pulse, pp, pe, plag, planned_residual) = match carried {
         Some((n0, old)) => {
             match handover(
@@ -748,7 +755,6 @@ pub fn plan_slewed(
         let (_, arcs) = pulse_pieces(&pulse, sail.area_to_mass, &s0, fit.max_tilt, limit);
         plan.schedule = crate::forces::attitude::ArcSchedule::new(arcs).unwrap_or_default();
         (miss, pieces, exact, lag) = (pm, pp, pe, plag);
-        let id = Matrix3::identity();
         plan.slew = pieces.iter().map(|q| q.turn_angle(&s0)).sum();
         let (mut duty, mut eff) = (0.0, 0.0);
         for q in &pieces {
@@ -1190,7 +1196,7 @@ fn fit_pulse(fit: &PulseFit, guess: Option<Pulse>) -> (Pulse, Vec<SlewPiece>, [f
     // axis along the velocity at the centre (the turns' in-plane pushes, opposite and half a
     // revolution apart, then cancel in a, q and k to first order); and the last
     // revolution's pulse.
-    let mut starts: Vec<Pulse> = Vec::with_capacity(17);
+    let mut starts: Vec<Pulse> = Vec::with_capacity(41);
     for k in 0..8 {
         let uc = k as f64 * PI / 4.0;
         let st = fit.orbit.at(uc).to_state(fit.body.mu);
@@ -1201,17 +1207,27 @@ fn fit_pulse(fit: &PulseFit, guess: Option<Pulse>) -> (Pulse, Vec<SlewPiece>, [f
         }
         // Leaning off the turns' plane: a weaker push across the plane.
         starts.push([uc, 0.1, 0.1, 0.5, 0.5, psi, 0.0, 0.5 * PI]);
-    }
-    starts.extend(guess);
-    let mut best: Option<(f64, Pulse, Flown)> = None;
-    for p in starts {
-        let (pieces, exact, lag) = fit.fly(&p);
-        let c = norm2(&fit.residual(&exact, lag));
-        if best.as_ref().is_none_or(|b| c < b.0) {
-            best = Some((c, of_pulse(&p), (pieces, exact, lag)));
+        // And with the turns' axes split (SPLIT).
+        for d in [-SPLIT, SPLIT] {
+            starts.push([uc, 0.0, 0.0, 0.5, 0.5, psi, d, 0.5 * PI]);
         }
     }
-    let (mut cost, mut z, (mut pieces, mut exact, mut lag)) = best.expect("starts");
+    starts.extend(guess);
+    // Only pulses whose cycle fits the revolution at the rate limit are candidates: where
+    // the turns a pulse asks for take longer than a revolution, its laid-out pieces overlap
+    // and turn faster than the limit, and their computed change is not one a sail can fly
+    // (a start that fits is preferred to any that does not).
+    let fits = |pieces: &[SlewPiece]| keeps_rate(pieces, &s0, fit.limit);
+    let mut best: Option<(bool, f64, Pulse, Flown)> = None;
+    for p in starts {
+        let (pieces, exact, lag) = fit.fly(&p);
+        let ok = fits(&pieces);
+        let c = norm2(&fit.residual(&exact, lag));
+        if best.as_ref().is_none_or(|b| (ok, -c) > (b.0, -b.1)) {
+            best = Some((ok, c, of_pulse(&p), (pieces, exact, lag)));
+        }
+    }
+    let (_, mut cost, mut z, (mut pieces, mut exact, mut lag)) = best.expect("starts");
     let mut lambda = 1e-3;
     let h = 1e-4;
     for _ in 0..LM_ITERATIONS {
@@ -1249,7 +1265,7 @@ fn fit_pulse(fit: &PulseFit, guess: Option<Pulse>) -> (Pulse, Vec<SlewPiece>, [f
             }
             let (pq, ex, lq) = fit.fly(&to_pulse(&q));
             let cq = norm2(&fit.residual(&ex, lq));
-            if cq < cost {
+            if cq < cost && fits(&pq) {
                 (cost, z, pieces, exact, lag) = (cq, q, pq, ex, lq);
                 lambda = (lambda / 5.0).max(1e-9);
                 improved = true;
@@ -1263,6 +1279,9 @@ fn fit_pulse(fit: &PulseFit, guess: Option<Pulse>) -> (Pulse, Vec<SlewPiece>, [f
     }
     (to_pulse(&z), pieces, exact, lag)
 }
+
+/// Half the angle [rad] between the turns' axes of [`fit_pulse`]'s split starting pulses.
+const SPLIT: f64 = 0.9;
 
 /// Most Levenberg-Marquardt iterations of [`fit_pulse`].
 const LM_ITERATIONS: usize = 60;
