@@ -22,13 +22,13 @@ fn the_first_slewed_sso_revolutions_do_what_their_plans_say_within_the_rate() {
     //   the node after the revolution (the J2 drift plus the sail's change, minus the
     //   target, which is minus the J2 drift) is that residual: within 0.05 m, some 5e-4 of
     //   the node change itself (the first-order model's relative error, sec. 8.2);
-    // - the mean a: the plan's change (+1.19 m here, the turns' in-plane pushes of some
+    // - the mean a: the plan's change (+1.20 m here, the turns' in-plane pushes of some
     //   50 m of a each way not quite cancelling) within 0.05 m (1e-3 of those pushes);
     // - the along-track separation at the next node: with no standing offset of a yet, the
     //   drift within the revolution is -(3/2) pi da (a change spread over the revolution)
     //   less the profile's lag (its path's displacement beyond that), which the plan's a
     //   residual carries (3 pi (da - target) + lag / 2 in the first revolution,
-    //   `FIRST_LAG_SHARE`). Within 1 m: 4 % of the 22.5 m lag, the
+    //   `FIRST_LAG_SHARE`). Within 1 m: 4 % of the 22.6 m lag, the
     //   order of what the circular-orbit lag model leaves out (J2's short-period terms and
     //   the eccentricity, a few 1e-3 of the 50 m pushes each way).
     // The second revolution starts inside the first one's pulse and hands over to its own
@@ -39,8 +39,8 @@ fn the_first_slewed_sso_revolutions_do_what_their_plans_say_within_the_rate() {
     // The start-up (sec. 8.5): a lag L that recurs every revolution is held by a standing
     // offset of a, -L / (3 pi) (the drift of a over one revolution is -3 pi da, closed
     // form); the first pulse is flown twice, so the two revolutions together set it up: the
-    // measured change of the mean a over both within 10 % of -L / (3 pi) (2.27 m against
-    // 2.39 m: the second revolution's own target and the new pulse's start, from 344 deg
+    // measured change of the mean a over both within 10 % of -L / (3 pi) (2.29 m against
+    // 2.40 m: the second revolution's own target and the new pulse's start, from 344 deg
     // of u, change a too; counting the whole lag in the first plan raised a by twice the
     // offset, 7.8 m against 3.95 m, with the pulses found before the split starting
     // pulses of the fit).
