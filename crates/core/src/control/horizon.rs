@@ -48,6 +48,7 @@ use std::f64::consts::{PI, TAU};
 use crate::control::maintain::{MaintainSettings, j2_mean_drift};
 use crate::control::planner::{
     OrbitPath, REQUIRED_TOL_M, SailLimits, SunPath, arc_sensitivity_on, candidates, columns,
+    cone_coefficients,
 };
 use crate::control::policy::{ClosedLoop, ControlError, Setup};
 use crate::forces::attitude::Attitude;
@@ -77,7 +78,9 @@ pub struct HorizonRevolution {
     /// The columns: the sail at full area flying one candidate normal over a bin's lit part.
     pub cols: Vec<HorizonColumn>,
     /// Each bin's map from the acceleration coefficients a of a Sun-cone normal on
-    /// (S, e1, e2) [m/s²] ([`cone_acceleration`]) to the state's change over the bin's lit
+    /// (S, e1, e2) [m/s²] (`planner::cone_coefficients`: a flat sail in McInnes' optical
+    /// model; a normal and its opposite are the same sail, so cos beta in [0, 1] and every
+    /// azimuth cover every attitude) to the state's change over the bin's lit
     /// part [m]: change = `bases[b]` a, linear since the first-order rates are linear in the
     /// force (None: the bin is in shadow). Made from three quadratures of the planner's
     /// single-arc sensitivity on the fitted path ([`OrbitPath::with_fit`]), independently of
@@ -292,7 +295,7 @@ pub fn revolutions(
                         )
                     };
                     let c45 = std::f64::consts::FRAC_1_SQRT_2;
-                    let acc = |cb, az| cone_acceleration(inp.pressure, &sail, cb, az);
+                    let acc = |cb, az| cone_coefficients(inp.pressure, &sail, cb, az);
                     let (a0, a1, a2) = (acc(1.0, 0.0), acc(c45, 0.0), acc(c45, 0.5 * PI));
                     let mut g5 = [[0.0; 3]; 5];
                     let (g0, g1, g2) = (g(1.0, 0.0), g(c45, 0.0), g(c45, 0.5 * PI));
@@ -369,31 +372,6 @@ fn state_change(g: &[f64; 5], r: f64, si: f64, lit: (f64, f64), end: f64) -> [f6
     [x[0], x[1], x[2], x[3], x[4], s]
 }
 
-/// The coefficients on (S, e1, e2) [m/s²] of the acceleration of `sail` flying the Sun-cone
-/// normal n = cb S + sb (cos(azimuth) e1 + sin(azimuth) e2) at pressure `pressure` [N/m²]:
-/// with k = -P cb A/m0, a flat sail's acceleration is k (1 - rho) S + 2 rho k cb n (McInnes,
-/// the optical model with specular reflectivity rho; the same as
-/// [`crate::forces::sail::sail_acceleration`]), so a = (k (1 - rho) + 2 rho k cb², 2 rho k cb
-/// sb cos(azimuth), 2 rho k cb sb sin(azimuth)). A normal and its opposite are the same flat
-/// sail, so cb in [0, 1] and every azimuth cover every attitude.
-pub fn cone_acceleration(
-    pressure: f64,
-    sail: &SailLimits,
-    cos_beta: f64,
-    azimuth: f64,
-) -> [f64; 3] {
-    let cb = cos_beta;
-    let sb = (1.0 - cb * cb).max(0.0).sqrt();
-    let (sp, cp) = azimuth.sin_cos();
-    let k = -pressure * cb * sail.area_to_mass;
-    let kn = k * 2.0 * sail.reflectivity * cb;
-    [
-        k * (1.0 - sail.reflectivity) + kn * cb,
-        kn * sb * cp,
-        kn * sb * sp,
-    ]
-}
-
 impl HorizonRevolution {
     /// The state's change [m] over bin `bin` from the sail (A/m0 and reflectivity of `sail`)
     /// flying the Sun-cone normal (`cos_beta`, `azimuth` [rad]) over the bin's lit part, from
@@ -406,7 +384,7 @@ impl HorizonRevolution {
         azimuth: f64,
     ) -> Option<[f64; NS]> {
         let basis = self.bases.get(bin)?.as_ref()?;
-        let a = cone_acceleration(self.pressure, sail, cos_beta, azimuth);
+        let a = cone_coefficients(self.pressure, sail, cos_beta, azimuth);
         Some(std::array::from_fn(|i| {
             basis[i][0] * a[0] + basis[i][1] * a[1] + basis[i][2] * a[2]
         }))
@@ -430,8 +408,8 @@ pub struct Priced {
 }
 
 /// The largest d . a over every flat-sail normal, a the acceleration coefficients of
-/// [`cone_acceleration`] for `sail` at pressure `pressure` [N/m²] (the pricing of a column
-/// generation: docs/method.md, sec. 8.6).
+/// `planner::cone_coefficients` for `sail` at pressure `pressure` [N/m²] (the pricing of a
+/// column generation: docs/method.md, sec. 8.6).
 ///
 /// With D = |(d1, d2)| the azimuth's best is closed-form, (cos, sin) = -(d1, d2) / D (the
 /// factor 2 rho k cb sb of (cos, sin) is at most 0), which leaves
@@ -1072,7 +1050,7 @@ mod tests {
                 assert!(brute <= p.bound + 1e-12 * scale, "{brute} > {:?}", p);
                 assert!(p.value >= brute - 2e-4 * scale, "{:?} < {brute}", p);
                 // The normal found has the value found.
-                let a = cone_acceleration(pressure, &sail, p.cos_beta, p.azimuth);
+                let a = cone_coefficients(pressure, &sail, p.cos_beta, p.azimuth);
                 let v = d[0] * a[0] + d[1] * a[1] + d[2] * a[2];
                 assert!((v - p.value).abs() <= 1e-12 * scale, "{v} vs {:?}", p);
                 // And the bound is tight: within the curvature term of the value.

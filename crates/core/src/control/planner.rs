@@ -950,7 +950,12 @@ fn cone_basis(nodes: &ArcNodes) -> [nalgebra::Vector5<f64>; 3] {
 /// 2 rho k cb sb cp, 2 rho k cb sb sp) [m/s²]. The frame (S, e1, e2) is the same at every node
 /// ([`sun_cone_frame`]), and the rates are linear in the acceleration, so the column is
 /// a . (S, E1, E2) of [`cone_basis`]: the same as [`nodes_sensitivity`] to round-off.
-fn cone_coefficients(pressure: f64, sail: &SailLimits, cos_beta: f64, azimuth: f64) -> [f64; 3] {
+pub(crate) fn cone_coefficients(
+    pressure: f64,
+    sail: &SailLimits,
+    cos_beta: f64,
+    azimuth: f64,
+) -> [f64; 3] {
     if sail.area_to_mass == 0.0 {
         return [0.0; 3];
     }
