@@ -184,10 +184,50 @@ fn cylindrical(r_sat: &Vector3<f64>, r_sun: &Vector3<f64>, body_radius: f64) -> 
 
 /// Conical shadow; inputs finite, `body_radius` > 0, `sun_radius` > 0.
 fn conical(r_sat: &Vector3<f64>, r_sun: &Vector3<f64>, body_radius: f64, sun_radius: f64) -> f64 {
+    if clear_of_penumbra(r_sat, r_sun, body_radius, sun_radius) {
+        // The same 1 that the angles give there (c >= a + b), without the asin and atan2.
+        return 1.0;
+    }
     match conical_angles(r_sat, r_sun, body_radius, sun_radius) {
         Some((a, b, c)) => illumination_from_angles(a, b, c),
         None => 1.0,
     }
+}
+
+/// How far outside the penumbra cone, in cos c, [`clear_of_penumbra`] asks the satellite to be
+/// before it skips the angles: far above the ~1e-15 round-off of either side, far below any
+/// geometry that matters (1e-6 in cos c is at least 1e-6 rad of c).
+const PENUMBRA_MARGIN: f64 = 1e-6;
+
+/// Whether the satellite at `r_sat` is certainly outside the conical model's penumbra (no
+/// overlap of the discs, c > a + b in the notation of [`ShadowModel::illumination`]), by a
+/// test without inverse trigonometry: cos c < cos(a + b) - [`PENUMBRA_MARGIN`], with
+/// cos c = u.v / (|u| |v|) for u = -r_sat, v = r_sun - r_sat, and
+/// cos(a + b) = cos a cos b - sin a sin b from sin a = R_sun/|v|, sin b = R/|u| (both at most
+/// 1, as the angles take them). Since |cos x - cos y| <= |x - y| on [0, pi], the test passing
+/// means c - (a + b) > 1e-6 rad, so the angles computed in full give 1 there too: the two
+/// paths agree bit for bit wherever the test passes. False (undecided) for non-finite
+/// values, a satellite at the body's centre or at the Sun, and lengths beyond 1e150 m
+/// (whose products could overflow); the full computation then decides. Inputs finite, radii
+/// > 0.
+pub(crate) fn clear_of_penumbra(
+    r_sat: &Vector3<f64>,
+    r_sun: &Vector3<f64>,
+    body_radius: f64,
+    sun_radius: f64,
+) -> bool {
+    const BIG: f64 = 1e150;
+    if !(r_sat.amax() < BIG && r_sun.amax() < BIG) {
+        return false;
+    }
+    let u = -r_sat;
+    let v = r_sun - r_sat;
+    let (nu, nv) = (u.norm(), v.norm());
+    let sa = (sun_radius / nv).min(1.0);
+    let sb = (body_radius / nu).min(1.0);
+    let cos_ab = (1.0 - sa * sa).sqrt() * (1.0 - sb * sb).sqrt() - sa * sb;
+    // NaN (a zero length) compares false.
+    u.dot(&v) < (cos_ab - PENUMBRA_MARGIN) * (nu * nv)
 }
 
 /// The apparent radii of the Sun `a` and of the body `b` and their apparent separation `c`
@@ -389,6 +429,85 @@ mod tests {
             }
         }
         0.5 * (lo + hi)
+    }
+
+    /// The full conical computation (the angles, then the disc overlap), without the test
+    /// that skips it.
+    fn conical_in_full(r: &Vector3<f64>, sun: &Vector3<f64>) -> f64 {
+        conical_angles(r, sun, R_E, SUN_RADIUS)
+            .map_or(1.0, |(a, b, c)| illumination_from_angles(a, b, c))
+    }
+
+    #[test]
+    fn the_penumbra_test_skips_only_where_the_full_computation_gives_1_and_is_tight() {
+        // The reference is the full computation (asin and atan2 of the angles, then the
+        // overlap): wherever the cheap test passes, the full value must be exactly 1, and the
+        // separation c - (a + b) must exceed the test's margin; and the test must pass
+        // wherever cos(a + b) - cos c exceeds the margin, so that it skips all it can.
+        let sun = sun();
+        let mut passed = 0;
+        let mut checked = 0;
+        for radius in [6.5e6, 7.4e6, 4.2e7, 4.0e8] {
+            for i in 0..400 {
+                for j in 0..60 {
+                    let z = -1.0 + 2.0 * (f64::from(j) + 0.5) / 60.0;
+                    let phi = f64::from(i) * std::f64::consts::TAU / 400.0;
+                    let r = unit(z, phi) * radius;
+                    let (a, b, c) = conical_angles(&r, &sun, R_E, SUN_RADIUS).unwrap();
+                    let clear = clear_of_penumbra(&r, &sun, R_E, SUN_RADIUS);
+                    checked += 1;
+                    if clear {
+                        passed += 1;
+                        assert_eq!(conical_in_full(&r, &sun), 1.0, "{r:?}");
+                        assert!(c - (a + b) > PENUMBRA_MARGIN, "{r:?}");
+                        assert_eq!(
+                            ShadowModel::Conical.illumination(&r, &sun, R_E),
+                            1.0,
+                            "{r:?}"
+                        );
+                    } else {
+                        // Not passed: cos(a + b) - cos c, from the angles, is within the
+                        // margin (to round-off).
+                        let gap = (a + b).cos() - c.cos();
+                        assert!(gap <= PENUMBRA_MARGIN + 1e-12, "{r:?}: {a} {b} {c}");
+                        assert_eq!(
+                            ShadowModel::Conical.illumination(&r, &sun, R_E),
+                            conical_in_full(&r, &sun)
+                        );
+                    }
+                }
+            }
+        }
+        assert!(passed > checked / 2, "{passed} of {checked}");
+        // Points straddling the outer penumbra cone (c = a + b), 7400 km from the centre:
+        // just outside by 1e-5 rad of c the test passes, closer it must leave the decision
+        // to the full computation.
+        let rho_of = |c_target: f64| {
+            // Along (-x, rho, 0) at |r| = 7.4e6: c is the angle at the satellite between the
+            // body's centre and the Sun; bisection on rho for c - (a + b) = c_target.
+            let f = |t: f64| {
+                let r = Vector3::new(-t.cos(), t.sin(), 0.0) * 7.4e6;
+                let (a, b, c) = conical_angles(&r, &sun, R_E, SUN_RADIUS).unwrap();
+                (r, c - (a + b) - c_target)
+            };
+            let (mut lo, mut hi) = (0.3, 1.5);
+            for _ in 0..200 {
+                let mid = 0.5 * (lo + hi);
+                if f(mid).1 < 0.0 { lo = mid } else { hi = mid }
+            }
+            f(hi).0
+        };
+        let outside = rho_of(1e-5);
+        assert!(clear_of_penumbra(&outside, &sun, R_E, SUN_RADIUS));
+        for gap in [5e-7, 0.0, -1e-7] {
+            let r = rho_of(gap);
+            assert!(!clear_of_penumbra(&r, &sun, R_E, SUN_RADIUS), "{gap}");
+        }
+        // Degenerate input is left to the full computation.
+        assert!(!clear_of_penumbra(&Vector3::zeros(), &sun, R_E, SUN_RADIUS));
+        assert!(!clear_of_penumbra(&sun, &sun, R_E, SUN_RADIUS));
+        let huge = Vector3::new(1e200, 0.0, 0.0);
+        assert!(!clear_of_penumbra(&huge, &sun, R_E, SUN_RADIUS));
     }
 
     #[test]

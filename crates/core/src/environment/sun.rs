@@ -205,13 +205,139 @@ impl SunModel {
     /// one astronomical unit for the others.
     pub fn position(&self, t: f64) -> Vector3<f64> {
         match *self {
-            SunModel::Analytic { epoch_jd } => {
-                let (lambda, r) = analytic_sun(epoch_jd, t);
-                r * direction_from_longitude(lambda, crate::environment::body::OBLIQUITY_J2000)
-            }
+            SunModel::Analytic { epoch_jd } => analytic_position(epoch_jd, t),
             _ => crate::environment::body::ASTRONOMICAL_UNIT * self.direction(t),
         }
     }
+}
+
+/// Number of Chebyshev nodes of a [`SunWindow`] (a polynomial of degree 5).
+pub const SUN_WINDOW_NODES: usize = 6;
+
+/// The Sun's position over a window of time [t0, t1] [s] from its Chebyshev interpolant at
+/// [`SUN_WINDOW_NODES`] points (Press et al., *Numerical Recipes*, 3rd ed., sec. 5.8:
+/// `chebft` and Clenshaw's recurrence `chebev`), for a right-hand side evaluated thousands of
+/// times within one revolution: a few multiply-adds in place of the series' sines and
+/// cosines. Outside the window, and for a Sun that does not move, it gives
+/// [`SunModel::position`] itself.
+///
+/// **Error.** For n = 6 Chebyshev nodes of the first kind the interpolation error of a
+/// component f is at most max |f^(6)| (L/2)^6 / (2^5 6!) over a window of length L (the
+/// interpolation remainder with the node polynomial's bound 2^(1-n) (L/2)^n). Every
+/// component of the Sun's position is r(t) times a sine or cosine of angles that turn at
+/// most at about 2.1e-7 rad/s (the longitude λ; r varies by 1.7 % at the same rate), so
+/// |f^(6)| <= 1.1 r (2.1e-7 /s)^6, and for a window of two revolutions of a low orbit
+/// (L = 1.3e4 s) the bound is 1.1 (1.4e-3)^6 / 23040 = 3e-22 relative, 5e-11 m of the Sun's
+/// 1.5e11 m. What is left is round-off: Clenshaw's sums, about 1e-16 relative, and above all
+/// the model's own, which the smooth interpolant does not follow (the analytic series' mean
+/// anomaly in degrees, about 1e4 in 2027, has an ulp of 3e-14 rad; tested against the model
+/// to 1e-13 on a two-revolution window). The Sun's direction then differs by some 4e-14 rad,
+/// which moves a 7 m^2/kg sail's acceleration (3e-5 m/s^2) by about 1e-18 m/s^2, far below
+/// what a relative tolerance of 1e-10 resolves in the Gauss equations.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SunWindow {
+    model: SunModel,
+    t0: f64,
+    t1: f64,
+    /// Chebyshev coefficients of the position [m] (None: the model itself everywhere).
+    coeffs: Option<[Vector3<f64>; SUN_WINDOW_NODES]>,
+}
+
+impl SunWindow {
+    /// The interpolant of `model`'s position over [t0, t1] [s] (the model itself for a Sun
+    /// that does not move, or for an empty or non-finite window).
+    pub fn new(model: &SunModel, t0: f64, t1: f64) -> Self {
+        let moving = matches!(
+            model,
+            SunModel::Analytic { .. } | SunModel::MeanMotion { .. }
+        );
+        let mut w = SunWindow {
+            model: *model,
+            t0,
+            t1,
+            coeffs: None,
+        };
+        if !(moving && t0.is_finite() && t1.is_finite() && t1 > t0) {
+            return w;
+        }
+        let n = SUN_WINDOW_NODES;
+        let (mid, half) = (0.5 * (t1 + t0), 0.5 * (t1 - t0));
+        let pi_n = std::f64::consts::PI / n as f64;
+        let mut f = [Vector3::zeros(); SUN_WINDOW_NODES];
+        for (j, fj) in f.iter_mut().enumerate() {
+            let x = (pi_n * (j as f64 + 0.5)).cos();
+            *fj = model.position(mid + half * x);
+        }
+        let mut c = [Vector3::zeros(); SUN_WINDOW_NODES];
+        for (k, ck) in c.iter_mut().enumerate() {
+            let mut sum = Vector3::zeros();
+            for (j, fj) in f.iter().enumerate() {
+                sum += fj * (pi_n * k as f64 * (j as f64 + 0.5)).cos();
+            }
+            *ck = sum * (2.0 / n as f64);
+        }
+        w.coeffs = Some(c);
+        w
+    }
+
+    /// The window [t0, t1] [s].
+    pub fn window(&self) -> (f64, f64) {
+        (self.t0, self.t1)
+    }
+
+    /// Whether the interpolant is used inside the window (a moving Sun).
+    pub fn interpolated(&self) -> bool {
+        self.coeffs.is_some()
+    }
+
+    /// The Sun's position [m, ECI] at t [s]: the interpolant inside the window, the model
+    /// outside it.
+    #[inline]
+    pub fn position(&self, t: f64) -> Vector3<f64> {
+        match &self.coeffs {
+            Some(c) if t >= self.t0 && t <= self.t1 => {
+                // Clenshaw's recurrence for sum c_k T_k(x) - c_0 / 2.
+                let x = (2.0 * t - (self.t0 + self.t1)) / (self.t1 - self.t0);
+                let x2 = 2.0 * x;
+                let (mut d, mut dd) = (Vector3::zeros(), Vector3::zeros());
+                for ck in c[1..].iter().rev() {
+                    let sv = d;
+                    d = d * x2 - dd + ck;
+                    dd = sv;
+                }
+                d * x - dd + c[0] * 0.5
+            }
+            _ => self.model.position(t),
+        }
+    }
+}
+
+/// sin and cos of [`crate::environment::body::OBLIQUITY_J2000`], computed once.
+static OBLIQUITY_J2000_SIN_COS: std::sync::LazyLock<(f64, f64)> =
+    std::sync::LazyLock::new(|| crate::environment::body::OBLIQUITY_J2000.sin_cos());
+
+/// The Sun's position [m, EME2000] of [`analytic_sun`] at `t` seconds after `epoch_jd` (TT):
+/// r (cos λ, sin λ cos ε, sin λ sin ε), the same series evaluated with two sine-cosine pairs
+/// instead of six sines and cosines. sin 2M and cos 2M come from the double-angle identities
+/// (2 sin M cos M, (cos M - sin M)(cos M + sin M)), sin and cos of ε are computed once, and λ is
+/// not reduced to [0, 2π) first. Each of these changes the result by a few ulps of the terms
+/// concerned, so the position agrees with `r * direction_from_longitude(λ, ε)` from
+/// [`analytic_sun`] to about 1e-15 relative (tested to 1e-14), some 1e-4 m of the Sun's
+/// 1.5e11 m: eleven orders of magnitude below the series' own error (0.01 deg) and far
+/// below any integrator tolerance it enters.
+pub fn analytic_position(epoch_jd: f64, t: f64) -> Vector3<f64> {
+    let days = (epoch_jd - JD_J2000) + t / 86_400.0;
+    let cy = days / 36_525.0;
+    let m = (357.525_6 + 35_999.049 * cy).rem_euclid(360.0).to_radians();
+    let (sm, cm) = m.sin_cos();
+    let s2m = 2.0 * sm * cm;
+    let c2m = (cm - sm) * (cm + sm);
+    let arcsec = std::f64::consts::PI / (180.0 * 3600.0);
+    let lambda = 282.940_0_f64.to_radians() + m + (6892.0 * sm + 72.0 * s2m) * arcsec;
+    let r = (149.619 - 2.499 * cm - 0.021 * c2m) * 1e9;
+    let (sl, cl) = lambda.sin_cos();
+    let (se, ce) = *OBLIQUITY_J2000_SIN_COS;
+    Vector3::new(r * cl, r * (sl * ce), r * (sl * se))
 }
 
 /// Montenbruck & Gill's low-precision solar coordinates (*Satellite Orbits*, 2000,
@@ -318,6 +444,79 @@ mod tests {
         SunModel::Analytic {
             epoch_jd: julian_date(y, mo, d, h, mi, 0.0) + TT_MINUS_UTC_2000 / 86_400.0,
         }
+    }
+
+    #[test]
+    fn the_analytic_position_matches_the_series_term_by_term() {
+        // The reference is the series as written (analytic_sun: six sines and cosines, λ
+        // reduced to [0, 2π)) turned into a position by direction_from_longitude. The fast
+        // form differs by round-off only (double-angle identities, the unreduced λ), a few
+        // ulps: 1e-14 relative is a bound with a margin of ten.
+        for epoch in [JD_J2000, 2_461_485.0, 2_470_000.5] {
+            for k in 0..4000 {
+                let t = f64::from(k) * 9_131.7;
+                let (lambda, r) = analytic_sun(epoch, t);
+                let reference =
+                    r * direction_from_longitude(lambda, crate::environment::body::OBLIQUITY_J2000);
+                let fast = analytic_position(epoch, t);
+                let rel = (fast - reference).norm() / reference.norm();
+                assert!(rel < 1e-14, "epoch {epoch}, t {t}: {rel:e}");
+                assert_eq!(SunModel::Analytic { epoch_jd: epoch }.position(t), fast);
+            }
+        }
+    }
+
+    #[test]
+    fn the_sun_window_matches_the_model_to_round_off() {
+        // The reference is the model itself (SunModel::position). Inside a window of two
+        // revolutions of a low orbit the interpolant's bound is 3e-22 relative (see
+        // SunWindow), so what is measured is the model's own round-off, which the smooth
+        // interpolant does not follow: in 2027 the series' mean anomaly is about 1e4 deg,
+        // whose ulp is 1.8e-12 deg (3e-14 rad), and the days since J2000 carry as much.
+        // 1e-13 relative bounds it with a margin. Outside the window, and for a Sun that
+        // does not move, the model is returned bit for bit.
+        let models = [
+            SunModel::Analytic {
+                epoch_jd: 2_461_485.0,
+            },
+            SunModel::Analytic { epoch_jd: JD_J2000 },
+            SunModel::MeanMotion {
+                longitude0: 1.0,
+                rate: MEAN_SOLAR_RATE,
+                obliquity: crate::environment::body::OBLIQUITY_PAPER,
+            },
+        ];
+        let mut worst: f64 = 0.0;
+        for model in models {
+            for start in [0.0, 1.7e6, 2.9e7] {
+                let (t0, t1) = (start, start + 12_700.0);
+                let w = SunWindow::new(&model, t0, t1);
+                assert!(w.interpolated());
+                for k in 0..=997 {
+                    let t = t0 + (t1 - t0) * f64::from(k) / 997.0;
+                    let exact = model.position(t);
+                    let rel = (w.position(t) - exact).norm() / exact.norm();
+                    worst = worst.max(rel);
+                    assert!(rel < 1e-13, "{model:?} t {t}: {rel:e}");
+                }
+                for t in [t0 - 1.0, t1 + 1e-3, t1 + 5e4] {
+                    assert_eq!(w.position(t), model.position(t));
+                }
+            }
+        }
+        // Not vacuous: round-off is seen, but nothing like the interpolation of a window
+        // too long for six nodes (a year, where it fails by far).
+        assert!(worst > 0.0);
+        let year = SunWindow::new(&models[0], 0.0, 3.15e7);
+        let t = 1.0e7;
+        let exact = models[0].position(t);
+        assert!((year.position(t) - exact).norm() / exact.norm() > 1e-6);
+        // A fixed Sun, or an empty window: the model everywhere.
+        let fixed = SunModel::paper(1.0).prepared();
+        let w = SunWindow::new(&fixed, 0.0, 1e4);
+        assert!(!w.interpolated());
+        assert_eq!(w.position(5e3), fixed.position(5e3));
+        assert!(!SunWindow::new(&models[0], 1.0, 1.0).interpolated());
     }
 
     #[test]
