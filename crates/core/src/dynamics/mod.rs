@@ -21,7 +21,7 @@ use std::f64::consts::PI;
 
 use crate::environment::body::{ASTRONOMICAL_UNIT, Body, SOLAR_PRESSURE};
 use crate::environment::shadow::ShadowModel;
-use crate::environment::sun::SunModel;
+use crate::environment::sun::{SunModel, SunWindow};
 use crate::forces::attitude::{SailCommand, SailControl, Segment};
 use crate::forces::{Context, Force, OscGeometry, Perturbation, j2_acceleration_osc_trig};
 use crate::integrators::{DenseStep, IntegrationError, Settings, Solver, Stats, find_root};
@@ -129,8 +129,13 @@ impl<C: SailControl + ?Sized> Dynamics<'_, C> {
         self.forces.iter().any(|f| matches!(f, Force::Sail(_)))
     }
 
-    /// Builds the force context at time `t` [s] for position `r` [m] and velocity `v` [m/s].
+    /// Builds the force context at time `t` [s] for position `r` [m] and velocity `v` [m/s],
+    /// with the Sun from `window` when given (else from the environment's model).
     #[inline]
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the state, its frame and the Sun's source, in the hot loop"
+    )]
     fn context(
         &self,
         seg: &Segment,
@@ -139,6 +144,7 @@ impl<C: SailControl + ?Sized> Dynamics<'_, C> {
         r: Vector3<f64>,
         v: Vector3<f64>,
         osc: &Matrix3<f64>,
+        window: Option<&SunWindow>,
     ) -> Context {
         let mut ctx = Context {
             t,
@@ -150,7 +156,10 @@ impl<C: SailControl + ?Sized> Dynamics<'_, C> {
             sail: SailCommand::OFF,
         };
         if self.has_sail() {
-            let sun = self.env.sun.position(t);
+            let sun = match window {
+                Some(w) => w.position(t),
+                None => self.env.sun.position(t),
+            };
             let d = sun.norm();
             ctx.sun_dir = sun / d;
             let au_d = ASTRONOMICAL_UNIT / d;
@@ -181,7 +190,7 @@ impl<C: SailControl + ?Sized> Dynamics<'_, C> {
         u: f64,
     ) -> (Vector3<f64>, Context) {
         let trig = Trig::new(inc, u);
-        let (f, ctx) = self.perturbation_osc_trig(seg, t, raan, &trig, p, q, k, u, true);
+        let (f, ctx) = self.perturbation_osc_trig(seg, t, raan, &trig, p, q, k, u, true, None);
         (f, ctx.expect("the context is built on request"))
     }
 
@@ -204,6 +213,7 @@ impl<C: SailControl + ?Sized> Dynamics<'_, C> {
         k: f64,
         u: f64,
         want_ctx: bool,
+        window: Option<&SunWindow>,
     ) -> (Vector3<f64>, Option<Context>) {
         let Trig { si, ci, su, cu, .. } = *trig;
         let w = 1.0 + q * cu + k * su;
@@ -219,8 +229,8 @@ impl<C: SailControl + ?Sized> Dynamics<'_, C> {
                 Force::Sail(_) if self.control.off_throughout(seg) => {}
                 other => {
                     if ctx.is_none() {
-                        let (c, g) =
-                            self.context_from_elements(seg, t, raan, trig, p, q, k, u, r, w);
+                        let (c, g) = self
+                            .context_from_elements(seg, t, raan, trig, p, q, k, u, r, w, window);
                         ctx = Some(c);
                         geo = Some(g);
                     }
@@ -233,7 +243,7 @@ impl<C: SailControl + ?Sized> Dynamics<'_, C> {
         }
         if want_ctx && ctx.is_none() {
             ctx = Some(
-                self.context_from_elements(seg, t, raan, trig, p, q, k, u, r, w)
+                self.context_from_elements(seg, t, raan, trig, p, q, k, u, r, w, window)
                     .0,
             );
         }
@@ -259,6 +269,7 @@ impl<C: SailControl + ?Sized> Dynamics<'_, C> {
         u: f64,
         r: f64,
         w: f64,
+        window: Option<&SunWindow>,
     ) -> (Context, OscGeometry) {
         let mu = self.env.body.mu;
         let (so, co) = trig::sin_cos(raan);
@@ -268,7 +279,7 @@ impl<C: SailControl + ?Sized> Dynamics<'_, C> {
         let x3 = Vector3::new(osc[(2, 0)], osc[(2, 1)], osc[(2, 2)]);
         let pos = x3 * r;
         let vel = (x3 * (q * su - k * cu) + x1 * w) * (mu / p).sqrt();
-        let ctx = self.context(seg, t, u, pos, vel, &osc);
+        let ctx = self.context(seg, t, u, pos, vel, &osc, window);
         (
             ctx,
             OscGeometry {
@@ -283,6 +294,19 @@ impl<C: SailControl + ?Sized> Dynamics<'_, C> {
     /// The Gauss equations (1) in u with the exact gamma = 1 - r³/(mu p) F2 sin u cot i, at
     /// time `t` [s] for the osculating elements `el`.
     pub fn gauss_rates(&self, seg: &Segment, t: f64, el: &OrbitElements) -> GaussRates {
+        self.gauss_rates_in(seg, t, el, None)
+    }
+
+    /// [`Dynamics::gauss_rates`] with the Sun's position from `window` (see [`SunWindow`])
+    /// instead of the environment's model, when given.
+    #[inline]
+    fn gauss_rates_in(
+        &self,
+        seg: &Segment,
+        t: f64,
+        el: &OrbitElements,
+        window: Option<&SunWindow>,
+    ) -> GaussRates {
         let OrbitElements {
             raan,
             inc,
@@ -293,7 +317,7 @@ impl<C: SailControl + ?Sized> Dynamics<'_, C> {
         } = *el;
         let mu = self.env.body.mu;
         let trig = Trig::new(inc, u);
-        let (f, _) = self.perturbation_osc_trig(seg, t, raan, &trig, p, q, k, u, false);
+        let (f, _) = self.perturbation_osc_trig(seg, t, raan, &trig, p, q, k, u, false, window);
         let (f1, f2, f3) = (f.x, f.y, f.z);
         let Trig { si, ci, su, cu, .. } = trig;
         // Four reciprocals, off each other's paths, in place of eight divisions in a chain:
@@ -327,6 +351,15 @@ impl<C: SailControl + ?Sized> Dynamics<'_, C> {
         State::new(e[0], e[1], e[2], e[3], e[4], g.dt_du)
     }
 
+    /// [`Dynamics::gauss_u`] with the Sun's position from `window`: its Chebyshev interpolant
+    /// inside the window, the environment's model outside (the sail's force differs by the
+    /// interpolant's error, round-off; see [`SunWindow`]).
+    pub fn gauss_u_in(&self, seg: &Segment, u: f64, y: &State, window: &SunWindow) -> State {
+        let g = self.gauss_rates_in(seg, y[5], &OrbitElements::from_gauss(y, u), Some(window));
+        let e = g.elements;
+        State::new(e[0], e[1], e[2], e[3], e[4], g.dt_du)
+    }
+
     /// Eq. (1) in t: y = (Omega, i, p, q, k, u) -> dy/dt = (dy/du) / (dt/du).
     pub fn gauss_t(&self, seg: &Segment, t: f64, y: &State) -> State {
         let g = self.gauss_rates(seg, t, &OrbitElements::from_gauss(y, y[5]));
@@ -347,7 +380,7 @@ impl<C: SailControl + ?Sized> Dynamics<'_, C> {
         if self.has_sail() {
             let osc = osc_matrix_of_state(y);
             let u = unwrap_near(argument_of_latitude(y, flipped), seg.mid());
-            let ctx = self.context(seg, t, u, r, v, &osc);
+            let ctx = self.context(seg, t, u, r, v, &osc, None);
             for force in self.forces {
                 a += force.acceleration(&ctx);
             }
@@ -434,6 +467,28 @@ impl ShadowStops {
             .switching_functions(r, &self.sun.position(t), self.radius)
     }
 
+    /// The switching functions at the end of a step, for the sign test against `self.last`.
+    /// When both were positive and the satellite is now certainly clear of the conical
+    /// penumbra ([`crate::environment::shadow::clear_of_penumbra`]: c - (a + b) > 1e-6 rad,
+    /// so both functions are positive), `[1, 1]` stands for them: the test only reads their
+    /// signs, the root search and [`ShadowStops::reached`] compute them in full, and a
+    /// crossing's value beyond the root is taken from a step whose signs differ.
+    fn end_values(&self, r: &Vector3<f64>, t: f64) -> [f64; 2] {
+        let sun = self.sun.position(t);
+        if self.model == ShadowModel::Conical
+            && self.last.iter().all(|&v| v > 0.0)
+            && crate::environment::shadow::clear_of_penumbra(
+                r,
+                &sun,
+                self.radius,
+                crate::environment::body::SUN_RADIUS,
+            )
+        {
+            return [1.0, 1.0];
+        }
+        self.model.switching_functions(r, &sun, self.radius)
+    }
+
     /// Whether the stops are watched (a sail is flown and a shadow model is set).
     pub fn active(&self) -> bool {
         self.active
@@ -480,7 +535,60 @@ impl ShadowStops {
             step.eval(limit)
         };
         let (r1, t1) = pos(limit, &y_lim);
-        let end = self.values(&r1, t1);
+        let end = self.end_values(&r1, t1);
+        self.locate(solver, step, pos, limit, end)
+    }
+
+    /// [`ShadowStops::check`] for a [`Solver::lazy_dense`] solver: `step` (the last one the
+    /// solver returned, taken with the right-hand side `f`) gets its dense output only when a
+    /// switching function changes sign inside it, where the root is searched on it. The
+    /// outcome is that of [`ShadowStops::check`] on the eagerly densified step.
+    ///
+    /// # Errors
+    /// As [`Solver::densify`].
+    pub fn check_densifying<const N: usize, F, P>(
+        &mut self,
+        solver: &mut Solver<N>,
+        step: &mut DenseStep<N>,
+        f: &mut F,
+        pos: P,
+    ) -> Result<bool, IntegrationError>
+    where
+        F: FnMut(f64, &crate::integrators::Vector<N>) -> crate::integrators::Vector<N>,
+        P: Fn(f64, &crate::integrators::Vector<N>) -> (Vector3<f64>, f64),
+    {
+        if !self.active || self.pending.is_some() {
+            return Ok(false);
+        }
+        let (r1, t1) = pos(step.x1, &step.y1);
+        let end = self.end_values(&r1, t1);
+        let crossed = self
+            .last
+            .iter()
+            .zip(end.iter())
+            .any(|(&before, &after)| (before > 0.0) != (after > 0.0));
+        if !crossed {
+            self.last = end;
+            return Ok(false);
+        }
+        solver.densify(f, step)?;
+        let limit = step.x1;
+        Ok(self.locate(solver, step, pos, limit, end))
+    }
+
+    /// The root search of [`ShadowStops::check_until`] on the (densified) `step` up to
+    /// `limit`, with the switching functions `end` there.
+    fn locate<const N: usize, P>(
+        &mut self,
+        solver: &mut Solver<N>,
+        step: &DenseStep<N>,
+        pos: P,
+        limit: f64,
+        end: [f64; 2],
+    ) -> bool
+    where
+        P: Fn(f64, &crate::integrators::Vector<N>) -> (Vector3<f64>, f64),
+    {
         let mut best: Option<(f64, usize)> = None;
         for (k, (&before, &after)) in self.last.iter().zip(end.iter()).enumerate() {
             if (before > 0.0) != (after > 0.0) {

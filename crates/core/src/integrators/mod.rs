@@ -275,7 +275,10 @@ impl<const N: usize> Solver<N> {
 
     /// Gives `step`, the last step [`Solver::step`] returned, the DOP853 dense output of a
     /// [`Solver::lazy_dense`] solver (3 evaluations of `f`, the right-hand side the step was
-    /// taken with). A step that already has its dense output is left as it is.
+    /// taken with). A step that already has its dense output is left as it is, and so is
+    /// every step of a solver that is not lazy (its steps carry the only dense output its
+    /// method has: DOP853's or DOPRI5's when `settings.dense`, else the cubic Hermite one,
+    /// as RK4's always).
     ///
     /// # Errors
     /// [`IntegrationError::InvalidSettings`] with field `densify` when `step` is not the last
@@ -285,7 +288,7 @@ impl<const N: usize> Solver<N> {
     where
         F: FnMut(f64, &Vector<N>) -> Vector<N>,
     {
-        if step.kind != DenseKind::Hermite || step.x0 == step.x1 {
+        if step.kind != DenseKind::Hermite || step.x0 == step.x1 || !self.lazy {
             return Ok(());
         }
         let h = match self.lazy_step {

@@ -403,4 +403,21 @@ fn lazy_dense_output_equals_the_eager_one() {
             ..
         })
     ));
+    // A solver that is not lazy keeps its steps as they are: RK4's cubic Hermite output,
+    // the only one it has, and the eager DOP853 coefficients.
+    let rk4 = Settings {
+        method: crate::integrators::Method::Rk4,
+        h_init: 0.01,
+        ..settings
+    };
+    let mut fixed = Solver::new(rk4, 0.0, y0).expect("solver");
+    let mut s = fixed.step(&mut f, 1.0).expect("step");
+    let before = s;
+    fixed.densify(&mut f, &mut s).expect("no-op");
+    assert_eq!((s.kind, s.coeffs), (before.kind, before.coeffs));
+    assert_eq!(s.kind, DenseKind::Hermite);
+    let mut e = eager.step(&mut f, 8.0 * PI).expect("step");
+    let coeffs = e.coeffs;
+    eager.densify(&mut f, &mut e).expect("no-op");
+    assert_eq!(e.coeffs, coeffs);
 }

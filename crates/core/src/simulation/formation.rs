@@ -18,7 +18,7 @@
 //! [`crate::control::Policy`] gives the next revolution's profile; this module names no design,
 //! planner or observer.
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
 
@@ -32,7 +32,10 @@ use crate::control::maintain::PlanEvent;
 use crate::control::policy::{ControlError, Flight, NodeState, Profile, Setup};
 use crate::dynamics::{Dynamics, Environment, PropagationError, ShadowStops, gauss_u_position};
 use crate::environment::shadow::ShadowModel;
-use crate::forces::attitude::{NoSail, SailControl, Segment};
+use crate::environment::sun::SunWindow;
+use crate::forces::attitude::{
+    Arc, ArcSchedule, NoSail, SailCommand, SailControl, Segment, SlewedSchedule,
+};
 use crate::forces::{Force, J2, Perturbation, Sail};
 use crate::integrators::{DenseStep, IntegrationError, Settings, Solver, Stats, find_root};
 use crate::orbit::elements::{ElementsError, OrbitElements, State, wrap_pi};
@@ -814,7 +817,14 @@ struct DeputyFlight<'a> {
     work: usize,
     /// The sail normal's history (None: not recorded).
     attitude: Option<AttitudeHistory>,
+    /// The deputy's Keplerian period at t = 0 [s] (sets the Sun's interpolation window).
+    period: f64,
 }
+
+/// The longest window of a revolution's Sun interpolant [s] (two periods of a 7400 km orbit
+/// are 1.27e4 s; the error bound of [`SunWindow`] grows as the window's sixth power and is
+/// 2e-20 relative at this length).
+const SUN_WINDOW_MAX: f64 = 2.6e4;
 
 impl DeputyFlight<'_> {
     /// Integrates up to `rev_end` [rad of u] with the sail flying `control`, serving both views
@@ -822,7 +832,7 @@ impl DeputyFlight<'_> {
     ///
     /// Every [`WORK_PER_CHECK`] steps or samples served it calls `progress` with the fraction
     /// of `duration` [s] done, and stops with [`FormationError::Interrupted`] when it says so.
-    fn revolution<C: SailControl>(
+    fn revolution<C: Flown>(
         &mut self,
         control: &C,
         rev_end: f64,
@@ -831,27 +841,42 @@ impl DeputyFlight<'_> {
     ) -> Result<bool, FormationError> {
         let mu = self.env.body.mu;
         let shadow_pos = |u: f64, y: &State| gauss_u_position(mu, u, y);
-        let dynamics = Dynamics {
-            env: &self.env,
-            forces: &self.forces,
-            control,
-        };
+        // The Sun over this revolution from its interpolant (round-off of the model's value;
+        // see SunWindow), on a window of two periods capped at 2.6e4 s, which covers the
+        // revolution (later times fall back on the model).
+        let t_rev = self.solver.y()[5];
+        let sun = SunWindow::new(
+            &self.env.sun,
+            t_rev,
+            t_rev + (2.0 * self.period).min(SUN_WINDOW_MAX),
+        );
         while self.solver.x() < rev_end {
             let seg = Segment {
                 u_start: self.solver.x(),
                 u_end: control.next_switch(self.solver.x()).min(rev_end),
             };
-            let mut rhs = |u: f64, y: &State| dynamics.gauss_u(&seg, u, y);
+            let held = control.held(&seg);
+            let dynamics = Dynamics {
+                env: &self.env,
+                forces: &self.forces,
+                control: &held,
+            };
+            let mut rhs = |u: f64, y: &State| dynamics.gauss_u_in(&seg, u, y, &sun);
             let y_start = *self.solver.y();
             while self.solver.x() < seg.u_end {
                 let stop = self.shadow.stop().unwrap_or(seg.u_end);
                 let mut step = self.solver.step(&mut rhs, stop)?;
-                // A lazy solver (node sampling) gives the dense output to the steps that
-                // serve a sample or that the shadow stops search.
-                if self.shadow.active() || self.pass.wants(&step) {
+                // The solver is lazy: the dense output (3 evaluations) goes only to the steps
+                // that serve a sample or in which the shadow stops search a root.
+                if self.pass.wants(&step) {
                     self.solver.densify(&mut rhs, &mut step)?;
                 }
-                if self.shadow.check(&mut self.solver, &step, shadow_pos) {
+                if self.shadow.check_densifying(
+                    &mut self.solver,
+                    &mut step,
+                    &mut rhs,
+                    shadow_pos,
+                )? {
                     continue;
                 }
                 let served = self.pass.ju + self.pass.jt;
@@ -897,6 +922,98 @@ impl DeputyFlight<'_> {
     }
 }
 
+/// A profile as the deputy flies it, one segment (between two consecutive switches) at a
+/// time: [`Flown::held`] is the law on that segment, with whatever does not change along it
+/// worked out once instead of at every evaluation of the right-hand side.
+trait Flown: SailControl {
+    /// The law on one segment.
+    type Held<'a>: SailControl
+    where
+        Self: 'a;
+
+    /// The law on `seg`, which must lie between two consecutive switches.
+    fn held(&self, seg: &Segment) -> Self::Held<'_>;
+}
+
+/// An [`ArcSchedule`] on one segment: the arc of the segment's midpoint, looked up once. Its
+/// commands are the schedule's own ([`ArcSchedule`]'s `command` and `off_throughout` take
+/// the arc of the segment's midpoint too), which the tests check bit for bit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct HeldArc(Option<Arc>);
+
+impl HeldArc {
+    fn on(&self) -> Option<&Arc> {
+        self.0.as_ref().filter(|a| a.area_to_mass > 0.0)
+    }
+}
+
+impl SailControl for HeldArc {
+    fn next_switch(&self, _u: f64) -> f64 {
+        f64::INFINITY
+    }
+
+    fn command(
+        &self,
+        _segment: &Segment,
+        _t: f64,
+        _u: f64,
+        sun_dir: &Vector3<f64>,
+        osc: &Matrix3<f64>,
+    ) -> SailCommand {
+        match self.on() {
+            Some(a) => SailCommand {
+                area_to_mass: a.area_to_mass,
+                normal: a.attitude.normal(sun_dir, osc),
+            },
+            None => SailCommand::OFF,
+        }
+    }
+
+    fn off_throughout(&self, _segment: &Segment) -> bool {
+        self.on().is_none()
+    }
+}
+
+impl Flown for ArcSchedule {
+    type Held<'a> = HeldArc;
+
+    fn held(&self, seg: &Segment) -> HeldArc {
+        HeldArc(self.arc_at(seg.mid()).copied())
+    }
+}
+
+/// A law flown as it is on every segment.
+struct AsIs<'a, C>(&'a C);
+
+impl<C: SailControl> SailControl for AsIs<'_, C> {
+    fn next_switch(&self, u: f64) -> f64 {
+        self.0.next_switch(u)
+    }
+
+    fn command(
+        &self,
+        segment: &Segment,
+        t: f64,
+        u: f64,
+        sun_dir: &Vector3<f64>,
+        osc: &Matrix3<f64>,
+    ) -> SailCommand {
+        self.0.command(segment, t, u, sun_dir, osc)
+    }
+
+    fn off_throughout(&self, segment: &Segment) -> bool {
+        self.0.off_throughout(segment)
+    }
+}
+
+impl Flown for SlewedSchedule {
+    type Held<'a> = AsIs<'a, SlewedSchedule>;
+
+    fn held(&self, _seg: &Segment) -> AsIs<'_, SlewedSchedule> {
+        AsIs(self)
+    }
+}
+
 fn simulate_with_chief(
     f: &Formation,
     strategy: &Strategy,
@@ -928,10 +1045,9 @@ fn simulate_with_chief(
     let mut settings = f.integrator;
     settings.dense = true;
     let y0 = el.to_gauss(0.0);
-    let mut solver = Solver::new(settings, el.u, y0)?;
-    if sampling == Sampling::Nodes {
-        solver = solver.lazy_dense();
-    }
+    // Dense output on request only, for the steps that need it (the same steps and, where
+    // computed, the same coefficients bit for bit as an eager solver's).
+    let solver = Solver::new(settings, el.u, y0)?.lazy_dense();
     let r0 = gauss_u_position(env.body.mu, el.u, &y0).0;
     let mut pass = DeputyPass {
         f,
@@ -960,6 +1076,7 @@ fn simulate_with_chief(
         pass,
         work: 0,
         attitude: (keep_trajectory && has_sail).then(AttitudeHistory::default),
+        period: env.body.period(el.a()),
     };
     let mut rev_start = (el.u / TAU).floor() * TAU;
     loop {
@@ -1280,3 +1397,88 @@ fn first_worse(a: &Trajectory, b: &Trajectory, spr: usize) -> Option<f64> {
 
 /// Drift per revolution used by reports (re-exported for convenience).
 pub type Drift = ElementDrift;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::forces::attitude::Attitude;
+    use crate::orbit::frames::osc_matrix;
+
+    /// The reference is the schedule itself: on every segment between two of its switches
+    /// (over three revolutions, so that arcs running past 2 pi are met in both halves), the
+    /// held arc must give the schedule's command bit for bit, for several Sun directions and
+    /// frames, and the same answer to `off_throughout`.
+    #[test]
+    fn a_held_arc_commands_what_its_schedule_commands() {
+        let arc = |u_start: f64, u_end: f64, area_to_mass: f64, attitude: Attitude| Arc {
+            u_start,
+            u_end,
+            area_to_mass,
+            attitude,
+        };
+        let schedule = ArcSchedule::new(vec![
+            arc(0.6, 0.7, 7.0, Attitude::SunTilt { cos_beta: 0.9 }),
+            arc(
+                0.7,
+                1.04,
+                7.0,
+                Attitude::SunCone {
+                    cos_beta: 0.98,
+                    azimuth: 4.7,
+                },
+            ),
+            arc(1.2, 1.3, 0.0, Attitude::SunTilt { cos_beta: 1.0 }),
+            arc(
+                2.0,
+                2.5,
+                3.0,
+                Attitude::Osc {
+                    normal: Vector3::new(0.2, 0.9, 0.1),
+                },
+            ),
+            arc(
+                6.0,
+                6.85,
+                5.0,
+                Attitude::SunCone {
+                    cos_beta: 0.7,
+                    azimuth: 1.1,
+                },
+            ),
+        ])
+        .unwrap();
+        let suns = [
+            Vector3::new(1.0, 0.0, 0.0),
+            Vector3::new(0.3, -0.8, 0.52).normalize(),
+            Vector3::new(-0.1, 0.2, 0.97).normalize(),
+        ];
+        let mut u = -0.1;
+        let mut segments = 0;
+        let mut on = 0;
+        while u < 3.0 * TAU {
+            let seg = Segment {
+                u_start: u,
+                u_end: schedule.next_switch(u),
+            };
+            let held = schedule.held(&seg);
+            assert_eq!(held.off_throughout(&seg), schedule.off_throughout(&seg));
+            for (k, s) in suns.iter().enumerate() {
+                for f in [0.0, 0.3, 0.99] {
+                    let x = seg.u_start + f * (seg.u_end - seg.u_start);
+                    let osc = osc_matrix(0.4 + 0.1 * k as f64, 1.7, x);
+                    let t = 100.0 * x;
+                    assert_eq!(
+                        held.command(&seg, t, x, s, &osc),
+                        schedule.command(&seg, t, x, s, &osc),
+                        "{seg:?}"
+                    );
+                }
+            }
+            segments += 1;
+            on += usize::from(!held.off_throughout(&seg));
+            u = seg.u_end;
+        }
+        // Both the on and the off segments were met, in every revolution.
+        assert!(segments >= 3 * 9 && on >= 3 * 4, "{segments} {on}");
+    }
+}
