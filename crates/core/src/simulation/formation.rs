@@ -843,13 +843,15 @@ impl DeputyFlight<'_> {
         let shadow_pos = |u: f64, y: &State| gauss_u_position(mu, u, y);
         // The Sun over this revolution from its interpolant (round-off of the model's value;
         // see SunWindow), on a window of two periods capped at 2.6e4 s, which covers the
-        // revolution (later times fall back on the model).
+        // revolution (later times fall back on the model); without a sail nothing asks for
+        // the Sun, and the empty window is the model.
         let t_rev = self.solver.y()[5];
-        let sun = SunWindow::new(
-            &self.env.sun,
-            t_rev,
-            t_rev + (2.0 * self.period).min(SUN_WINDOW_MAX),
-        );
+        let t_window = if self.pass.has_sail {
+            t_rev + (2.0 * self.period).min(SUN_WINDOW_MAX)
+        } else {
+            t_rev
+        };
+        let sun = SunWindow::new(&self.env.sun, t_rev, t_window);
         while self.solver.x() < rev_end {
             let seg = Segment {
                 u_start: self.solver.x(),
