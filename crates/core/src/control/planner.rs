@@ -1457,8 +1457,13 @@ impl Corrected<'_> {
         let nb = settings.bins;
         let mut goal = *target;
         let mut pass = 0;
-        let mut best: Option<(f64, Solved)> = None;
-        let mut mask = active.to_vec();
+        // The best pass: its miss, its fractions on the columns it solved on, whether those
+        // were the first pass's flown columns (else all active ones), and the rest.
+        type Best = (f64, Vec<f64>, bool, QpEnd, Vec<Arc>, f64, f64, [f64; 5]);
+        let mut best: Option<Best> = None;
+        // The columns flown by the first pass (from the second pass on, the passes solve on
+        // them alone; see below).
+        let mut flown: Option<Vec<bool>> = None;
         // The dual multipliers [m] of the last solve: each pass starts from the last one's,
         // the first from `first`.
         let mut warm: Option<[f64; 5]> = *first;
@@ -1470,6 +1475,19 @@ impl Corrected<'_> {
         // not shrink it; see below) and the last pass's largest weighted error [m].
         let mut step = 1.0;
         let mut last_off = f64::INFINITY;
+        // Fractions on the solved columns `xu`, spread over every column by `mask`.
+        let spread = |mask: &[bool], xu: &[f64]| -> Vec<f64> {
+            let mut it = xu.iter();
+            mask.iter()
+                .map(|a| {
+                    if *a {
+                        *it.next().expect("one per active")
+                    } else {
+                        0.0
+                    }
+                })
+                .collect()
+        };
         loop {
             let (xu, status) = solve_polished(
                 &cur_cols,
@@ -1483,18 +1501,10 @@ impl Corrected<'_> {
             if pass == 0 {
                 *first = warm;
             }
-            let mut it = xu.iter();
-            let x: Vec<f64> = mask
-                .iter()
-                .map(|a| {
-                    if *a {
-                        *it.next().expect("one per active")
-                    } else {
-                        0.0
-                    }
-                })
-                .collect();
-            let (arcs, duty, eff) = build_arcs(cols, &x, lit_parts, cands, sail);
+            // The arcs from the solved columns alone: the columns left out have no fraction,
+            // and build_arcs reads the flown columns in their order, so the arcs are those of
+            // the fractions over every column.
+            let (arcs, duty, eff) = build_arcs(&cur_cols, &xu, lit_parts, cands, sail);
             let mut exact = [0.0; 5];
             for a in &arcs {
                 // An arc the passes fly unchanged (a full bin's, between shadow edges or bin
@@ -1539,12 +1549,19 @@ impl Corrected<'_> {
                 .map(|e| (wts[e] * (exact[e] - target[e])).powi(2))
                 .sum();
             let failed = status.status == PlanStatus::QpFailed;
-            let used: Vec<bool> = x.iter().map(|v| *v > 0.0).collect();
+            let any_used = xu.iter().any(|v| *v > 0.0);
+            let finish = pass == 8 || off < 1e-4 || failed;
             if best.as_ref().is_none_or(|b| miss < b.0) {
-                best = Some((miss, (x, status, arcs, duty, eff, exact)));
+                let on_flown = flown.is_some();
+                best = Some((miss, xu, on_flown, status, arcs, duty, eff, exact));
             }
-            if pass == 8 || off < 1e-4 || failed {
-                return Ok(best.expect("set above").1);
+            if finish {
+                let (_, xb, on_flown, status, arcs, duty, eff, exact) = best.expect("set above");
+                let mask = match (&flown, on_flown) {
+                    (Some(f), true) => f.as_slice(),
+                    _ => active,
+                };
+                return Ok((spread(mask, &xb), status, arcs, duty, eff, exact));
             }
             // A full correction converges when the exact change moves by less than twice the
             // goal's move. Where a new arc ordering makes it move more (measured up to 2.02
@@ -1565,14 +1582,17 @@ impl Corrected<'_> {
                 // width there, and the correction is only valid for that profile. Free to
                 // use other columns, a corrected target lands on another profile, whose own
                 // error the correction has not seen (measured: plans off by 0.5 m of a).
-                if used.iter().any(|u| *u) {
-                    mask = used;
+                if any_used {
+                    // The first pass is the best so far: its fractions are this pass's.
+                    let xb = &best.as_ref().expect("set above").1;
+                    let used: Vec<bool> = spread(active, xb).iter().map(|v| *v > 0.0).collect();
                     cur_cols = cols
                         .iter()
-                        .zip(&mask)
+                        .zip(&used)
                         .filter(|(_, m)| **m)
                         .map(|(c, _)| *c)
                         .collect();
+                    flown = Some(used);
                 }
             }
         }
@@ -1882,25 +1902,25 @@ fn solve_fractions(
         // that element (a loop far from its design can ask for 1e5 times more than the sail
         // gives; such targets made the interior-point solver report a feasible problem
         // infeasible). The price of use scales with the square of the row scale.
-        let scale = cols
-            .iter()
-            .flat_map(|(_, _, g)| (0..5).map(move |e| (wts[e] * g[e]).abs()))
-            .fold(0.0, f64::max)
-            .max(1e-300);
         // Each bin's largest |w g| per element in one pass over the columns, then their sum
-        // in bin order.
+        // in bin order; the largest of all is the largest of the bins' (max is exact, so in
+        // any order).
         let mut bin_max = vec![[0.0f64; 5]; nb];
         for (b, _, g) in cols {
+            let m = &mut bin_max[*b];
             for e in 0..5 {
-                bin_max[*b][e] = bin_max[*b][e].max((wts[e] * g[e]).abs());
+                m[e] = m[e].max((wts[e] * g[e]).abs());
             }
         }
         let mut reach = [0.0f64; 5];
+        let mut scale = 0.0f64;
         for m in &bin_max {
             for e in 0..5 {
                 reach[e] += m[e];
+                scale = scale.max(m[e]);
             }
         }
+        let scale = scale.max(1e-300);
         let w: [f64; 5] = std::array::from_fn(|e| wts[e] / scale);
         let b_scaled: [f64; 5] = std::array::from_fn(|e| {
             (wts[e] * target[e]).clamp(-2.0 * reach[e], 2.0 * reach[e]) / scale

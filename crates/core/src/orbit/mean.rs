@@ -491,6 +491,9 @@ impl ShortPeriodFit {
         };
         let mut coef = [[0.0; FIT_SAMPLES]; 6];
         let n = FIT_SAMPLES as f64;
+        // The sine and cosine of each of the N equal steps, once.
+        let steps: [(f64, f64); FIT_SAMPLES] =
+            std::array::from_fn(|i| (TAU * i as f64 / n).sin_cos());
         for j in 0..FIT_SAMPLES {
             let u = TAU * j as f64 / n;
             let g = offsets(u)?;
@@ -498,7 +501,7 @@ impl ShortPeriodFit {
                 c[0] += gi / n;
                 for m in 1..=FIT_HARMONICS {
                     // The angle m u reduced exactly: (m j mod N) of the N equal steps.
-                    let (s, co) = (TAU * ((m * j) % FIT_SAMPLES) as f64 / n).sin_cos();
+                    let (s, co) = steps[(m * j) % FIT_SAMPLES];
                     c[2 * m - 1] += 2.0 * gi * co / n;
                     c[2 * m] += 2.0 * gi * s / n;
                 }
