@@ -1359,18 +1359,18 @@ type QpOutcome = Result<(Vec<f64>, PlanStatus, String), String>;
 
 /// The columns whose normal lies in the cone `allowed` (centre, half-angle [rad]; all when
 /// None), as a mask over `cols` and as a list.
-fn in_cone(
-    cols: &[(usize, usize, [f64; 5])],
+fn in_cone<'c>(
+    cols: &'c [(usize, usize, [f64; 5])],
     normal_of: &dyn Fn(usize) -> Vector3<f64>,
     allowed: Option<(Vector3<f64>, f64)>,
-) -> (Vec<bool>, Vec<Column>) {
+) -> (Vec<bool>, std::borrow::Cow<'c, [Column]>) {
+    let Some((centre, half)) = allowed else {
+        // Every column: no copy of them.
+        return (vec![true; cols.len()], std::borrow::Cow::Borrowed(cols));
+    };
     let active: Vec<bool> = cols
         .iter()
-        .map(|(_, c, _)| {
-            allowed.is_none_or(|(centre, half)| {
-                normal_of(*c).dot(&centre).clamp(-1.0, 1.0).acos() <= half + 1e-12
-            })
-        })
+        .map(|(_, c, _)| normal_of(*c).dot(&centre).clamp(-1.0, 1.0).acos() <= half + 1e-12)
         .collect();
     let used_cols = cols
         .iter()
@@ -1378,7 +1378,7 @@ fn in_cone(
         .filter(|(_, a)| **a)
         .map(|(c, _)| *c)
         .collect();
-    (active, used_cols)
+    (active, std::borrow::Cow::Owned(used_cols))
 }
 
 /// The next cone of allowed normals when a plan with fractions `x` turns too far: centred on
@@ -1467,7 +1467,7 @@ impl Corrected<'_> {
         // The dual multipliers [m] of the last solve: each pass starts from the last one's,
         // the first from `first`.
         let mut warm: Option<[f64; 5]> = *first;
-        let mut cur_cols = used_cols.to_vec();
+        let mut cur_cols = std::borrow::Cow::Borrowed(used_cols);
         // The exact change of every arc integrated so far, and the bins' interpolants.
         let mut done: Vec<(Arc, [f64; 5])> = Vec::new();
         let mut rates: Vec<Option<BinRates>> = (0..nb).map(|_| None).collect();
@@ -1586,12 +1586,13 @@ impl Corrected<'_> {
                     // The first pass is the best so far: its fractions are this pass's.
                     let xb = &best.as_ref().expect("set above").1;
                     let used: Vec<bool> = spread(active, xb).iter().map(|v| *v > 0.0).collect();
-                    cur_cols = cols
-                        .iter()
-                        .zip(&used)
-                        .filter(|(_, m)| **m)
-                        .map(|(c, _)| *c)
-                        .collect();
+                    cur_cols = std::borrow::Cow::Owned(
+                        cols.iter()
+                            .zip(&used)
+                            .filter(|(_, m)| **m)
+                            .map(|(c, _)| *c)
+                            .collect(),
+                    );
                     flown = Some(used);
                 }
             }

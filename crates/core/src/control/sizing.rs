@@ -481,6 +481,7 @@ fn basis_inverse(lp: &WarmLp, basis: &[usize]) -> Option<Vec<f64>> {
     for i in 0..m {
         t[i * w + m + i] = 1.0;
     }
+    let mut nz: Vec<usize> = Vec::with_capacity(w);
     for c in 0..m {
         let (r, big) = (c..m)
             .map(|i| (i, t[i * w + c].abs()))
@@ -499,11 +500,16 @@ fn basis_inverse(lp: &WarmLp, basis: &[usize]) -> Option<Vec<f64>> {
         }
         let (before, rest) = t.split_at_mut(c * w);
         let (row_c, after) = rest.split_at_mut(w);
+        // The basis columns are sparse (a column's y has 11 entries in some 34 rows, a slack
+        // one), and so is the pivot row for most of the elimination: the updates run over its
+        // non-zero entries only (subtracting f x for x = 0 leaves the entry as it is).
+        nz.clear();
+        nz.extend((c..w).filter(|&j| row_c[j] != 0.0));
         for row in before.chunks_exact_mut(w).chain(after.chunks_exact_mut(w)) {
             let f = row[c];
             if f != 0.0 {
-                for (v, x) in row[c..].iter_mut().zip(&row_c[c..]) {
-                    *v -= f * x;
+                for &j in &nz {
+                    row[j] -= f * row_c[j];
                 }
             }
         }
