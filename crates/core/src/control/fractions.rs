@@ -51,8 +51,17 @@ pub(crate) struct Problem<'a> {
     pub c: f64,
 }
 
+/// Buffers of [`evaluate`]: the positive values of a bin (for [`michelot_tau`]) and, for
+/// every bin of the last evaluation, whether it was full.
+#[derive(Default)]
+struct Work {
+    v: Vec<f64>,
+    full: Vec<bool>,
+}
+
 /// The fractions at `lambda` (written into `x`), and phi and its gradient there; also the
-/// generalised Hessian when `hess` is given.
+/// generalised Hessian when `hess` is given (and [`hessian`] gives the same from `x` and
+/// `work.full` afterwards).
 #[expect(
     clippy::needless_range_loop,
     reason = "a bin's columns and fractions are indexed together"
@@ -62,9 +71,14 @@ fn evaluate(
     delta: f64,
     lambda: &Vector5<f64>,
     x: &mut [f64],
-    scratch: &mut Vec<f64>,
+    work: &mut Work,
     hess: Option<&mut Matrix5<f64>>,
 ) -> (f64, Vector5<f64>) {
+    let Work {
+        v: scratch,
+        full: fulls,
+    } = work;
+    fulls.clear();
     let mut ax = Vector5::zeros();
     let mut inner = 0.0;
     let mut h = Matrix5::identity();
@@ -88,6 +102,7 @@ fn evaluate(
             michelot_tau(scratch, pos_sum, cap)
         };
         let full = pos_sum > cap;
+        fulls.push(full);
         let mut sum_a = Vector5::zeros();
         let mut n_free = 0usize;
         // v - tau loses the digits of v (of order 1 / delta): a full bin's fractions are
@@ -131,6 +146,29 @@ fn evaluate(
     (phi, lambda + bv - ax)
 }
 
+/// The generalised Hessian that [`evaluate`] gives, from the fractions `x` and the bins'
+/// `full` flags it left: the same sums in the same order, so the same numbers bit for bit,
+/// without the projection (a pass over the free columns only).
+fn hessian(p: &Problem, delta: f64, x: &[f64], full: &[bool]) -> Matrix5<f64> {
+    let mut h = Matrix5::identity();
+    for (&(s, e, _), &bin_full) in p.bins.iter().zip(full) {
+        let mut sum_a = Vector5::zeros();
+        let mut n_free = 0usize;
+        for (aj, &xi) in p.a[s..e].iter().zip(&x[s..e]) {
+            if xi > 0.0 {
+                let aj = Vector5::from(*aj);
+                h += aj * aj.transpose() / delta;
+                sum_a += aj;
+                n_free += 1;
+            }
+        }
+        if bin_full && n_free > 0 {
+            h -= sum_a * sum_a.transpose() / (delta * n_free as f64);
+        }
+    }
+    h
+}
+
 /// The tau with sum max(v - tau, 0) = cap over the positive values `v` (whose sum `sum`
 /// exceeds `cap`), by Michelot's method (Condat, "Fast projection onto the simplex and the
 /// l1 ball", Math. Program. 158, 2016, sec. 2): tau = (sum of the kept values - cap) / their
@@ -166,12 +204,12 @@ fn newton(
     lambda: &mut Vector5<f64>,
     x: &mut [f64],
     trial: &mut [f64],
-    scratch: &mut Vec<f64>,
+    work: &mut Work,
     tol: f64,
     max_iter: usize,
 ) -> Option<usize> {
     let mut h = Matrix5::zeros();
-    let (mut phi, mut g) = evaluate(p, delta, lambda, x, scratch, Some(&mut h));
+    let (mut phi, mut g) = evaluate(p, delta, lambda, x, work, Some(&mut h));
     let mut t_last: f64 = 1.0;
     for it in 0..max_iter {
         if g.norm() <= tol {
@@ -194,11 +232,16 @@ fn newton(
         let mut t = (2.0 * t_last).min(1.0);
         let mut accepted = false;
         let mut trials = 0;
+        // phi and its gradient at the last point evaluated into `trial`, if it is the step
+        // taken (`at_step`): then the next point's fractions are there already.
+        let mut last = (0.0, Vector5::zeros());
+        let mut at_step = false;
         while trials < 40 {
             trials += 1;
-            let (phi_c, _) = evaluate(p, delta, &(*lambda + d * t), trial, scratch, None);
-            if armijo(t, phi_c) {
+            last = evaluate(p, delta, &(*lambda + d * t), trial, work, None);
+            if armijo(t, last.0) {
                 accepted = true;
+                at_step = true;
                 break;
             }
             t *= 0.5;
@@ -206,11 +249,13 @@ fn newton(
         if accepted && trials == 1 {
             while t < 1.0 {
                 let up = 2.0 * t;
-                let (phi_c, _) = evaluate(p, delta, &(*lambda + d * up), trial, scratch, None);
-                if !armijo(up, phi_c) {
+                let at_up = evaluate(p, delta, &(*lambda + d * up), trial, work, None);
+                if !armijo(up, at_up.0) {
+                    at_step = false;
                     break;
                 }
                 t = up;
+                last = at_up;
             }
         }
         if !accepted {
@@ -218,7 +263,15 @@ fn newton(
         }
         *lambda += d * t;
         t_last = t;
-        (phi, g) = evaluate(p, delta, lambda, x, scratch, Some(&mut h));
+        if at_step {
+            // The same point as the trial's (lambda + d t, the same sum bit for bit): its
+            // phi, gradient and fractions, and the Hessian from them.
+            (phi, g) = last;
+            x.copy_from_slice(trial);
+            h = hessian(p, delta, x, &work.full);
+        } else {
+            (phi, g) = evaluate(p, delta, lambda, x, work, Some(&mut h));
+        }
     }
     None
 }
@@ -238,7 +291,7 @@ fn continuation(
     tol: f64,
     x: &mut [f64],
     trial: &mut [f64],
-    scratch: &mut Vec<f64>,
+    work: &mut Work,
 ) -> Option<Vector5<f64>> {
     let bv = Vector5::from(p.b);
     let mut lambda = start;
@@ -248,16 +301,7 @@ fn continuation(
         } else {
             1e-6 * (1.0 + bv.norm())
         };
-        newton(
-            p,
-            delta,
-            &mut lambda,
-            x,
-            trial,
-            scratch,
-            stage_tol,
-            max_iter,
-        )?;
+        newton(p, delta, &mut lambda, x, trial, work, stage_tol, max_iter)?;
         if delta <= DELTA {
             return Some(lambda);
         }
@@ -320,7 +364,10 @@ pub(crate) fn solve(p: &Problem, warm: Option<[f64; 5]>) -> Option<(Vec<f64>, [f
     let n = p.a.len();
     let mut x = vec![0.0; n];
     let mut trial = vec![0.0; n];
-    let mut scratch = Vec::with_capacity(64);
+    let mut work = Work {
+        v: Vec::with_capacity(64),
+        full: Vec::with_capacity(p.bins.len()),
+    };
     let bv = Vector5::from(p.b);
     // The fractions move by (change of lambda) / delta, so at double precision the gradient
     // lambda - (A x - b) is resolved to about 1e-16 / delta (measured: it stalls at 5e-10).
@@ -354,17 +401,10 @@ pub(crate) fn solve(p: &Problem, warm: Option<[f64; 5]>) -> Option<(Vec<f64>, [f
                 };
                 let m = a.len();
                 let (mut xs, mut ts) = (vec![0.0; m], vec![0.0; m]);
-                if let Some(l) = continuation(
-                    &sub,
-                    w,
-                    DELTA,
-                    WARM_ITER,
-                    tol,
-                    &mut xs,
-                    &mut ts,
-                    &mut scratch,
-                ) {
-                    let (_, g) = evaluate(p, DELTA, &l, &mut x, &mut scratch, None);
+                if let Some(l) =
+                    continuation(&sub, w, DELTA, WARM_ITER, tol, &mut xs, &mut ts, &mut work)
+                {
+                    let (_, g) = evaluate(p, DELTA, &l, &mut x, &mut work, None);
                     if g.norm() <= tol {
                         return Some((x, l.into()));
                     }
@@ -373,21 +413,14 @@ pub(crate) fn solve(p: &Problem, warm: Option<[f64; 5]>) -> Option<(Vec<f64>, [f
             }
             for (delta, max_iter) in [(DELTA, WARM_ITER), (1e3 * DELTA, MAX_ITER)] {
                 if let Some(l) = continuation(
-                    p,
-                    start,
-                    delta,
-                    max_iter,
-                    tol,
-                    &mut x,
-                    &mut trial,
-                    &mut scratch,
+                    p, start, delta, max_iter, tol, &mut x, &mut trial, &mut work,
                 ) {
                     return Some((x, l.into()));
                 }
             }
         }
     }
-    let l = continuation(p, -bv, 1.0, MAX_ITER, tol, &mut x, &mut trial, &mut scratch)?;
+    let l = continuation(p, -bv, 1.0, MAX_ITER, tol, &mut x, &mut trial, &mut work)?;
     Some((x, l.into()))
 }
 
