@@ -448,6 +448,42 @@ mod tests {
         }
     }
 
+    /// The Hessian rebuilt from the fractions and the bins' flags ([`hessian`]) against the
+    /// one [`evaluate`] assembles during its projection (the computation it stands in for),
+    /// bit for bit, at multipliers that leave some bins full and some not, on deterministic
+    /// pseudo-random problems of 5 bins of 12 columns.
+    #[test]
+    fn the_hessian_from_the_fractions_is_evaluates() {
+        let mut seed = 7u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let a: Vec<[f64; 5]> = (0..60).map(|_| std::array::from_fn(|_| rnd())).collect();
+        let bins: Vec<(usize, usize, f64)> = (0..5)
+            .map(|k| (12 * k, 12 * (k + 1), [20.0, 0.5, 100.0, 2.0, 1e3][k]))
+            .collect();
+        let p = Problem {
+            a: &a,
+            bins: &bins,
+            b: [0.3, -0.2, 0.1, 0.4, 0.0],
+            c: 1e-12,
+        };
+        let mut work = Work::default();
+        let (mut x, mut full_seen, mut free_seen) = (vec![0.0; 60], false, false);
+        for k in 0..20 {
+            let lambda = Vector5::from_fn(|_, _| 1e-9 * rnd() * (k % 4 + 1) as f64);
+            let mut h = Matrix5::zeros();
+            evaluate(&p, DELTA, &lambda, &mut x, &mut work, Some(&mut h));
+            full_seen |= work.full.iter().any(|f| *f);
+            free_seen |= work.full.iter().any(|f| !*f) && x.iter().any(|v| *v > 0.0);
+            assert_eq!(hessian(&p, DELTA, &x, &work.full), h, "{k}");
+        }
+        assert!(full_seen && free_seen, "{full_seen} {free_seen}");
+    }
+
     /// A brute-force check on a tiny problem: two bins of two columns in 5 rows; the optimum
     /// found by projected gradient descent run to convergence (an independent method).
     #[test]

@@ -1021,6 +1021,50 @@ mod tests {
     /// (columns turning and a target moving a little from one to the next, 8 bins of 40
     /// normals): each warm start is taken (not left to the cold path) and gives the same
     /// peak.
+    /// The basis inverse (Gauss-Jordan over the pivot row's non-zero entries) against its
+    /// definition: B^-1 B = I to round-off, for bases of structural columns, the peak and
+    /// slacks of an LP on deterministic pseudo-random columns (8 bins of 10 normals).
+    #[test]
+    fn the_basis_inverse_inverts_the_basis() {
+        let mut seed = 1234567u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let cols: Vec<(usize, usize, [f64; 5])> = (0..8)
+            .flat_map(|b| (0..10).map(move |c| (b, c)))
+            .map(|(b, c)| (b, c, std::array::from_fn(|_| rnd())))
+            .collect();
+        let lp = WarmLp::new(&cols, 7.0, 8, &[1.0, 2.0, 0.5, 1.5, 1.0], &[0.1; 5], 0.01);
+        let (m, n) = (lp.rows(), cols.len());
+        for pick in 0..6 {
+            // Five structural columns, the peak, and slacks for the rest of the rows (a
+            // structural column's bin row keeps no slack; the element rows not covered do).
+            let ys: Vec<usize> = (0..5).map(|k| (k * 17 + pick * 7) % n).collect();
+            let mut basis: Vec<usize> = ys.clone();
+            basis.push(n);
+            for r in 0..m {
+                if basis.len() < m && r != 10 + cols[ys[0]].0 {
+                    basis.push(n + 1 + r);
+                }
+            }
+            let Some(binv) = basis_inverse(&lp, &basis) else {
+                continue;
+            };
+            let mut col = vec![0.0; m];
+            for (q, &k) in basis.iter().enumerate() {
+                lp.column(k, &mut col);
+                for i in 0..m {
+                    let v: f64 = (0..m).map(|j| binv[i * m + j] * col[j]).sum();
+                    let want = if i == q { 1.0 } else { 0.0 };
+                    assert!((v - want).abs() < 1e-12, "pick {pick}: ({i}, {q}) {v}");
+                }
+            }
+        }
+    }
+
     #[test]
     fn the_warm_basis_gives_the_cold_optimum() {
         let (bins, cands) = (8, 40);
