@@ -680,8 +680,16 @@ struct Node {
 
 type ArcNodes = [Node; 8];
 
-fn arc_nodes(mu: f64, orbit: &OrbitPath, sun: &SunPath, u1: f64, u2: f64) -> ArcNodes {
-    let (x, w) = gauss_legendre::<8>();
+/// The 8-point Gauss-Legendre nodes of [u1, u2], the rule `(x, w)` (`gauss_legendre::<8>()`)
+/// made once by the caller (its Newton iterations cost about as much as a node).
+fn arc_nodes(
+    (x, w): &([f64; 8], [f64; 8]),
+    mu: f64,
+    orbit: &OrbitPath,
+    sun: &SunPath,
+    u1: f64,
+    u2: f64,
+) -> ArcNodes {
     let h = u2 - u1;
     std::array::from_fn(|j| {
         let u = u1 + 0.5 * h * (x[j] + 1.0);
@@ -1634,6 +1642,7 @@ pub(crate) fn columns(
     let mut cols: Vec<(usize, usize, [f64; 5])> = Vec::with_capacity(nb * cands.len());
     let mut lit_parts: Vec<Option<(f64, f64)>> = Vec::with_capacity(nb);
     let mut lit_total = 0.0;
+    let rule = gauss_legendre::<8>();
     // The Sun-cone candidates' coefficients on (S, e1, e2), once for all bins.
     let cone: Vec<Option<[f64; 3]>> = cands
         .iter()
@@ -1668,7 +1677,7 @@ pub(crate) fn columns(
             continue;
         };
         lit_total += l2 - l1;
-        let nodes = arc_nodes(mu, orbit, sun, l1, l2);
+        let nodes = arc_nodes(&rule, mu, orbit, sun, l1, l2);
         let basis = cone_basis(&nodes);
         for (c, (att, coef)) in cands.iter().zip(&cone).enumerate() {
             let g = match coef {
@@ -2285,7 +2294,7 @@ mod tests {
                 area_to_mass: 7.0,
                 reflectivity,
             };
-            let nodes = arc_nodes(body.mu, &orbit, &sun, 0.3, 0.55);
+            let nodes = arc_nodes(&gauss_legendre::<8>(), body.mu, &orbit, &sun, 0.3, 0.55);
             let basis = cone_basis(&nodes);
             for att in candidates(&PlannerSettings::default(), reflectivity) {
                 let Attitude::SunCone { cos_beta, azimuth } = att else {
