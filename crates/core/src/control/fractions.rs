@@ -454,13 +454,7 @@ mod tests {
     /// pseudo-random problems of 5 bins of 12 columns.
     #[test]
     fn the_hessian_from_the_fractions_is_evaluates() {
-        let mut seed = 7u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        };
+        let mut rnd = crate::control::test_uniform(7);
         let a: Vec<[f64; 5]> = (0..60).map(|_| std::array::from_fn(|_| rnd())).collect();
         let bins: Vec<(usize, usize, f64)> = (0..5)
             .map(|k| (12 * k, 12 * (k + 1), [20.0, 0.5, 100.0, 2.0, 1e3][k]))
@@ -577,13 +571,7 @@ mod tests {
     #[test]
     fn a_warm_start_on_the_kept_columns_gives_the_cold_optimum() {
         let (bins_n, per) = (6, 40);
-        let mut seed = 42u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        };
+        let mut rnd = crate::control::test_uniform(42);
         let a: Vec<[f64; 5]> = (0..bins_n * per)
             .map(|_| std::array::from_fn(|_| rnd()))
             .collect();

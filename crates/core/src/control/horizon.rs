@@ -1017,13 +1017,7 @@ mod tests {
         // the pricing's bound, and the pricing's normal must reach it to the grid's
         // resolution.
         use crate::forces::sail_acceleration;
-        let mut seed = 7u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        };
+        let mut rnd = crate::control::test_uniform(7);
         let (pressure, s) = (4.56e-6, Vector3::new(0.0, 0.0, 1.0));
         for rho in [0.0, 0.5, 0.9, 1.0] {
             let sail = SailLimits {

@@ -20,3 +20,17 @@ pub use crate::forces::attitude::{
 };
 
 pub use policy::{ControlError, Policy, Strategy};
+
+/// Deterministic pseudo-random numbers, uniform on [-1, 1), for the unit tests' random
+/// problems: Knuth's 64-bit linear congruential generator (MMIX multiplier and increment;
+/// Knuth, *The Art of Computer Programming*, vol. 2, sec. 3.3.4), the top 53 bits of each
+/// state as the mantissa.
+#[cfg(test)]
+pub(crate) fn test_uniform(mut seed: u64) -> impl FnMut() -> f64 {
+    move || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    }
+}

@@ -952,13 +952,7 @@ mod tests {
     #[test]
     fn column_generation_matches_the_whole_lp() {
         let (bins, cands) = (8, 40);
-        let mut seed = 12345u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        };
+        let mut rnd = crate::control::test_uniform(12345);
         let cols: Vec<(usize, usize, [f64; 5])> = (0..bins)
             .flat_map(|b| (0..cands).map(move |c| (b, c)))
             .map(|(b, c)| (b, c, std::array::from_fn(|_| rnd())))
@@ -1026,13 +1020,7 @@ mod tests {
     /// slacks of an LP on deterministic pseudo-random columns (8 bins of 10 normals).
     #[test]
     fn the_basis_inverse_inverts_the_basis() {
-        let mut seed = 1234567u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        };
+        let mut rnd = crate::control::test_uniform(1234567);
         let cols: Vec<(usize, usize, [f64; 5])> = (0..8)
             .flat_map(|b| (0..10).map(move |c| (b, c)))
             .map(|(b, c)| (b, c, std::array::from_fn(|_| rnd())))
@@ -1068,13 +1056,7 @@ mod tests {
     #[test]
     fn the_warm_basis_gives_the_cold_optimum() {
         let (bins, cands) = (8, 40);
-        let mut seed = 987654321u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        };
+        let mut rnd = crate::control::test_uniform(987654321);
         // Each column and the rate at which it turns.
         let mut base: Vec<(usize, usize, [f64; 5], [f64; 5])> = Vec::new();
         for b in 0..bins {
