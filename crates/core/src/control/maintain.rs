@@ -217,12 +217,23 @@ pub fn osculating_schedule(
     mean: &OrbitElements,
     schedule: &crate::forces::attitude::ArcSchedule,
 ) -> crate::forces::attitude::ArcSchedule {
+    // Neighbouring arcs often share an edge (one ends where the next starts, in the same
+    // bits): the map, some 5000 instructions, is taken once per distinct edge.
+    let mut mapped: Vec<(u64, f64)> = Vec::with_capacity(2 * schedule.arcs().len());
+    let mut osc = |u: f64| match mapped.iter().find(|(b, _)| *b == u.to_bits()) {
+        Some(&(_, o)) => o,
+        None => {
+            let o = osculating_u(body, mean, u);
+            mapped.push((u.to_bits(), o));
+            o
+        }
+    };
     let arcs: Vec<crate::forces::attitude::Arc> = schedule
         .arcs()
         .iter()
         .map(|a| {
-            let s0 = osculating_u(body, mean, a.u_start).clamp(0.0, 2.0 * PI - 1e-9);
-            let s1 = osculating_u(body, mean, a.u_end).min(s0 + 2.0 * PI);
+            let s0 = osc(a.u_start).clamp(0.0, 2.0 * PI - 1e-9);
+            let s1 = osc(a.u_end).min(s0 + 2.0 * PI);
             crate::forces::attitude::Arc {
                 u_start: s0,
                 u_end: s1.max(s0 + 1e-9),
@@ -293,6 +304,8 @@ pub fn along_track_in_revolution(
     let (x, w) = crate::theory::averaged::gauss_legendre::<8>();
     let mut acc = 0.0;
     for arc in schedule.arcs().iter().filter(|a| a.area_to_mass > 0.0) {
+        // The normal's sin beta and azimuth sine and cosine, once per arc (bit for bit).
+        let attitude = arc.attitude.prepared();
         let n = ((arc.u_end - arc.u_start) / (2.0 * PI / 48.0))
             .ceil()
             .max(1.0) as usize;
@@ -304,7 +317,7 @@ pub fn along_track_in_revolution(
                 let el = orbit.at(u);
                 let m = crate::orbit::frames::osc_matrix(el.raan, el.inc, el.u);
                 let s = sun.at(u);
-                let nrm = arc.attitude.normal(&s, &m);
+                let nrm = attitude.normal(&s, &m);
                 let f = m * crate::forces::sail_acceleration(
                     pressure,
                     arc.area_to_mass,
@@ -400,6 +413,55 @@ pub fn target(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn osculating_schedule_maps_each_edge_as_osculating_u_does() {
+        // The schedule's edges, some shared by neighbouring arcs (each edge's map taken once
+        // and reused), against osculating_u at every arc's start and end as the arcs were
+        // mapped one by one (the computation it replaces): the same bits. An SSO-like mean
+        // orbit (7078 km, 98.2 deg, e = 1e-3).
+        use crate::forces::attitude::{Arc, ArcSchedule, Attitude};
+        let body = Body::EARTH;
+        let mean = OrbitElements {
+            raan: 0.3,
+            inc: 98.2_f64.to_radians(),
+            p: 7.078e6,
+            q: 8e-4,
+            k: -6e-4,
+            u: 0.0,
+        };
+        let arc = |u_start: f64, u_end: f64, cos_beta: f64| Arc {
+            u_start,
+            u_end,
+            area_to_mass: 7.0,
+            attitude: Attitude::SunCone {
+                cos_beta,
+                azimuth: 0.4,
+            },
+        };
+        let edges = [0.0, 0.37, 0.52, 1.9, 2.61, 4.0, 4.4, 5.95, 6.2];
+        let schedule = ArcSchedule::new(vec![
+            arc(edges[0], edges[1], 0.9),
+            arc(edges[1], edges[2], 0.5),
+            arc(edges[2], edges[3], 0.7),
+            arc(edges[4], edges[5], 0.8),
+            arc(edges[5], edges[6], 0.6),
+            arc(edges[7], edges[8], 0.3),
+        ])
+        .unwrap();
+        let got = osculating_schedule(&body, &mean, &schedule);
+        assert_eq!(got.arcs().len(), schedule.arcs().len());
+        for (g, a) in got.arcs().iter().zip(schedule.arcs()) {
+            let s0 = osculating_u(&body, &mean, a.u_start).clamp(0.0, 2.0 * PI - 1e-9);
+            let s1 = osculating_u(&body, &mean, a.u_end).min(s0 + 2.0 * PI);
+            assert_eq!(g.u_start.to_bits(), s0.to_bits());
+            assert_eq!(g.u_end.to_bits(), s1.max(s0 + 1e-9).to_bits());
+            assert_eq!(g.attitude, a.attitude);
+            // The map moves the edges by J2's short-period terms, of order 1e-3 rad.
+            assert!(g.u_start != a.u_start || a.u_start == 0.0);
+            assert!((g.u_end - a.u_end).abs() < 1e-2);
+        }
+    }
 
     #[test]
     fn the_observer_learns_a_constant_bias_and_removes_it() {

@@ -157,6 +157,73 @@ impl Attitude {
     }
 }
 
+/// An [`Attitude`] with the parts of its normal that depend on neither the Sun nor the orbit
+/// taken once (sin beta, and the azimuth's sine and cosine): [`PreparedAttitude::normal`] is
+/// [`Attitude::normal`] bit for bit, for callers that evaluate one attitude at many points
+/// (an arc's quadrature, an integration segment).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PreparedAttitude {
+    attitude: Attitude,
+    /// sin(beta) = sqrt(1 - cos²(beta)) as [`Attitude::normal`] takes it (0 for `Osc`).
+    sin_beta: f64,
+    /// (sin, cos) of the azimuth for `SunCone` ((0, 1) otherwise).
+    azimuth: (f64, f64),
+}
+
+impl Attitude {
+    /// This attitude with its constant parts taken once ([`PreparedAttitude`]).
+    pub fn prepared(&self) -> PreparedAttitude {
+        let (sin_beta, azimuth) = match *self {
+            Attitude::SunTilt { cos_beta } => {
+                ((1.0 - cos_beta * cos_beta).max(0.0).sqrt(), (0.0, 1.0))
+            }
+            Attitude::SunCone { cos_beta, azimuth } => (
+                (1.0 - cos_beta * cos_beta).max(0.0).sqrt(),
+                azimuth.sin_cos(),
+            ),
+            Attitude::Osc { .. } => (0.0, (0.0, 1.0)),
+        };
+        PreparedAttitude {
+            attitude: *self,
+            sin_beta,
+            azimuth,
+        }
+    }
+}
+
+impl PreparedAttitude {
+    /// The attitude it was made from.
+    pub fn attitude(&self) -> &Attitude {
+        &self.attitude
+    }
+
+    /// The unit normal in ECI for Sun direction `s` and OSC matrix `osc`, as
+    /// [`Attitude::normal`] gives it (the same operations in the same order).
+    pub fn normal(&self, s: &Vector3<f64>, osc: &Matrix3<f64>) -> Vector3<f64> {
+        match self.attitude {
+            Attitude::SunTilt { cos_beta } => {
+                if cos_beta >= 1.0 {
+                    return *s;
+                }
+                let x2 = osc.row(1).transpose();
+                let mut e = x2 - s * x2.dot(s);
+                if e.norm_squared() < 1e-20 {
+                    let x1 = osc.row(0).transpose();
+                    e = x1 - s * x1.dot(s);
+                }
+                let e = e.normalize();
+                s * cos_beta + e * self.sin_beta
+            }
+            Attitude::SunCone { cos_beta, .. } => {
+                let (e1, e2) = sun_cone_frame(s);
+                let (sp, cp) = self.azimuth;
+                s * cos_beta + (e1 * cp + e2 * sp) * self.sin_beta
+            }
+            Attitude::Osc { .. } => self.attitude.normal(s, osc),
+        }
+    }
+}
+
 /// The frame of [`Attitude::SunCone`] about the unit Sun direction `s`: e1 = Z x S / |Z x S|
 /// (X when S is along Z) and e2 = S x e1. It depends on the Sun alone, so it is the same for
 /// any estimate of the orbit.
@@ -625,6 +692,44 @@ impl SailControl for SlewedSchedule {
 mod tests {
     use super::*;
     use std::f64::consts::PI;
+
+    #[test]
+    fn prepared_attitude_gives_the_normal_bit_for_bit() {
+        // The prepared form against the computation it replaces, Attitude::normal, over
+        // random Sun directions, orbital frames and attitudes (with the edge cases cos beta =
+        // 0 and 1 and a Sun along the orbit normal and along Z), compared as bits.
+        let mut r = crate::control::test_uniform(17);
+        for k in 0..4000 {
+            let mut s = Vector3::new(r(), r(), r()).normalize();
+            let m = crate::orbit::frames::osc_matrix(PI * r(), 0.5 * PI * (r() + 1.0), PI * r());
+            match k % 50 {
+                0 => s = m.row(1).transpose(),
+                1 => s = Vector3::z(),
+                _ => {}
+            }
+            let cb = match k % 7 {
+                0 => 0.0,
+                1 => 1.0,
+                _ => 0.5 * (r() + 1.0),
+            };
+            for a in [
+                Attitude::SunTilt { cos_beta: cb },
+                Attitude::SunCone {
+                    cos_beta: cb,
+                    azimuth: 4.0 * PI * r(),
+                },
+                Attitude::Osc {
+                    normal: Vector3::new(r(), r(), r()),
+                },
+            ] {
+                let want = a.normal(&s, &m);
+                let got = a.prepared().normal(&s, &m);
+                for j in 0..3 {
+                    assert_eq!(got[j].to_bits(), want[j].to_bits(), "{a:?} at {s:?}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn half_orbit_switches_at_multiples_of_pi() {

@@ -34,7 +34,7 @@ use crate::dynamics::{Dynamics, Environment, PropagationError, ShadowStops, gaus
 use crate::environment::shadow::ShadowModel;
 use crate::environment::sun::SunWindow;
 use crate::forces::attitude::{
-    Arc, ArcSchedule, NoSail, SailCommand, SailControl, Segment, SlewedSchedule,
+    Arc, ArcSchedule, NoSail, PreparedAttitude, SailCommand, SailControl, Segment, SlewedSchedule,
 };
 use crate::forces::{Force, J2, Perturbation, Sail};
 use crate::integrators::{DenseStep, IntegrationError, Settings, Solver, Stats, find_root};
@@ -937,15 +937,20 @@ trait Flown: SailControl {
     fn held(&self, seg: &Segment) -> Self::Held<'_>;
 }
 
-/// An [`ArcSchedule`] on one segment: the arc of the segment's midpoint, looked up once. Its
-/// commands are the schedule's own ([`ArcSchedule`]'s `command` and `off_throughout` take
-/// the arc of the segment's midpoint too), which the tests check bit for bit.
+/// An [`ArcSchedule`] on one segment: the arc of the segment's midpoint, looked up once, with
+/// its attitude prepared once ([`Attitude::prepared`]: sin beta and the azimuth's sine and
+/// cosine), None when the sail is off. Its commands are the schedule's own
+/// ([`ArcSchedule`]'s `command` and `off_throughout` take the arc of the segment's midpoint
+/// too), which the tests check bit for bit.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct HeldArc(Option<Arc>);
+struct HeldArc(Option<(f64, PreparedAttitude)>);
 
 impl HeldArc {
-    fn on(&self) -> Option<&Arc> {
-        self.0.as_ref().filter(|a| a.area_to_mass > 0.0)
+    fn of(arc: Option<&Arc>) -> Self {
+        HeldArc(
+            arc.filter(|a| a.area_to_mass > 0.0)
+                .map(|a| (a.area_to_mass, a.attitude.prepared())),
+        )
     }
 }
 
@@ -962,17 +967,17 @@ impl SailControl for HeldArc {
         sun_dir: &Vector3<f64>,
         osc: &Matrix3<f64>,
     ) -> SailCommand {
-        match self.on() {
-            Some(a) => SailCommand {
-                area_to_mass: a.area_to_mass,
-                normal: a.attitude.normal(sun_dir, osc),
+        match &self.0 {
+            Some((area_to_mass, attitude)) => SailCommand {
+                area_to_mass: *area_to_mass,
+                normal: attitude.normal(sun_dir, osc),
             },
             None => SailCommand::OFF,
         }
     }
 
     fn off_throughout(&self, _segment: &Segment) -> bool {
-        self.on().is_none()
+        self.0.is_none()
     }
 }
 
@@ -980,7 +985,7 @@ impl Flown for ArcSchedule {
     type Held<'a> = HeldArc;
 
     fn held(&self, seg: &Segment) -> HeldArc {
-        HeldArc(self.arc_at(seg.mid()).copied())
+        HeldArc::of(self.arc_at(seg.mid()))
     }
 }
 
