@@ -172,6 +172,7 @@ pub struct PreparedAttitude {
 
 impl Attitude {
     /// This attitude with its constant parts taken once ([`PreparedAttitude`]).
+    #[inline]
     pub fn prepared(&self) -> PreparedAttitude {
         let (sin_beta, azimuth) = match *self {
             Attitude::SunTilt { cos_beta } => {
@@ -199,6 +200,7 @@ impl PreparedAttitude {
 
     /// The unit normal in ECI for Sun direction `s` and OSC matrix `osc`, as
     /// [`Attitude::normal`] gives it (the same operations in the same order).
+    #[inline]
     pub fn normal(&self, s: &Vector3<f64>, osc: &Matrix3<f64>) -> Vector3<f64> {
         match self.attitude {
             Attitude::SunTilt { cos_beta } => {
