@@ -15,7 +15,7 @@ fn the_sso_at_a_finite_slew_rate_holds_its_first_day() {
     // first revolution that the loop is asked to hold. Before the start-up counted half the
     // first lag and the fit started from pulses with split turn axes, the same day reached
     // 80.6 m along-track (the first exceedance at day 0.28); it now stays within 35 m
-    // (measured 25.5 / 0.2 / 3.3 m; the longer runs: sec. 8.5). The flown normal
+    // (measured 27.5 / 0.1 / 3.6 m; the longer runs: sec. 8.5). The flown normal
     // never turns faster than the limit.
     let text = SSO
         .replacen("duration_days = 365", "duration_days = 1", 1)

@@ -32,14 +32,15 @@ fn the_first_slewed_sso_revolutions_do_what_their_plans_say_within_the_rate() {
     //   order of what the circular-orbit lag model leaves out (J2's short-period terms and
     //   the eccentricity, a few 1e-3 of the 50 m pushes each way).
     // The second revolution starts inside the first one's pulse and hands over to its own
-    // (docs/method.md, sec. 8.5): its plan meets what it aims at (2 T - C) within 3 m
-    // weighted (1.8 m measured; chasing the new pulse from mid-turn instead missed by 32 m),
+    // (docs/method.md, sec. 8.5): its plan meets what it aims at (its own target, on the new
+    // pulse's periodic cycle) within 3 m weighted (3e-4 m measured; chasing the new pulse
+    // from mid-turn instead missed by 32 m),
     // and the flown revolution changes the mean a as the plan's quadrature of the flown
     // pieces says, within the same 0.05 m (the J2 drift of the mean a is nil).
     // The start-up (sec. 8.5): a lag L that recurs every revolution is held by a standing
     // offset of a, -L / (3 pi) (the drift of a over one revolution is -3 pi da, closed
     // form); the first pulse is flown twice, so the two revolutions together set it up: the
-    // measured change of the mean a over both within 10 % of -L / (3 pi) (2.29 m against
+    // measured change of the mean a over both within 10 % of -L / (3 pi) (2.33 m against
     // 2.40 m: the second revolution's own target and the new pulse's start, from 344 deg
     // of u, change a too; counting the whole lag in the first plan raised a by twice the
     // offset, 7.8 m against 3.95 m, with the pulses found before the split starting

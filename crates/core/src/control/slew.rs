@@ -676,25 +676,19 @@ pub fn plan_slewed(
     };
     // A revolution that starts inside the last pulse (its turn in begun before the node)
     // flies that pulse on until it is edge-on, and hands over to the new one there
-    // ([`handover`]): this revolution's change is mostly the last pulse's (C, flown on from
-    // n0), and the new one acts from the end of this revolution on, so it makes up, in its
-    // own revolution, what C misses of this revolution's target: 2 T - C (the two
-    // revolutions together meet 2 T).
+    // ([`handover`]). The new pulse is fitted to this revolution's target on its own
+    // periodic cycle, which is what it gives from the next revolution on; what the last
+    // pulse, flown on from the node, leaves of this revolution's target is not made up here
+    // but measured and fed back by the loop. Making it up (fitting the new pulse to 2 T - C,
+    // C the last pulse's change flown on) leaves a mode that alternates from one revolution
+    // to the next undamped: a pulse that gives T + x is followed by one fitted to T - x,
+    // then T + x again, and every plan meets its own target while the mode, unseen by the
+    // plans, grows (docs/method.md, sec. 8.5).
     let carried = limit
         .start
         .filter(|n0| n0.dot(&s0).abs() > CARRY_ON_MIN)
         .zip(limit.pulse);
-    let mut goal2 = *target;
-    if let Some((_, old)) = carried {
-        let (_, c, _) = fit.fly(&old);
-        for e in 0..5 {
-            goal2[e] = 2.0 * target[e] - c[e];
-        }
-    }
-    let mut fit_p = PulseFit {
-        target: &goal2,
-        ..fit_p
-    };
+    let mut fit_p = fit_p;
     let (mut fitted, mut pp, mut pe, mut plag) = fit_pulse(&fit_p, limit.pulse);
     // The first revolution (the sail starts at the profile's own attitude, with no pulse
     // before it) whose pulse runs through the node is flown twice: refitted with
@@ -747,6 +741,26 @@ pub fn plan_slewed(
             (fitted, pc, ex, lg, fit.residual(&ex, lg))
         }
         None => (fitted, pp, pe, plag, fit.residual(&pe, plag)),
+    };
+    // Where that profile turns faster than the limit somewhere (a hand-over whose pieces
+    // do not keep the rate), the pulses flown on from where the revolution starts, turning
+    // into their cycles at the rate (the new one's, and the last one's when the revolution
+    // starts inside it): the better of those that keep the rate. The plan's own arcs with
+    // their turns, which are otherwise the fall-back, miss by tens to hundreds of metres.
+    let (pulse, pp, pe, plag, planned_residual) = if keeps_rate(&pp, &s0, limit) {
+        (pulse, pp, pe, plag, planned_residual)
+    } else {
+        let mut alt = vec![fitted];
+        alt.extend(carried.map(|(_, old)| old));
+        alt.into_iter()
+            .map(|q| {
+                let (pc, ex, lg) = fit.fly(&q);
+                let r = fit.residual(&ex, lg);
+                (q, pc, ex, lg, r)
+            })
+            .filter(|c| keeps_rate(&c.1, &s0, limit))
+            .min_by(|x, y| norm2(&x.4).total_cmp(&norm2(&y.4)))
+            .unwrap_or((pulse, pp, pe, plag, planned_residual))
     };
     let pm = norm2(&planned_residual).sqrt();
     let mut flown_pulse = None;
