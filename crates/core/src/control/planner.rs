@@ -680,8 +680,16 @@ struct Node {
 
 type ArcNodes = [Node; 8];
 
-fn arc_nodes(mu: f64, orbit: &OrbitPath, sun: &SunPath, u1: f64, u2: f64) -> ArcNodes {
-    let (x, w) = gauss_legendre::<8>();
+/// The 8-point Gauss-Legendre nodes of [u1, u2], the rule `(x, w)` (`gauss_legendre::<8>()`)
+/// made once by the caller (its Newton iterations cost about as much as a node).
+fn arc_nodes(
+    (x, w): &([f64; 8], [f64; 8]),
+    mu: f64,
+    orbit: &OrbitPath,
+    sun: &SunPath,
+    u1: f64,
+    u2: f64,
+) -> ArcNodes {
     let h = u2 - u1;
     std::array::from_fn(|j| {
         let u = u1 + 0.5 * h * (x[j] + 1.0);
@@ -1359,18 +1367,18 @@ type QpOutcome = Result<(Vec<f64>, PlanStatus, String), String>;
 
 /// The columns whose normal lies in the cone `allowed` (centre, half-angle [rad]; all when
 /// None), as a mask over `cols` and as a list.
-fn in_cone(
-    cols: &[(usize, usize, [f64; 5])],
+fn in_cone<'c>(
+    cols: &'c [(usize, usize, [f64; 5])],
     normal_of: &dyn Fn(usize) -> Vector3<f64>,
     allowed: Option<(Vector3<f64>, f64)>,
-) -> (Vec<bool>, Vec<Column>) {
+) -> (Vec<bool>, std::borrow::Cow<'c, [Column]>) {
+    let Some((centre, half)) = allowed else {
+        // Every column: no copy of them.
+        return (vec![true; cols.len()], std::borrow::Cow::Borrowed(cols));
+    };
     let active: Vec<bool> = cols
         .iter()
-        .map(|(_, c, _)| {
-            allowed.is_none_or(|(centre, half)| {
-                normal_of(*c).dot(&centre).clamp(-1.0, 1.0).acos() <= half + 1e-12
-            })
-        })
+        .map(|(_, c, _)| normal_of(*c).dot(&centre).clamp(-1.0, 1.0).acos() <= half + 1e-12)
         .collect();
     let used_cols = cols
         .iter()
@@ -1378,7 +1386,7 @@ fn in_cone(
         .filter(|(_, a)| **a)
         .map(|(c, _)| *c)
         .collect();
-    (active, used_cols)
+    (active, std::borrow::Cow::Owned(used_cols))
 }
 
 /// The next cone of allowed normals when a plan with fractions `x` turns too far: centred on
@@ -1457,12 +1465,17 @@ impl Corrected<'_> {
         let nb = settings.bins;
         let mut goal = *target;
         let mut pass = 0;
-        let mut best: Option<(f64, Solved)> = None;
-        let mut mask = active.to_vec();
+        // The best pass: its miss, its fractions on the columns it solved on, whether those
+        // were the first pass's flown columns (else all active ones), and the rest.
+        type Best = (f64, Vec<f64>, bool, QpEnd, Vec<Arc>, f64, f64, [f64; 5]);
+        let mut best: Option<Best> = None;
+        // The columns flown by the first pass (from the second pass on, the passes solve on
+        // them alone; see below).
+        let mut flown: Option<Vec<bool>> = None;
         // The dual multipliers [m] of the last solve: each pass starts from the last one's,
         // the first from `first`.
         let mut warm: Option<[f64; 5]> = *first;
-        let mut cur_cols = used_cols.to_vec();
+        let mut cur_cols = std::borrow::Cow::Borrowed(used_cols);
         // The exact change of every arc integrated so far, and the bins' interpolants.
         let mut done: Vec<(Arc, [f64; 5])> = Vec::new();
         let mut rates: Vec<Option<BinRates>> = (0..nb).map(|_| None).collect();
@@ -1470,6 +1483,19 @@ impl Corrected<'_> {
         // not shrink it; see below) and the last pass's largest weighted error [m].
         let mut step = 1.0;
         let mut last_off = f64::INFINITY;
+        // Fractions on the solved columns `xu`, spread over every column by `mask`.
+        let spread = |mask: &[bool], xu: &[f64]| -> Vec<f64> {
+            let mut it = xu.iter();
+            mask.iter()
+                .map(|a| {
+                    if *a {
+                        *it.next().expect("one per active")
+                    } else {
+                        0.0
+                    }
+                })
+                .collect()
+        };
         loop {
             let (xu, status) = solve_polished(
                 &cur_cols,
@@ -1483,18 +1509,10 @@ impl Corrected<'_> {
             if pass == 0 {
                 *first = warm;
             }
-            let mut it = xu.iter();
-            let x: Vec<f64> = mask
-                .iter()
-                .map(|a| {
-                    if *a {
-                        *it.next().expect("one per active")
-                    } else {
-                        0.0
-                    }
-                })
-                .collect();
-            let (arcs, duty, eff) = build_arcs(cols, &x, lit_parts, cands, sail);
+            // The arcs from the solved columns alone: the columns left out have no fraction,
+            // and build_arcs reads the flown columns in their order, so the arcs are those of
+            // the fractions over every column.
+            let (arcs, duty, eff) = build_arcs(&cur_cols, &xu, lit_parts, cands, sail);
             let mut exact = [0.0; 5];
             for a in &arcs {
                 // An arc the passes fly unchanged (a full bin's, between shadow edges or bin
@@ -1539,12 +1557,19 @@ impl Corrected<'_> {
                 .map(|e| (wts[e] * (exact[e] - target[e])).powi(2))
                 .sum();
             let failed = status.status == PlanStatus::QpFailed;
-            let used: Vec<bool> = x.iter().map(|v| *v > 0.0).collect();
+            let any_used = xu.iter().any(|v| *v > 0.0);
+            let finish = pass == 8 || off < 1e-4 || failed;
             if best.as_ref().is_none_or(|b| miss < b.0) {
-                best = Some((miss, (x, status, arcs, duty, eff, exact)));
+                let on_flown = flown.is_some();
+                best = Some((miss, xu, on_flown, status, arcs, duty, eff, exact));
             }
-            if pass == 8 || off < 1e-4 || failed {
-                return Ok(best.expect("set above").1);
+            if finish {
+                let (_, xb, on_flown, status, arcs, duty, eff, exact) = best.expect("set above");
+                let mask = match (&flown, on_flown) {
+                    (Some(f), true) => f.as_slice(),
+                    _ => active,
+                };
+                return Ok((spread(mask, &xb), status, arcs, duty, eff, exact));
             }
             // A full correction converges when the exact change moves by less than twice the
             // goal's move. Where a new arc ordering makes it move more (measured up to 2.02
@@ -1565,14 +1590,18 @@ impl Corrected<'_> {
                 // width there, and the correction is only valid for that profile. Free to
                 // use other columns, a corrected target lands on another profile, whose own
                 // error the correction has not seen (measured: plans off by 0.5 m of a).
-                if used.iter().any(|u| *u) {
-                    mask = used;
-                    cur_cols = cols
-                        .iter()
-                        .zip(&mask)
-                        .filter(|(_, m)| **m)
-                        .map(|(c, _)| *c)
-                        .collect();
+                if any_used {
+                    // The first pass is the best so far: its fractions are this pass's.
+                    let xb = &best.as_ref().expect("set above").1;
+                    let used: Vec<bool> = spread(active, xb).iter().map(|v| *v > 0.0).collect();
+                    cur_cols = std::borrow::Cow::Owned(
+                        cols.iter()
+                            .zip(&used)
+                            .filter(|(_, m)| **m)
+                            .map(|(c, _)| *c)
+                            .collect(),
+                    );
+                    flown = Some(used);
                 }
             }
         }
@@ -1613,6 +1642,7 @@ pub(crate) fn columns(
     let mut cols: Vec<(usize, usize, [f64; 5])> = Vec::with_capacity(nb * cands.len());
     let mut lit_parts: Vec<Option<(f64, f64)>> = Vec::with_capacity(nb);
     let mut lit_total = 0.0;
+    let rule = gauss_legendre::<8>();
     // The Sun-cone candidates' coefficients on (S, e1, e2), once for all bins.
     let cone: Vec<Option<[f64; 3]>> = cands
         .iter()
@@ -1647,7 +1677,7 @@ pub(crate) fn columns(
             continue;
         };
         lit_total += l2 - l1;
-        let nodes = arc_nodes(mu, orbit, sun, l1, l2);
+        let nodes = arc_nodes(&rule, mu, orbit, sun, l1, l2);
         let basis = cone_basis(&nodes);
         for (c, (att, coef)) in cands.iter().zip(&cone).enumerate() {
             let g = match coef {
@@ -1882,25 +1912,25 @@ fn solve_fractions(
         // that element (a loop far from its design can ask for 1e5 times more than the sail
         // gives; such targets made the interior-point solver report a feasible problem
         // infeasible). The price of use scales with the square of the row scale.
-        let scale = cols
-            .iter()
-            .flat_map(|(_, _, g)| (0..5).map(move |e| (wts[e] * g[e]).abs()))
-            .fold(0.0, f64::max)
-            .max(1e-300);
         // Each bin's largest |w g| per element in one pass over the columns, then their sum
-        // in bin order.
+        // in bin order; the largest of all is the largest of the bins' (max is exact, so in
+        // any order).
         let mut bin_max = vec![[0.0f64; 5]; nb];
         for (b, _, g) in cols {
+            let m = &mut bin_max[*b];
             for e in 0..5 {
-                bin_max[*b][e] = bin_max[*b][e].max((wts[e] * g[e]).abs());
+                m[e] = m[e].max((wts[e] * g[e]).abs());
             }
         }
         let mut reach = [0.0f64; 5];
+        let mut scale = 0.0f64;
         for m in &bin_max {
             for e in 0..5 {
                 reach[e] += m[e];
+                scale = scale.max(m[e]);
             }
         }
+        let scale = scale.max(1e-300);
         let w: [f64; 5] = std::array::from_fn(|e| wts[e] / scale);
         let b_scaled: [f64; 5] = std::array::from_fn(|e| {
             (wts[e] * target[e]).clamp(-2.0 * reach[e], 2.0 * reach[e]) / scale
@@ -2264,7 +2294,7 @@ mod tests {
                 area_to_mass: 7.0,
                 reflectivity,
             };
-            let nodes = arc_nodes(body.mu, &orbit, &sun, 0.3, 0.55);
+            let nodes = arc_nodes(&gauss_legendre::<8>(), body.mu, &orbit, &sun, 0.3, 0.55);
             let basis = cone_basis(&nodes);
             for att in candidates(&PlannerSettings::default(), reflectivity) {
                 let Attitude::SunCone { cos_beta, azimuth } = att else {
