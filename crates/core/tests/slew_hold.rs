@@ -1,10 +1,7 @@
 //! The closed loop at 0.05 deg/s on the dawn-dusk SSO (docs/method.md, sec. 8.5) holds the
 //! formation through its start-up: the first day, every axis within the 50 m box.
 
-use sailform_core::formation::simulate_runs;
-use sailform_core::scenario::Scenario;
-
-const SSO: &str = include_str!("../../../scenarios/maintain-sso.toml");
+mod common;
 
 #[test]
 fn the_sso_at_a_finite_slew_rate_holds_its_first_day() {
@@ -17,22 +14,8 @@ fn the_sso_at_a_finite_slew_rate_holds_its_first_day() {
     // 80.6 m along-track (the first exceedance at day 0.28); it now stays within 35 m
     // (measured 27.5 / 0.1 / 3.6 m; the longer runs: sec. 8.5). The flown normal
     // never turns faster than the limit.
-    let text = SSO
-        .replacen("duration_days = 365", "duration_days = 1", 1)
-        .replacen(
-            "sails = [\"black\", \"reflective\"]",
-            "sails = [\"reflective\"]\nmax_slew_rate_deg_s = 0.05",
-            1,
-        );
-    let r = Scenario::from_toml_str(&text).unwrap().resolve().unwrap();
-    let specs: Vec<_> = r
-        .runs
-        .iter()
-        .filter(|s| s.label == "maintain_reflective")
-        .cloned()
-        .collect();
-    let runs = simulate_runs(&r.formation, &specs, true, &mut |_| true).unwrap();
-    let run = &runs[0];
+    let (_, run) =
+        &common::fly_slewed_sso(|s| s.replacen("duration_days = 365", "duration_days = 1", 1));
     let env = &run.metrics.equal_time.deviation_envelope;
     assert!(env.len() >= 13, "{} revolutions", env.len());
     let worst: [f64; 3] = std::array::from_fn(|a| env.iter().map(|e| e[a]).fold(0.0, f64::max));

@@ -2,11 +2,9 @@
 //! first planned revolution, flown by the full simulation with the normal turning at the
 //! rate limit, against what the planner's model of the flown profile says it does.
 
-use sailform_core::formation::simulate_runs;
-use sailform_core::scenario::Scenario;
-use std::f64::consts::PI;
+mod common;
 
-const SSO: &str = include_str!("../../../scenarios/maintain-sso.toml");
+use std::f64::consts::PI;
 
 #[test]
 fn the_first_slewed_sso_revolutions_do_what_their_plans_say_within_the_rate() {
@@ -48,23 +46,8 @@ fn the_first_slewed_sso_revolutions_do_what_their_plans_say_within_the_rate() {
     // The flown normal (the attitude history sampled by the integration, at every piece
     // edge, against the run's own clock) never turns faster than the limit, and does turn
     // at it.
-    let text = SSO
-        .replacen("duration_days = 365", "duration_periods = 2.5", 1)
-        .replacen(
-            "sails = [\"black\", \"reflective\"]",
-            "sails = [\"reflective\"]\nmax_slew_rate_deg_s = 0.05",
-            1,
-        );
-    let r = Scenario::from_toml_str(&text).unwrap().resolve().unwrap();
-    let specs: Vec<_> = r
-        .runs
-        .iter()
-        .filter(|s| s.label == "maintain_reflective")
-        .cloned()
-        .collect();
-    assert_eq!(specs.len(), 1);
-    let runs = simulate_runs(&r.formation, &specs, true, &mut |_| true).unwrap();
-    let run = &runs[0];
+    let (formation, run) =
+        &common::fly_slewed_sso(|s| s.replacen("duration_days = 365", "duration_periods = 2.5", 1));
     let limit = 0.05f64.to_radians();
     let flown = run.attitude.as_ref().unwrap();
     assert!(flown.max_slew_rate() <= limit, "{}", flown.max_slew_rate());
@@ -78,7 +61,7 @@ fn the_first_slewed_sso_revolutions_do_what_their_plans_say_within_the_rate() {
     assert_eq!(ev.len(), 3, "three node passages");
     let (plan, after) = (&ev[0], &ev[1]);
     assert_eq!(plan.error.elements, [0.0; 5]);
-    let chief = r.formation.chief;
+    let chief = formation.chief;
     let w_node = chief.p * chief.inc.sin();
     // The node.
     let node = after.error.elements[0] * w_node;

@@ -3,10 +3,7 @@
 //! revolution's pulse to the next leaves no mode that alternates from one revolution to the
 //! next.
 
-use sailform_core::formation::simulate_runs;
-use sailform_core::scenario::Scenario;
-
-const SSO: &str = include_str!("../../../scenarios/maintain-sso.toml");
+mod common;
 
 /// The shipped scenario's epoch, Julian date (TT).
 const EPOCH_JD: f64 = 2461485.0;
@@ -42,29 +39,15 @@ fn the_sso_near_its_normal_sun_season_hands_over_without_an_alternating_mode() {
         .prepared()
         .direction(0.0);
     let raan = s[1].atan2(s[0]).to_degrees() + 90.0;
-    let text = SSO
-        .replacen(
+    let (_, run) = &common::fly_slewed_sso(|text| {
+        text.replacen(
             "epoch = \"2027-03-20T12:00:00\"",
             &format!("epoch_jd = {jd:?}"),
             1,
         )
         .replace("raan_deg = 89.253404", &format!("raan_deg = {raan:?}"))
         .replacen("duration_days = 365", "duration_days = 2", 1)
-        .replacen(
-            "sails = [\"black\", \"reflective\"]",
-            "sails = [\"reflective\"]\nmax_slew_rate_deg_s = 0.05",
-            1,
-        );
-    let r = Scenario::from_toml_str(&text).unwrap().resolve().unwrap();
-    let specs: Vec<_> = r
-        .runs
-        .iter()
-        .filter(|s| s.label == "maintain_reflective")
-        .cloned()
-        .collect();
-    assert_eq!(specs.len(), 1);
-    let runs = simulate_runs(&r.formation, &specs, true, &mut |_| true).unwrap();
-    let run = &runs[0];
+    });
     let ev = &run.plan_events;
     assert!(ev.len() >= 27, "{} node passages", ev.len());
     let angle = ev[0].sun_normal_angle.to_degrees();
