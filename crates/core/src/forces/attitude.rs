@@ -129,42 +129,23 @@ pub enum Attitude {
 }
 
 impl Attitude {
-    /// The unit normal in ECI for Sun direction `s` and OSC matrix `osc`.
+    /// The unit normal in ECI for Sun direction `s` and OSC matrix `osc` (through
+    /// [`Attitude::prepared`]; callers that evaluate one attitude at many points keep the
+    /// prepared form).
+    #[inline]
     pub fn normal(&self, s: &Vector3<f64>, osc: &Matrix3<f64>) -> Vector3<f64> {
-        match *self {
-            Attitude::SunTilt { cos_beta } => {
-                if cos_beta >= 1.0 {
-                    return *s;
-                }
-                let x2 = osc.row(1).transpose();
-                let mut e = x2 - s * x2.dot(s);
-                if e.norm_squared() < 1e-20 {
-                    let x1 = osc.row(0).transpose();
-                    e = x1 - s * x1.dot(s);
-                }
-                let e = e.normalize();
-                let sb = (1.0 - cos_beta * cos_beta).max(0.0).sqrt();
-                s * cos_beta + e * sb
-            }
-            Attitude::SunCone { cos_beta, azimuth } => {
-                let (e1, e2) = sun_cone_frame(s);
-                let sb = (1.0 - cos_beta * cos_beta).max(0.0).sqrt();
-                let (sp, cp) = azimuth.sin_cos();
-                s * cos_beta + (e1 * cp + e2 * sp) * sb
-            }
-            Attitude::Osc { normal } => (osc.transpose() * normal).normalize(),
-        }
+        self.prepared().normal(s, osc)
     }
 }
 
 /// An [`Attitude`] with the parts of its normal that depend on neither the Sun nor the orbit
-/// taken once (sin beta, and the azimuth's sine and cosine): [`PreparedAttitude::normal`] is
-/// [`Attitude::normal`] bit for bit, for callers that evaluate one attitude at many points
-/// (an arc's quadrature, an integration segment).
+/// taken once (sin beta, and the azimuth's sine and cosine), for callers that evaluate one
+/// attitude at many points (an arc's quadrature, an integration segment);
+/// [`Attitude::normal`] goes through it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PreparedAttitude {
     attitude: Attitude,
-    /// sin(beta) = sqrt(1 - cos²(beta)) as [`Attitude::normal`] takes it (0 for `Osc`).
+    /// sin(beta) = sqrt(1 - cos²(beta)), clamped at 0 (0 for `Osc`).
     sin_beta: f64,
     /// (sin, cos) of the azimuth for `SunCone` ((0, 1) otherwise).
     azimuth: (f64, f64),
@@ -198,8 +179,10 @@ impl PreparedAttitude {
         &self.attitude
     }
 
-    /// The unit normal in ECI for Sun direction `s` and OSC matrix `osc`, as
-    /// [`Attitude::normal`] gives it (the same operations in the same order).
+    /// The unit normal in ECI for Sun direction `s` (unit) and OSC matrix `osc` (rows X1,
+    /// X2, X3 in ECI): `SunTilt` tilts it from the Sun towards X2 (towards X1 when the Sun
+    /// lies along X2), `SunCone` turns it about the Sun by the azimuth from e1 of
+    /// [`sun_cone_frame`], `Osc` takes its OSC components.
     #[inline]
     pub fn normal(&self, s: &Vector3<f64>, osc: &Matrix3<f64>) -> Vector3<f64> {
         match self.attitude {
@@ -221,7 +204,7 @@ impl PreparedAttitude {
                 let (sp, cp) = self.azimuth;
                 s * cos_beta + (e1 * cp + e2 * sp) * self.sin_beta
             }
-            Attitude::Osc { .. } => self.attitude.normal(s, osc),
+            Attitude::Osc { normal } => (osc.transpose() * normal).normalize(),
         }
     }
 }
@@ -696,10 +679,14 @@ mod tests {
     use std::f64::consts::PI;
 
     #[test]
-    fn prepared_attitude_gives_the_normal_bit_for_bit() {
-        // The prepared form against the computation it replaces, Attitude::normal, over
-        // random Sun directions, orbital frames and attitudes (with the edge cases cos beta =
-        // 0 and 1 and a Sun along the orbit normal and along Z), compared as bits.
+    fn the_normal_is_what_each_attitude_defines() {
+        // The definitions, checked by geometry over random Sun directions, orbital frames
+        // and attitudes (with the edge cases cos beta = 0 and 1 and a Sun along the orbit
+        // normal X2 and along Z): a unit vector; for SunTilt and SunCone at beta from the
+        // Sun (n . s = cos beta); SunTilt in the plane of the Sun and X2 (X1 when the Sun lies
+        // along X2), on X2's side; SunCone at the azimuth on (e1, e2) of sun_cone_frame,
+        // n . e1 = sin beta cos phi and n . e2 = sin beta sin phi; Osc along the OSC
+        // components given.
         let mut r = crate::control::test_uniform(17);
         for k in 0..4000 {
             let mut s = Vector3::new(r(), r(), r()).normalize();
@@ -714,20 +701,41 @@ mod tests {
                 1 => 1.0,
                 _ => 0.5 * (r() + 1.0),
             };
+            let sb = (1.0 - cb * cb).sqrt();
+            let phi = 4.0 * PI * r();
+            let osc_n = Vector3::new(r(), r(), r());
             for a in [
                 Attitude::SunTilt { cos_beta: cb },
                 Attitude::SunCone {
                     cos_beta: cb,
-                    azimuth: 4.0 * PI * r(),
+                    azimuth: phi,
                 },
-                Attitude::Osc {
-                    normal: Vector3::new(r(), r(), r()),
-                },
+                Attitude::Osc { normal: osc_n },
             ] {
-                let want = a.normal(&s, &m);
-                let got = a.prepared().normal(&s, &m);
-                for j in 0..3 {
-                    assert_eq!(got[j].to_bits(), want[j].to_bits(), "{a:?} at {s:?}");
+                let n = a.normal(&s, &m);
+                assert!((n.norm() - 1.0).abs() < 1e-14, "{a:?} at {s:?}: {n:?}");
+                match a {
+                    Attitude::SunTilt { .. } => {
+                        assert!((n.dot(&s) - cb).abs() < 1e-13, "{a:?} at {s:?}");
+                        let x2 = m.row(1).transpose();
+                        let toward = if (x2 - s * x2.dot(&s)).norm_squared() >= 1e-20 {
+                            x2
+                        } else {
+                            m.row(0).transpose()
+                        };
+                        let side = (toward - s * toward.dot(&s)).normalize();
+                        assert!((n.dot(&side) - sb).abs() < 1e-13, "{a:?} at {s:?}");
+                    }
+                    Attitude::SunCone { .. } => {
+                        assert!((n.dot(&s) - cb).abs() < 1e-13, "{a:?} at {s:?}");
+                        let (e1, e2) = sun_cone_frame(&s);
+                        assert!((n.dot(&e1) - sb * phi.cos()).abs() < 1e-13, "{a:?}");
+                        assert!((n.dot(&e2) - sb * phi.sin()).abs() < 1e-13, "{a:?}");
+                    }
+                    Attitude::Osc { normal } => {
+                        let got = m * n;
+                        assert!((got - normal.normalize()).norm() < 1e-14, "{a:?}");
+                    }
                 }
             }
         }
