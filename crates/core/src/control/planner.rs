@@ -2265,6 +2265,25 @@ mod tests {
     use super::*;
     use crate::environment::body::Body;
 
+    /// The two column tests' orbit and Sun: a 7400 km dawn-dusk orbit's mean elements, its
+    /// path with the short-period fit, and a Sun moving slightly across it over the arc.
+    fn dawn_dusk_arc(body: &Body) -> (OrbitElements, OrbitPath<'_>, SunPath) {
+        let mean = OrbitElements::new(1.56, 1.738, 7.4e6, 1e-4, -3e-4, 0.0).unwrap();
+        let orbit = OrbitPath {
+            mean,
+            raan_rate: 1.1e-4,
+            body: Some(body),
+            along_track_weight: 1.0,
+            short_period: None,
+        }
+        .with_fit();
+        let sun = SunPath {
+            start: Vector3::new(0.05, -0.92, 0.39).normalize(),
+            end: Vector3::new(0.06, -0.921, 0.385).normalize(),
+        };
+        (mean, orbit, sun)
+    }
+
     /// The Sun-cone columns from the three quadratures of [`cone_basis`] against the direct
     /// sum over the nodes of each normal's acceleration ([`nodes_sensitivity`], which
     /// evaluates [`sail_acceleration`] at every node): the same quantity by two routes, so
@@ -2275,19 +2294,7 @@ mod tests {
     #[test]
     fn cone_columns_match_the_sum_over_the_nodes() {
         let body = Body::EARTH;
-        let mean = OrbitElements::new(1.56, 1.738, 7.4e6, 1e-4, -3e-4, 0.0).unwrap();
-        let orbit = OrbitPath {
-            mean,
-            raan_rate: 1.1e-4,
-            body: Some(&body),
-            along_track_weight: 1.0,
-            short_period: None,
-        }
-        .with_fit();
-        let sun = SunPath {
-            start: Vector3::new(0.05, -0.92, 0.39).normalize(),
-            end: Vector3::new(0.06, -0.921, 0.385).normalize(),
-        };
+        let (mean, orbit, sun) = dawn_dusk_arc(&body);
         let wts = weights(&mean);
         for reflectivity in [1.0, 0.6] {
             let sail = SailLimits {
@@ -2333,19 +2340,7 @@ mod tests {
     #[test]
     fn bin_interpolants_integrate_the_arcs() {
         let body = Body::EARTH;
-        let mean = OrbitElements::new(1.56, 1.738, 7.4e6, 1e-4, -3e-4, 0.0).unwrap();
-        let orbit = OrbitPath {
-            mean,
-            raan_rate: 1.1e-4,
-            body: Some(&body),
-            along_track_weight: 1.0,
-            short_period: None,
-        }
-        .with_fit();
-        let sun = SunPath {
-            start: Vector3::new(0.05, -0.92, 0.39).normalize(),
-            end: Vector3::new(0.06, -0.921, 0.385).normalize(),
-        };
+        let (mean, orbit, sun) = dawn_dusk_arc(&body);
         let wts = weights(&mean);
         let nb = 24;
         let du = TAU / nb as f64;
