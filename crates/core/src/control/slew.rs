@@ -47,13 +47,18 @@ use crate::environment::shadow::ShadowModel;
 use crate::forces::attitude::{Arc, Attitude, Pointing, SlewPiece, SlewedSchedule, sun_cone_frame};
 use crate::forces::sail_acceleration;
 use crate::orbit::frames::osc_matrix;
+use crate::orbit::mean::MeanRates;
 use crate::theory::averaged::{gauss_legendre, gauss_rates_first_order};
 
-/// Fraction of the rate limit the planner plans its turns at. The profile is laid out in the
-/// mean argument of latitude at its mean rate, while the flown normal turns uniformly in the
-/// osculating u, whose rate differs from the mean by J2's short-period terms and the
-/// eccentricity (a few 1e-3 for the shipped orbits) and the held normals follow the Sun
-/// (1e-5 deg/s): planning at 99% keeps the flown rate under the limit.
+/// Fraction of the rate limit the planner plans its turns at, and the most any laid-out piece
+/// may turn at ([`keeps_rate`]), in the mean argument of latitude at its largest rate over
+/// the revolution ([`SlewLimit::u_rate`]), against the limit less the Sun-relative normals'
+/// own motion ([`plan_revolution`]). Those two bounds make the flown time of a piece at least
+/// its planned time and add the held normals' following of the Sun, so the margin is left for
+/// what the first-order theory of the timing does not model: the first-order map to the
+/// osculating u the profile is flown in (its error is of order J2², about 1e-6 of a
+/// revolution) and the sail's own push on the orbit (1e-7 of the rate). See docs/method.md,
+/// sec. 8.5.
 pub const RATE_MARGIN: f64 = 0.99;
 
 /// Most plans per revolution: the first and four corrected ones.
@@ -74,9 +79,13 @@ pub const FIRST_LAG_SHARE: f64 = 0.5;
 /// The slew limit and what the profile starts from.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SlewLimit {
-    /// Largest angular rate of the normal [rad/s] (> 0).
+    /// Largest angular rate of the normal relative to the Sun-cone frame its pointings are
+    /// given in [rad/s] (> 0): the sail's limit less what the frame's own motion with the Sun
+    /// adds ([`plan_revolution`]).
     pub rate: f64,
-    /// Mean rate of the argument of latitude [rad/s].
+    /// The largest rate of the mean argument of latitude over the revolution [rad/s]: the
+    /// turns are timed at it, so that a turn laid out in u lasts at least its planned time
+    /// wherever it falls ([`fastest_u_rate`]).
     pub u_rate: f64,
     /// The normal (ECI) at the start of the revolution, where the last one ended (None: the
     /// sail starts at the attitude the profile wants at u = 0).
@@ -89,9 +98,15 @@ pub struct SlewLimit {
 }
 
 impl SlewLimit {
+    /// The rate [rad/s] the turns are planned at and no laid-out piece may exceed:
+    /// [`RATE_MARGIN`] of the limit.
+    pub fn planned_rate(&self) -> f64 {
+        RATE_MARGIN * self.rate
+    }
+
     /// The u-length [rad] of a turn through `angle` [rad] at the planned rate.
     pub fn turn_length(&self, angle: f64) -> f64 {
-        self.u_rate * angle / (RATE_MARGIN * self.rate)
+        self.u_rate * angle / self.planned_rate()
     }
 }
 
@@ -260,7 +275,7 @@ pub fn profile(
         let len: Vec<f64> = (0..m)
             .map(|k| limit.turn_length(line_angle(&normals[(k + m - 1) % m], &normals[k])))
             .collect();
-        let omega_u = RATE_MARGIN * limit.rate / limit.u_rate;
+        let omega_u = limit.planned_rate() / limit.u_rate;
         let short: Vec<bool> = (0..m)
             .map(|k| 0.5 * (len[k] + len[(k + 1) % m]) > hold_length(&holds, k))
             .collect();
@@ -1149,12 +1164,20 @@ impl PulseFit<'_> {
     }
 }
 
-/// Whether every piece of `pieces` (mean u) turns no faster than the limit at the mean rate
-/// of u, for Sun direction `s`.
+/// Whether every piece of `pieces` (mean u) turns no faster than the planned rate
+/// ([`SlewLimit::planned_rate`]) with u at `limit.u_rate`, for Sun direction `s` (within
+/// 1e-9 of it, the rounding of the lay-out).
+///
+/// The planned rate, not the limit: a pulse whose turns do not fit its cycle has the turn
+/// in squeezed into what the cycle leaves it (`pulse_pieces`), and the fit, which accepts
+/// only pulses that pass this check, then ends on the check's boundary. Checked at the limit,
+/// that left such a piece at the limit itself in the mean u, and the flown one 4e-4 over it
+/// (the dawn-dusk SSO at 0.05 deg/s, day 198.8: 0.0500217 deg/s, where the time per radian of
+/// u was 4e-4 short of the mean rate's).
 fn keeps_rate(pieces: &[SlewPiece], s: &Vector3<f64>, limit: &SlewLimit) -> bool {
     pieces.iter().all(|q| {
         let dt = (q.u_end - q.u_start) / limit.u_rate;
-        q.turn_angle(s) <= limit.rate * dt * (1.0 + 1e-9)
+        q.turn_angle(s) <= limit.planned_rate() * dt * (1.0 + 1e-9)
     })
 }
 
@@ -1342,6 +1365,46 @@ pub fn osculating_profile(
     Ok(SlewedSchedule::new(moved)?)
 }
 
+/// The largest rate [rad/s] of the mean argument of latitude over a revolution of the mean
+/// orbit `mean` whose mean rate is `u_rate` [rad/s]: u = omega + f, with omega at its secular
+/// rate and the true anomaly's rate df/dt = dM/dt (1 + e cos f)² / (1 - e²)^(3/2) (Kepler's
+/// second law), largest at perigee: omega' + M' (1 + e)² / (1 - e²)^(3/2) (M' including the
+/// mean motion; first-order secular J2 rates, [`MeanRates`]). The planner's turns timed at this
+/// rate last at least their planned time wherever they fall; at e = 0 it is `u_rate` itself.
+/// On the dawn-dusk SSO (mean e about 5e-4) it is 1e-3 above the mean rate, the part of the
+/// flown time per radian of u the mean rate misses.
+fn fastest_u_rate(body: &Body, mean: &crate::orbit::elements::OrbitElements, u_rate: f64) -> f64 {
+    let e = mean.e();
+    let g = (1.0 + e).powi(2) / (1.0 - e * e).powf(1.5);
+    u_rate + MeanRates::of(body, mean).mean_anomaly * (g - 1.0)
+}
+
+/// A bound [rad/s] on the angular rate at which a Sun-relative normal ([`Attitude::SunCone`]:
+/// fixed cos(beta) and azimuth in the cone frame (e1, e2) of [`sun_cone_frame`]) moves with the
+/// Sun over the revolution of `sun`, for the argument of latitude's rate `u_rate` [rad/s]. With
+/// N = cos(beta) S + sin(beta) (cos(phi) e1 + sin(phi) e2), e1 = Z x S / |Z x S| and
+/// e2 = S x e1: |de1| <= |dS| / |Z x S| and |de2| <= |dS| + |de1|, so |dN| <= sqrt(2) |dS|
+/// (1 + 1 / |Z x S|); |dS|/dt is the Sun's sweep over the revolution over its period
+/// 2 pi / u_rate. About 3 times the Sun's 2e-7 rad/s for the real Sun (|Z x S| >= cos 23.5 deg),
+/// 7e-4 of a 0.05 deg/s limit.
+fn sun_frame_rate(sun: &SunPath, u_rate: f64) -> f64 {
+    let sweep = sun
+        .start
+        .cross(&sun.end)
+        .norm()
+        .atan2(sun.start.dot(&sun.end));
+    if sweep == 0.0 {
+        return 0.0;
+    }
+    // |Z x S| for a unit S; near the pole the frame turns as fast as it likes (no bound).
+    let zs = |s: &Vector3<f64>| s.x.hypot(s.y);
+    let zs_min = zs(&sun.start).min(zs(&sun.end));
+    if zs_min < 1e-6 {
+        return f64::INFINITY;
+    }
+    std::f64::consts::SQRT_2 * sweep * u_rate / TAU * (1.0 + 1.0 / zs_min)
+}
+
 /// One revolution's plan for the closed loop: [`plan_on`] when `rate` is 0 (the normal jumps
 /// at the arc edges; `slewed` is left None), else [`plan_slewed`] at `rate` [rad/s] with the
 /// argument of latitude's mean rate `u_rate` [rad/s], starting from where the last flown
@@ -1387,9 +1450,14 @@ pub fn plan_revolution(
         .as_ref()
         .and_then(|p| p.pieces().last())
         .map(|last| last.normal_at(TAU, &s0, &Matrix3::identity()));
+    // The turns timed at the fastest the mean u runs, against the limit less what the Sun's
+    // motion adds to the Sun-relative normals: a piece laid out within the planned rate is
+    // then flown within the limit (docs/method.md, sec. 8.5). (A limit below twice that
+    // bound, some 1e-4 deg/s for the real Sun, is planned at half the limit, without the
+    // guarantee: the sail could not even follow the Sun.)
     let limit = SlewLimit {
-        rate,
-        u_rate,
+        rate: rate - sun_frame_rate(sun, u_rate).min(0.5 * rate),
+        u_rate: fastest_u_rate(body, &orbit.mean, u_rate),
         start,
         pulse: slewed.as_ref().and_then(SlewedSchedule::pulse),
         lag: slewed.as_ref().map_or(0.0, SlewedSchedule::lag),
@@ -1447,6 +1515,63 @@ mod tests {
                 "{rate} > {}: {p:?}",
                 limit.rate
             );
+        }
+    }
+
+    #[test]
+    fn a_pulse_whose_turn_in_is_squeezed_is_not_one_the_fit_may_fly() {
+        // The pulse the fit ended on at day 198.8 of the dawn-dusk SSO year at 0.05 deg/s
+        // (8 m^2/kg mirror, tilts to 80 deg), as recorded then: its eight numbers, the Sun and
+        // the mean rate of u. Its turns do not fit its cycle, so the turn in is squeezed into
+        // what the cycle leaves it. Measured here on its laid-out pieces, independently of
+        // the lay-out (the angle between each piece's end normals over its time at the rate
+        // of u), that piece turns at the limit itself, 1% above the planned rate: the old
+        // check, at the limit, let the fit end there, and the flown piece then turned at
+        // 0.0500217 deg/s. Every other piece turns at the planned rate (the lay-out's).
+        let pulse = [
+            1.6944894814741867,
+            0.0,
+            0.0,
+            0.6743687839334477,
+            0.2844445612879911,
+            -2.9336512758979922,
+            -0.8798363322259289,
+            1.0300214877573919,
+        ];
+        let s = Vector3::new(
+            -0.9807038664831942,
+            -0.17936698348807015,
+            -0.07776510463764374,
+        )
+        .normalize();
+        let limit = SlewLimit {
+            rate: 0.05f64.to_radians(),
+            u_rate: 9.924731151461645e-4,
+            start: None,
+            pulse: None,
+            lag: 0.0,
+        };
+        let (pieces, _) = pulse_pieces(&pulse, 8.0, &s, 80f64.to_radians(), &limit);
+        let id = Matrix3::identity();
+        let rates: Vec<f64> = pieces
+            .iter()
+            .map(|q| {
+                let (a, b) = (
+                    q.normal_at(q.u_start, &s, &id),
+                    q.normal_at(q.u_end, &s, &id),
+                );
+                a.cross(&b).norm().atan2(a.dot(&b)) / ((q.u_end - q.u_start) / limit.u_rate)
+            })
+            .collect();
+        let fastest = rates.iter().copied().fold(0.0, f64::max);
+        assert!(
+            (fastest / limit.rate - 1.0).abs() < 1e-6,
+            "{} of the limit",
+            fastest / limit.rate
+        );
+        assert!(!keeps_rate(&pieces, &s, &limit));
+        for r in rates.iter().filter(|&&r| r < fastest) {
+            assert!(*r <= limit.planned_rate() * (1.0 + 1e-9), "{r}");
         }
     }
 

@@ -633,6 +633,19 @@ impl SlewedSchedule {
         let j = self.pieces.partition_point(|p| p.u_end <= w);
         self.pieces.get(j.min(self.pieces.len().saturating_sub(1)))
     }
+
+    /// The node [rad of unwrapped u] at which the revolution that starts at `u_start` (its
+    /// node, within a rounding error) ends, as this profile's switches place it: 2 pi n as
+    /// `next_switch` computes it plus 2 pi, its last piece's end to the bit.
+    ///
+    /// The integration must end the revolution here, not at its own running sum of 2 pi
+    /// steps: after some thousand revolutions the two differ by tens of ulps (6e-11 rad at
+    /// day 113 of the dawn-dusk SSO), and in the sliver between them the profile was asked
+    /// for the next revolution's first pieces, so that the normal jumped to where this
+    /// profile began (2.4 deg there) for 6e-8 s and back.
+    pub fn node_after(&self, u_start: f64) -> f64 {
+        ((u_start + 1e-9) / TAU).floor() * TAU + TAU
+    }
 }
 
 impl SailControl for SlewedSchedule {
@@ -739,6 +752,87 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_slewed_profile_flown_for_thousands_of_revolutions_has_no_jump_at_the_node() {
+        // The simulation flies each revolution segment by segment, from where the last
+        // segment ended to the profile's next switch or the revolution's end, and keeps its
+        // node as a running sum of 2 pi steps, while the profile places its switches at 2 pi n
+        // as a product: after some thousand revolutions the two differ in the last bits.
+        // Ended at the profile's own node (node_after), every revolution's segments tile it
+        // up to its last piece's end and the normal is continuous from one segment to the
+        // next (closed form: a profile that turns at a finite rate has no jump; to the rounding of u), and on each
+        // segment it turns no faster than the profile's fastest piece (the angle between its
+        // ends over its length in u). Ended at the running sum instead, as before, some
+        // revolutions end with a sliver past the profile's node, in which the profile is
+        // asked for the next revolution's first piece and the normal jumps to where the
+        // profile starts (here 64 deg) and back: the test counts those too.
+        let s = Vector3::new(0.3, -0.5, 0.8).normalize();
+        let cone =
+            |cos_beta: f64, azimuth: f64| Pointing::of(Attitude::SunCone { cos_beta, azimuth });
+        let (a, b, c) = (cone(0.9, 0.2), cone(0.5, 1.0), cone(0.0, 2.0));
+        let turn = |u_start, u_end, from, to| SlewPiece {
+            u_start,
+            u_end,
+            area_to_mass: 8.0,
+            from,
+            to,
+            f_start: 0.0,
+            f_end: 1.0,
+        };
+        let p = SlewedSchedule::new(vec![
+            turn(0.0, 1e-12, a, a),
+            turn(1e-12, 1.0, a, b),
+            SlewPiece::hold(1.0, 5.0, 8.0, b),
+            turn(5.0, TAU, b, c),
+        ])
+        .unwrap();
+        let id = Matrix3::identity();
+        let fastest = p
+            .pieces()
+            .iter()
+            .map(|q| q.turn_angle(&s) / (q.u_end - q.u_start))
+            .fold(0.0, f64::max);
+        let normal = |seg: &Segment, u: f64| p.command(seg, 0.0, u, &s, &id).normal;
+        // The largest jump of the normal between two segments of one revolution [rad].
+        let fly = |own_node: bool| {
+            let (mut rev_start, mut worst) = (0.0, 0.0f64);
+            for _ in 0..3000 {
+                let rev_end = if own_node {
+                    p.node_after(rev_start)
+                } else {
+                    rev_start + TAU
+                };
+                let mut x = rev_start;
+                let mut last: Option<Vector3<f64>> = None;
+                while x < rev_end {
+                    let seg = Segment {
+                        u_start: x,
+                        u_end: p.next_switch(x).min(rev_end),
+                    };
+                    let (n0, n1) = (normal(&seg, seg.u_start), normal(&seg, seg.u_end));
+                    if let Some(prev) = last {
+                        worst = worst.max(n0.cross(&prev).norm().atan2(n0.dot(&prev)));
+                    }
+                    let turned = n0.cross(&n1).norm().atan2(n0.dot(&n1));
+                    assert!(
+                        turned <= fastest * (seg.u_end - seg.u_start) * (1.0 + 1e-6) + 1e-15,
+                        "{turned} rad over {} rad of u",
+                        seg.u_end - seg.u_start
+                    );
+                    last = Some(n1);
+                    x = seg.u_end;
+                }
+                rev_start += TAU;
+            }
+            worst
+        };
+        // Continuous to the rounding of u - 2 pi n (ulps of 4e-12 rad at 2 pi 3000).
+        let own = fly(true);
+        assert!(own < 1e-10, "a jump of {own} rad");
+        let summed = fly(false);
+        assert!(summed > 1.0, "{summed} rad");
     }
 
     #[test]

@@ -1090,7 +1090,11 @@ fn simulate_with_chief(
         let node = flight.node_state(rev_start);
         let done = match policy.at_node_profile(&node)? {
             Profile::Arcs(s) => flight.revolution(s, rev_start + TAU, f.duration, progress)?,
-            Profile::Slewed(s) => flight.revolution(s, rev_start + TAU, f.duration, progress)?,
+            // At a finite rate, the revolution ends where the profile's last piece does
+            // (SlewedSchedule::node_after), not a rounding error before or after it.
+            Profile::Slewed(s) => {
+                flight.revolution(s, s.node_after(rev_start), f.duration, progress)?
+            }
         };
         if done {
             break;

@@ -12,9 +12,14 @@ pub const SSO: &str = include_str!("../../../../scenarios/maintain-sso.toml");
 /// (its span, epoch or node), flown by the full simulation with the attitude history kept:
 /// the formation as resolved from the file and its `maintain_reflective` run.
 pub fn fly_slewed_sso(edit: impl FnOnce(&str) -> String) -> (Formation, Run) {
+    fly_slewed_sso_at(0.05, edit)
+}
+
+/// [`fly_slewed_sso`] at the rate limit `rate_deg_s` [deg/s].
+pub fn fly_slewed_sso_at(rate_deg_s: f64, edit: impl FnOnce(&str) -> String) -> (Formation, Run) {
     let text = edit(SSO).replacen(
         "sails = [\"black\", \"reflective\"]",
-        "sails = [\"reflective\"]\nmax_slew_rate_deg_s = 0.05",
+        &format!("sails = [\"reflective\"]\nmax_slew_rate_deg_s = {rate_deg_s:?}"),
         1,
     );
     let r = Scenario::from_toml_str(&text).unwrap().resolve().unwrap();
