@@ -13,6 +13,7 @@ import resource
 import signal
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -466,28 +467,56 @@ def test_broken_pipe_is_quiet(tmp_path: Path) -> None:
     assert not err.strip(), err
 
 
-def _interrupt_after(args: list[str], cwd: Path, delay: float, sig: int) -> tuple[int, str, float]:
-    """Exit code, stderr and seconds from the signal to the exit."""
+def _interrupt_after(
+    args: list[str],
+    cwd: Path,
+    delay: float,
+    sig: int,
+    ready: Callable[[str], bool] | None = None,
+) -> tuple[int, str, float]:
+    """Exit code, stderr and seconds from the signal to the exit.
+
+    The signal goes once the command's work has begun: the child has made its marker (a
+    signal during the interpreter's start-up would test Python, not sailform), `delay` [s] has
+    passed since, and `ready` (if given) says so of the stderr written so far. Each wait is
+    polled against the same generous deadline (``TIMEOUT``), so a loaded machine makes the
+    test slower, never sends the signal before the work it is meant to interrupt.
+    """
     marker = cwd / "started.marker"
     p = _cli(args, cwd, marker=marker)
-    # The command has started once the child has made the marker: a signal during the
-    # interpreter's start-up would test Python, not sailform. `delay` then lets the work begin.
-    started = time.monotonic()
-    while not marker.exists() and time.monotonic() - started < TIMEOUT and p.poll() is None:
-        time.sleep(0.05)
-    time.sleep(delay)
-    if p.poll() is not None:
+    assert p.stderr is not None
+    lines: list[str] = []
+    reader = threading.Thread(target=lambda: lines.extend(iter(p.stderr.readline, "")))
+    reader.start()
+
+    def wait_for(cond: Callable[[], bool]) -> None:
+        deadline = time.monotonic() + TIMEOUT
+        while not cond() and p.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+
+    def finish() -> str:
+        reader.join(timeout=TIMEOUT)
         p.communicate()  # read and close the pipes, so no unclosed file outlives the test
+        return "".join(lines)
+
+    wait_for(marker.exists)
+    since = time.monotonic()
+    wait_for(lambda: time.monotonic() - since >= delay)
+    if ready is not None:
+        wait_for(lambda: ready("".join(lines)))
+    if p.poll() is not None:
+        finish()
         pytest.fail("the command ended before the signal")
     sent = time.monotonic()
     p.send_signal(sig)
     try:
-        _, err = p.communicate(timeout=TIMEOUT)
+        p.wait(timeout=TIMEOUT)
     except subprocess.TimeoutExpired:
         p.kill()
-        p.communicate()
+        finish()
         pytest.fail(f"sailform {' '.join(args)} ignored the signal")
-    return p.returncode, err, time.monotonic() - sent
+    elapsed = time.monotonic() - sent
+    return p.returncode, finish(), elapsed
 
 
 def _long_scenario(tmp: Path) -> str:
@@ -527,11 +556,22 @@ def test_terminated_sweep_keeps_its_finished_rows(tmp_path: Path) -> None:
         "[axes]\ndinc_deg = {start = 0.01, stop = 0.2, num = 400}\n",
     )
     out = tmp_path / "o.csv"
+
+    def rows_are_done(err: str) -> bool:
+        # The progress bar (a line per tenth on a pipe) past 0 %: finished rows to keep,
+        # however slow the machine, and far from the last.
+        return any(
+            line.startswith("sweeping") and float(line.split("%")[0].split()[-1]) > 0.0
+            for line in err.splitlines()
+            if "%" in line
+        )
+
     code, err, _ = _interrupt_after(
-        ["sweep", grid, "--out", str(out), "--threads", "1", "--quiet"],
+        ["sweep", grid, "--out", str(out), "--threads", "1"],
         tmp_path,
-        2.0,
+        0.0,
         signal.SIGTERM,
+        ready=rows_are_done,
     )
     assert code == 130, err
     assert "Traceback" not in err

@@ -268,24 +268,30 @@ def test_a_keyboard_interrupt_from_progress_keeps_the_finished_rows(
 
 
 def test_ctrl_c_stops_a_sweep_promptly() -> None:
-    # Ctrl-C arrives once the first rows are done (not at a fixed time, which under load can
-    # fall before the sweep has started); the sweep must then stop well before its 400 rows.
+    # Ctrl-C arrives, from another thread, once the first rows are done (not at a fixed time,
+    # which under load can fall before the sweep has started); the sweep must then stop well
+    # before its 400 rows. The first progress call waits (a generous minute at most) until
+    # the other thread is about to send it, so that a loaded machine, which may keep that
+    # thread from running for a while, cannot let the sweep finish first.
     batch = varied(400, periods=20.0)
     started = threading.Event()
+    sending = threading.Event()
 
     def progress(done: int, total: int) -> None:
-        if done > 0:
+        if done > 0 and not started.is_set():
             started.set()
+            sending.wait(timeout=60.0)
 
     def interrupt() -> None:
         if started.wait(timeout=60.0):
+            sending.set()
             _thread.interrupt_main()
 
     t = threading.Thread(target=interrupt, daemon=True)
     t.start()
     r = sailform.sweep(batch, progress=progress)
     t.join(timeout=60.0)
-    assert started.is_set()
+    assert started.is_set() and sending.is_set()
     assert r.cancelled and len(r) < len(batch)
 
 
