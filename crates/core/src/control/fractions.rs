@@ -319,27 +319,45 @@ const KEEP_PER_BIN: usize = 8;
 
 /// The columns of `p` that a warm start at `lambda` keeps: in each bin those with a
 /// negative reduced cost q_j = c + a_j . lambda (the ones with fractions there) and the
-/// [`KEEP_PER_BIN`] lowest; their indices, in order.
-fn warm_columns(p: &Problem, lambda: &Vector5<f64>) -> Vec<usize> {
-    let mut keep = Vec::new();
-    let mut q: Vec<(f64, usize)> = Vec::new();
+/// [`KEEP_PER_BIN`] lowest; their indices, in order, written into `keep` (`q` holds a bin's
+/// reduced costs).
+///
+/// The cut is the bin's [`KEEP_PER_BIN`]-th lowest reduced cost in `total_cmp`'s order
+/// (an order statistic, the same whichever way it is found), here by insertion into the
+/// sorted list of the lowest so far; the columns at or below it are then read in order, so
+/// that no sort is needed (the bins are in order too).
+fn warm_columns(p: &Problem, lambda: &Vector5<f64>, keep: &mut Vec<usize>, q: &mut Vec<f64>) {
+    keep.clear();
     for &(s, e, _) in p.bins {
         q.clear();
-        q.extend((s..e).map(|j| (p.c + dot(&p.a[j], lambda), j)));
+        q.extend((s..e).map(|j| p.c + dot(&p.a[j], lambda)));
         if q.len() > KEEP_PER_BIN {
-            q.select_nth_unstable_by(KEEP_PER_BIN - 1, |a, b| a.0.total_cmp(&b.0));
-            let cut = q[KEEP_PER_BIN - 1].0;
+            let mut low = [f64::INFINITY; KEEP_PER_BIN];
+            let mut n_low = 0;
+            for &v in q.iter() {
+                if n_low == KEEP_PER_BIN && v.total_cmp(&low[KEEP_PER_BIN - 1]).is_ge() {
+                    continue;
+                }
+                // Insert v into low[..n_low] (sorted), dropping the largest when full.
+                let mut i = n_low.min(KEEP_PER_BIN - 1);
+                while i > 0 && v.total_cmp(&low[i - 1]).is_lt() {
+                    low[i] = low[i - 1];
+                    i -= 1;
+                }
+                low[i] = v;
+                n_low = (n_low + 1).min(KEEP_PER_BIN);
+            }
+            let cut = low[KEEP_PER_BIN - 1];
             keep.extend(
                 q.iter()
-                    .filter(|(v, _)| *v <= cut || *v < 0.0)
-                    .map(|(_, j)| *j),
+                    .zip(s..e)
+                    .filter(|(v, _)| **v <= cut || **v < 0.0)
+                    .map(|(_, j)| j),
             );
         } else {
-            keep.extend(q.iter().map(|(_, j)| *j));
+            keep.extend(s..e);
         }
     }
-    keep.sort_unstable();
-    keep
 }
 
 /// The fractions minimising the problem, and the multipliers at the optimum; None if
@@ -363,7 +381,9 @@ fn warm_columns(p: &Problem, lambda: &Vector5<f64>) -> Vec<usize> {
 pub(crate) fn solve(p: &Problem, warm: Option<[f64; 5]>) -> Option<(Vec<f64>, [f64; 5])> {
     let n = p.a.len();
     let mut x = vec![0.0; n];
-    let mut trial = vec![0.0; n];
+    // Newton's trial points over every column, needed only when the restricted solve below
+    // does not settle the problem (made then).
+    let mut trial = Vec::new();
     let mut work = Work {
         v: Vec::with_capacity(64),
         full: Vec::with_capacity(p.bins.len()),
@@ -379,7 +399,8 @@ pub(crate) fn solve(p: &Problem, warm: Option<[f64; 5]>) -> Option<(Vec<f64>, [f
         if w.iter().all(|v| v.is_finite()) {
             let mut start = w;
             if n > 2 * KEEP_PER_BIN * p.bins.len() {
-                let keep = warm_columns(p, &w);
+                let mut keep = Vec::with_capacity(n);
+                warm_columns(p, &w, &mut keep, &mut work.v);
                 let a: Vec<[f64; 5]> = keep.iter().map(|&j| p.a[j]).collect();
                 let mut bins = Vec::with_capacity(p.bins.len());
                 let mut k = 0;
@@ -411,6 +432,7 @@ pub(crate) fn solve(p: &Problem, warm: Option<[f64; 5]>) -> Option<(Vec<f64>, [f
                     start = l;
                 }
             }
+            trial.resize(n, 0.0);
             for (delta, max_iter) in [(DELTA, WARM_ITER), (1e3 * DELTA, MAX_ITER)] {
                 if let Some(l) = continuation(
                     p, start, delta, max_iter, tol, &mut x, &mut trial, &mut work,
@@ -420,6 +442,7 @@ pub(crate) fn solve(p: &Problem, warm: Option<[f64; 5]>) -> Option<(Vec<f64>, [f
             }
         }
     }
+    trial.resize(n, 0.0);
     let l = continuation(p, -bv, 1.0, MAX_ITER, tol, &mut x, &mut trial, &mut work)?;
     Some((x, l.into()))
 }
@@ -562,6 +585,68 @@ mod tests {
         }
     }
 
+    /// The kept columns ([`warm_columns`]: the cut found by insertion, the columns read in
+    /// order) against the code it replaced (each bin's reduced costs partitioned by
+    /// `select_nth_unstable_by`, the cut read at the K-th place, the kept indices sorted),
+    /// on deterministic pseudo-random bins of 1 to 70 columns whose reduced costs repeat
+    /// (ties at the cut), change sign and include -0.0 and +0.0: the same indices.
+    #[test]
+    fn the_kept_columns_are_the_replaced_selections() {
+        let reference = |p: &Problem, lambda: &Vector5<f64>| -> Vec<usize> {
+            let mut keep = Vec::new();
+            let mut q: Vec<(f64, usize)> = Vec::new();
+            for &(s, e, _) in p.bins {
+                q.clear();
+                q.extend((s..e).map(|j| (p.c + dot(&p.a[j], lambda), j)));
+                if q.len() > KEEP_PER_BIN {
+                    q.select_nth_unstable_by(KEEP_PER_BIN - 1, |a, b| a.0.total_cmp(&b.0));
+                    let cut = q[KEEP_PER_BIN - 1].0;
+                    keep.extend(
+                        q.iter()
+                            .filter(|(v, _)| *v <= cut || *v < 0.0)
+                            .map(|(_, j)| *j),
+                    );
+                } else {
+                    keep.extend(q.iter().map(|(_, j)| *j));
+                }
+            }
+            keep.sort_unstable();
+            keep
+        };
+        let mut rnd = crate::control::test_uniform(11);
+        let (mut keep, mut q) = (Vec::new(), Vec::new());
+        for case in 0..200 {
+            let nb = 1 + case % 5;
+            let mut bins = Vec::new();
+            let mut a: Vec<[f64; 5]> = Vec::new();
+            for _ in 0..nb {
+                let len = 1 + ((rnd() + 1.0) * 35.0) as usize;
+                let s = a.len();
+                for _ in 0..len {
+                    // A few distinct values (ties), zeros of both signs, and both signs.
+                    let v = match ((rnd() + 1.0) * 6.0) as usize {
+                        0 => 0.0,
+                        1 => -0.0,
+                        k => (k as f64 - 3.5) * 0.25,
+                    };
+                    // With the other entries -0.0 and a price of -0.0, a column of v = -0.0
+                    // has the reduced cost -0.0 (and one of v = 0.0, +0.0).
+                    a.push([v, -0.0, -0.0, -0.0, -0.0]);
+                }
+                bins.push((s, a.len(), 1.0));
+            }
+            let p = Problem {
+                a: &a,
+                bins: &bins,
+                b: [0.0; 5],
+                c: if case % 3 == 0 { -0.0 } else { 0.1 * rnd() },
+            };
+            let lambda = Vector5::new(1.5 + rnd(), 1.0, 1.0, 1.0, 1.0);
+            warm_columns(&p, &lambda, &mut keep, &mut q);
+            assert_eq!(keep, reference(&p, &lambda), "case {case}");
+        }
+    }
+
     /// A warm start on many columns, which solves first on the columns its multipliers
     /// keep ([`warm_columns`]), against the cold continuation over every column (another
     /// path to the optimum, started from nothing): the same objective and multipliers, on
@@ -611,7 +696,8 @@ mod tests {
                 b,
                 c,
             };
-            let kept = warm_columns(&p, &Vector5::from(warm));
+            let mut kept = Vec::new();
+            warm_columns(&p, &Vector5::from(warm), &mut kept, &mut Vec::new());
             assert!(kept.len() < a.len() / 2, "{} kept", kept.len());
             let (cold, l_cold) = solve(&p, None).unwrap();
             let (hot, l_hot) = solve(&p, Some(warm)).unwrap();

@@ -1898,7 +1898,7 @@ fn solve_fractions(
     warm: &mut Option<[f64; 5]>,
 ) -> Result<(Vec<f64>, QpEnd), PlanError> {
     let n = cols.len();
-    let mut x = vec![0.0; n];
+    let mut x = Vec::new();
     let mut status = QpEnd {
         status: PlanStatus::NoUsableSail,
         solver: String::new(),
@@ -2003,6 +2003,8 @@ fn solve_fractions(
             }
         }
     }
+    // No fractions (no sail, no columns, or both solvers failed): all zero.
+    x.resize(n, 0.0);
     Ok((x, status))
 }
 
