@@ -57,6 +57,8 @@ pub(crate) struct Problem<'a> {
 struct Work {
     v: Vec<f64>,
     full: Vec<bool>,
+    /// A bin's (v_j, r_j, free) along a line ([`first_breakpoint`]).
+    vr: Vec<(f64, f64, bool)>,
 }
 
 /// The fractions at `lambda` (written into `x`), and phi and its gradient there; also the
@@ -77,6 +79,7 @@ fn evaluate(
     let Work {
         v: scratch,
         full: fulls,
+        ..
     } = work;
     fulls.clear();
     let mut ax = Vector5::zeros();
@@ -220,16 +223,32 @@ fn newton(
         if slope.is_nan() || slope >= 0.0 {
             return None;
         }
-        // Armijo backtracking by halves from t = 1 (with room for round-off once phi has
-        // converged to its last digits). phi is convex along d, so the steps that pass form
-        // an interval [0, t_max] and backtracking takes the largest power of two in it.
-        // Where the step switches columns on, that is some 2^-23 (the dual's curvature jumps
-        // by 1 / delta), and successive steps of one solve need much the same: so the search
-        // starts at twice the last step and doubles while the test passes, which finds the
-        // same power of two in a few trials instead of some twenty.
+        // Armijo backtracking by halves (with room for round-off once phi has converged to
+        // its last digits). phi is convex along d, and piecewise quadratic: its pieces end
+        // where a column's fraction reaches or leaves zero or a bin fills or empties, and
+        // up to the first such breakpoint the Newton model is exact. At the final delta the
+        // curvature jumps there by some 1 / delta, so the steps that pass the test end just
+        // past it (a window of some 1e-4 of the step): halving from a trial step only
+        // closes in on the breakpoint, and a column took many Newton steps to come in. So
+        // at the final delta the first trial is the full step when no breakpoint comes
+        // before it, else a step just past the first breakpoint ([`first_breakpoint`],
+        // [`PAST`]): a column switches at every step. At the continuation's larger deltas
+        // the curvature jumps little, the steps that pass cross many breakpoints, and the
+        // search starts at twice the last step and doubles while the test passes (the
+        // largest power of two that passes, in a few trials).
         let armijo =
             |t: f64, phi_c: f64| phi_c <= phi + 1e-4 * t * slope + 1e-15 * (1.0 + phi.abs());
-        let mut t = (2.0 * t_last).min(1.0);
+        let stiff = delta <= DELTA;
+        let mut t = if stiff {
+            let t_b = first_breakpoint(p, delta, lambda, &d, x, work);
+            if t_b < 1.0 {
+                (t_b * (1.0 + PAST)).min(1.0)
+            } else {
+                1.0
+            }
+        } else {
+            (2.0 * t_last).min(1.0)
+        };
         let mut accepted = false;
         let mut trials = 0;
         // phi and its gradient at the last point evaluated into `trial`, if it is the step
@@ -246,7 +265,7 @@ fn newton(
             }
             t *= 0.5;
         }
-        if accepted && trials == 1 {
+        if accepted && trials == 1 && !stiff {
             while t < 1.0 {
                 let up = 2.0 * t;
                 let at_up = evaluate(p, delta, &(*lambda + d * up), trial, work, None);
@@ -274,6 +293,75 @@ fn newton(
         }
     }
     None
+}
+
+/// How far past the first breakpoint [`newton`]'s first trial steps, relative to its
+/// distance: well inside the window past it that passes the sufficient-decrease test (some
+/// 1e-4 of the step at the final delta), and far enough that the column it switches is on
+/// (or off) at the new point despite round-off.
+const PAST: f64 = 1e-6;
+
+/// Breakpoints nearer than this (in units of Newton's full step) are not counted: a column
+/// at its switch already (to round-off) is not one to step past.
+const T_MIN: f64 = 1e-12;
+
+/// The first t > [`T_MIN`] at which the projection's pieces change along lambda + t d
+/// (a column's fraction reaching or leaving zero, a bin filling or emptying), from the
+/// fractions `x` and the bins' flags `work.full` at lambda; infinity if none.
+///
+/// Along the line a column's unprojected value is v_j(t) = v_j + t r_j with
+/// v_j = -(c + a_j . lambda) / delta and r_j = -(a_j . d) / delta; a full bin's threshold
+/// over its free columns F is tau(t) = (sum_F v_j(t) - cap) / |F|. Every ratio below is
+/// one of two such quantities, so both are kept multiplied by delta (the ratios are the
+/// same).
+fn first_breakpoint(
+    p: &Problem,
+    delta: f64,
+    lambda: &Vector5<f64>,
+    d: &Vector5<f64>,
+    x: &[f64],
+    work: &mut Work,
+) -> f64 {
+    let mut t_b = f64::INFINITY;
+    let mut consider = |t: f64| {
+        if t > T_MIN && t < t_b {
+            t_b = t;
+        }
+    };
+    let vr = &mut work.vr;
+    for (&(s, e, cap), &full) in p.bins.iter().zip(&work.full) {
+        let cap = cap * delta;
+        vr.clear();
+        let (mut sum_v, mut sum_r, mut n_free) = (0.0, 0.0, 0usize);
+        for (aj, &xj) in p.a[s..e].iter().zip(&x[s..e]) {
+            let (v, r) = (-(p.c + dot(aj, lambda)), -dot(aj, d));
+            if xj > 0.0 {
+                sum_v += v;
+                sum_r += r;
+                n_free += 1;
+            }
+            vr.push((v, r, xj > 0.0));
+        }
+        let (tau, r_tau) = if full && n_free > 0 {
+            ((sum_v - cap) / n_free as f64, sum_r / n_free as f64)
+        } else {
+            (0.0, 0.0)
+        };
+        for &(v, r, free) in vr.iter() {
+            let r = r - r_tau;
+            if (free && r < 0.0) || (!free && r > 0.0) {
+                consider((tau - v) / r);
+            }
+        }
+        if full {
+            if tau > 0.0 && r_tau < 0.0 {
+                consider(-tau / r_tau);
+            }
+        } else if sum_r > 0.0 {
+            consider((cap - sum_v) / sum_r);
+        }
+    }
+    t_b
 }
 
 /// From `start`, Newton's method at `delta`, then at delta / 10 and so on down to
@@ -387,6 +475,7 @@ pub(crate) fn solve(p: &Problem, warm: Option<[f64; 5]>) -> Option<(Vec<f64>, [f
     let mut work = Work {
         v: Vec::with_capacity(64),
         full: Vec::with_capacity(p.bins.len()),
+        vr: Vec::with_capacity(64),
     };
     let bv = Vector5::from(p.b);
     // The fractions move by (change of lambda) / delta, so at double precision the gradient
@@ -499,6 +588,54 @@ mod tests {
             assert_eq!(hessian(&p, DELTA, &x, &work.full), h, "{k}");
         }
         assert!(full_seen && free_seen, "{full_seen} {free_seen}");
+    }
+
+    /// The first breakpoint along a line ([`first_breakpoint`]) against the projection
+    /// itself ([`evaluate`], which the line search steps with): which columns have a
+    /// fraction and which bins are full must be as at t = 0 just before the breakpoint
+    /// (at t_b (1 - 1e-8)) and differ just after it (at t_b (1 + 1e-6)), on deterministic
+    /// pseudo-random problems of 5 bins of 12 columns at multipliers that leave some bins
+    /// full and some not, along random directions; and with no breakpoint (infinity) the
+    /// pattern holds out to a far step.
+    #[test]
+    fn the_first_breakpoint_is_where_the_projection_changes() {
+        let mut rnd = crate::control::test_uniform(99);
+        let a: Vec<[f64; 5]> = (0..60).map(|_| std::array::from_fn(|_| rnd())).collect();
+        let bins: Vec<(usize, usize, f64)> = (0..5)
+            .map(|k| (12 * k, 12 * (k + 1), [20.0, 0.5, 100.0, 2.0, 1e3][k]))
+            .collect();
+        let p = Problem {
+            a: &a,
+            bins: &bins,
+            b: [0.3, -0.2, 0.1, 0.4, 0.0],
+            c: 1e-12,
+        };
+        let mut work = Work::default();
+        let mut x = vec![0.0; 60];
+        let mut pattern = |l: &Vector5<f64>, work: &mut Work| -> (Vec<bool>, Vec<bool>) {
+            evaluate(&p, DELTA, l, &mut x, work, None);
+            (x.iter().map(|v| *v > 0.0).collect(), work.full.clone())
+        };
+        let (mut finite, mut full_seen) = (0, false);
+        for k in 0..200 {
+            let lambda = Vector5::from_fn(|_, _| 1e-9 * rnd() * (k % 4 + 1) as f64);
+            let d = Vector5::from_fn(|_, _| 1e-9 * rnd());
+            let at0 = pattern(&lambda, &mut work);
+            full_seen |= at0.1.iter().any(|f| *f);
+            let mut x0 = vec![0.0; 60];
+            evaluate(&p, DELTA, &lambda, &mut x0, &mut work, None);
+            let t_b = first_breakpoint(&p, DELTA, &lambda, &d, &x0, &mut work);
+            if t_b.is_finite() {
+                finite += 1;
+                let before = pattern(&(lambda + d * (t_b * (1.0 - 1e-8))), &mut work);
+                let after = pattern(&(lambda + d * (t_b * (1.0 + 1e-6))), &mut work);
+                assert_eq!(before, at0, "{k}: changed before t_b = {t_b}");
+                assert_ne!(after, at0, "{k}: unchanged after t_b = {t_b}");
+            } else {
+                assert_eq!(pattern(&(lambda + d * 1e3), &mut work), at0, "{k}");
+            }
+        }
+        assert!(finite > 150 && full_seen, "{finite} {full_seen}");
     }
 
     /// A brute-force check on a tiny problem: two bins of two columns in 5 rows; the optimum
