@@ -514,9 +514,9 @@ fn basis_inverse(lp: &WarmLp, basis: &[usize]) -> Option<Vec<f64>> {
             }
         }
     }
-    let mut out = vec![0.0; m * m];
+    let mut out = Vec::with_capacity(m * m);
     for i in 0..m {
-        out[i * m..(i + 1) * m].copy_from_slice(&t[i * w + m..(i + 1) * w]);
+        out.extend_from_slice(&t[i * w + m..(i + 1) * w]);
     }
     out.iter().all(|v| v.is_finite()).then_some(out)
 }
@@ -559,7 +559,8 @@ fn warm_revised(lp: &WarmLp, start: &[usize]) -> Option<WarmOptimum> {
     let mut alpha = vec![0.0; m];
     let mut col = vec![0.0; m];
     let mut row = vec![0.0; m];
-    let mut row_a = vec![0.0; nv];
+    // The pivot row over every variable, for the dual method's pivots only (made then).
+    let mut row_a = Vec::new();
     // The duals y = c_B B^-1 and the reduced costs c_k - y . a_k of the non-basic variables.
     let price = |binv: &[f64], basis: &[usize], is_basic: &[bool], y: &mut [f64], d: &mut [f64]| {
         y.fill(0.0);
@@ -628,6 +629,7 @@ fn warm_revised(lp: &WarmLp, start: &[usize]) -> Option<WarmOptimum> {
             // picks the variable that enters.
             let p = p_min;
             row.copy_from_slice(&binv[p * m..(p + 1) * m]);
+            row_a.resize(nv, 0.0);
             lp.dots(&row, &mut row_a);
             let mut enter: Option<(usize, f64, f64)> = None;
             for k in 0..nv {
@@ -701,17 +703,15 @@ fn warm_revised(lp: &WarmLp, start: &[usize]) -> Option<WarmOptimum> {
             return None;
         }
     }
-    // And the rows themselves, at the solution.
-    let mut x = vec![0.0; nv];
-    for (p, &k) in basis.iter().enumerate() {
-        x[k] = xb[p].max(0.0);
-    }
+    // And the rows themselves, at the solution: the basic variables' values (the others
+    // are zero), in the basis's order.
+    let x: Vec<f64> = xb.iter().map(|v| v.max(0.0)).collect();
     let mut ax = vec![0.0; m];
-    for &k in &basis {
-        if k <= lp.cols.len() && x[k] > 0.0 {
+    for (&k, &xk) in basis.iter().zip(&x) {
+        if k <= lp.cols.len() && xk > 0.0 {
             lp.column(k, &mut col);
             for i in 0..m {
-                ax[i] += x[k] * col[i];
+                ax[i] += xk * col[i];
             }
         }
     }
@@ -720,11 +720,17 @@ fn warm_revised(lp: &WarmLp, start: &[usize]) -> Option<WarmOptimum> {
     }
     let mut used: Vec<(usize, usize)> = basis
         .iter()
-        .filter(|&&k| k < lp.cols.len() && x[k] > 0.0)
-        .map(|&k| (lp.cols[k].0, lp.cols[k].1))
+        .zip(&x)
+        .filter(|&(&k, &xk)| k < lp.cols.len() && xk > 0.0)
+        .map(|(&k, _)| (lp.cols[k].0, lp.cols[k].1))
         .collect();
     used.sort_unstable();
-    Some((x[lp.cols.len()], basis, used))
+    let peak = basis
+        .iter()
+        .zip(&x)
+        .find(|&(&k, _)| k == lp.cols.len())
+        .map_or(0.0, |(_, &xk)| xk);
+    Some((peak, basis, used))
 }
 
 /// The smallest A/m0 [m²/kg] with which some profile on the planner's columns `cols` (bin,
