@@ -57,6 +57,8 @@ pub(crate) struct Problem<'a> {
 struct Work {
     v: Vec<f64>,
     full: Vec<bool>,
+    /// A bin's (v_j, r_j, free) along a line ([`first_breakpoint`]).
+    vr: Vec<(f64, f64, bool)>,
 }
 
 /// The fractions at `lambda` (written into `x`), and phi and its gradient there; also the
@@ -77,6 +79,7 @@ fn evaluate(
     let Work {
         v: scratch,
         full: fulls,
+        ..
     } = work;
     fulls.clear();
     let mut ax = Vector5::zeros();
@@ -220,16 +223,32 @@ fn newton(
         if slope.is_nan() || slope >= 0.0 {
             return None;
         }
-        // Armijo backtracking by halves from t = 1 (with room for round-off once phi has
-        // converged to its last digits). phi is convex along d, so the steps that pass form
-        // an interval [0, t_max] and backtracking takes the largest power of two in it.
-        // Where the step switches columns on, that is some 2^-23 (the dual's curvature jumps
-        // by 1 / delta), and successive steps of one solve need much the same: so the search
-        // starts at twice the last step and doubles while the test passes, which finds the
-        // same power of two in a few trials instead of some twenty.
+        // Armijo backtracking by halves (with room for round-off once phi has converged to
+        // its last digits). phi is convex along d, and piecewise quadratic: its pieces end
+        // where a column's fraction reaches or leaves zero or a bin fills or empties, and
+        // up to the first such breakpoint the Newton model is exact. At the final delta the
+        // curvature jumps there by some 1 / delta, so the steps that pass the test end just
+        // past it (a window of some 1e-4 of the step): halving from a trial step only
+        // closes in on the breakpoint, and a column took many Newton steps to come in. So
+        // at the final delta the first trial is the full step when no breakpoint comes
+        // before it, else a step just past the first breakpoint ([`first_breakpoint`],
+        // [`PAST`]): a column switches at every step. At the continuation's larger deltas
+        // the curvature jumps little, the steps that pass cross many breakpoints, and the
+        // search starts at twice the last step and doubles while the test passes (the
+        // largest power of two that passes, in a few trials).
         let armijo =
             |t: f64, phi_c: f64| phi_c <= phi + 1e-4 * t * slope + 1e-15 * (1.0 + phi.abs());
-        let mut t = (2.0 * t_last).min(1.0);
+        let stiff = delta <= DELTA;
+        let mut t = if stiff {
+            let t_b = first_breakpoint(p, delta, lambda, &d, x, work);
+            if t_b < 1.0 {
+                (t_b * (1.0 + PAST)).min(1.0)
+            } else {
+                1.0
+            }
+        } else {
+            (2.0 * t_last).min(1.0)
+        };
         let mut accepted = false;
         let mut trials = 0;
         // phi and its gradient at the last point evaluated into `trial`, if it is the step
@@ -246,7 +265,7 @@ fn newton(
             }
             t *= 0.5;
         }
-        if accepted && trials == 1 {
+        if accepted && trials == 1 && !stiff {
             while t < 1.0 {
                 let up = 2.0 * t;
                 let at_up = evaluate(p, delta, &(*lambda + d * up), trial, work, None);
@@ -274,6 +293,75 @@ fn newton(
         }
     }
     None
+}
+
+/// How far past the first breakpoint [`newton`]'s first trial steps, relative to its
+/// distance: well inside the window past it that passes the sufficient-decrease test (some
+/// 1e-4 of the step at the final delta), and far enough that the column it switches is on
+/// (or off) at the new point despite round-off.
+const PAST: f64 = 1e-6;
+
+/// Breakpoints nearer than this (in units of Newton's full step) are not counted: a column
+/// at its switch already (to round-off) is not one to step past.
+const T_MIN: f64 = 1e-12;
+
+/// The first t > [`T_MIN`] at which the projection's pieces change along lambda + t d
+/// (a column's fraction reaching or leaving zero, a bin filling or emptying), from the
+/// fractions `x` and the bins' flags `work.full` at lambda; infinity if none.
+///
+/// Along the line a column's unprojected value is v_j(t) = v_j + t r_j with
+/// v_j = -(c + a_j . lambda) / delta and r_j = -(a_j . d) / delta; a full bin's threshold
+/// over its free columns F is tau(t) = (sum_F v_j(t) - cap) / |F|. Every ratio below is
+/// one of two such quantities, so both are kept multiplied by delta (the ratios are the
+/// same).
+fn first_breakpoint(
+    p: &Problem,
+    delta: f64,
+    lambda: &Vector5<f64>,
+    d: &Vector5<f64>,
+    x: &[f64],
+    work: &mut Work,
+) -> f64 {
+    let mut t_b = f64::INFINITY;
+    let mut consider = |t: f64| {
+        if t > T_MIN && t < t_b {
+            t_b = t;
+        }
+    };
+    let vr = &mut work.vr;
+    for (&(s, e, cap), &full) in p.bins.iter().zip(&work.full) {
+        let cap = cap * delta;
+        vr.clear();
+        let (mut sum_v, mut sum_r, mut n_free) = (0.0, 0.0, 0usize);
+        for (aj, &xj) in p.a[s..e].iter().zip(&x[s..e]) {
+            let (v, r) = (-(p.c + dot(aj, lambda)), -dot(aj, d));
+            if xj > 0.0 {
+                sum_v += v;
+                sum_r += r;
+                n_free += 1;
+            }
+            vr.push((v, r, xj > 0.0));
+        }
+        let (tau, r_tau) = if full && n_free > 0 {
+            ((sum_v - cap) / n_free as f64, sum_r / n_free as f64)
+        } else {
+            (0.0, 0.0)
+        };
+        for &(v, r, free) in vr.iter() {
+            let r = r - r_tau;
+            if (free && r < 0.0) || (!free && r > 0.0) {
+                consider((tau - v) / r);
+            }
+        }
+        if full {
+            if tau > 0.0 && r_tau < 0.0 {
+                consider(-tau / r_tau);
+            }
+        } else if sum_r > 0.0 {
+            consider((cap - sum_v) / sum_r);
+        }
+    }
+    t_b
 }
 
 /// From `start`, Newton's method at `delta`, then at delta / 10 and so on down to
@@ -319,27 +407,45 @@ const KEEP_PER_BIN: usize = 8;
 
 /// The columns of `p` that a warm start at `lambda` keeps: in each bin those with a
 /// negative reduced cost q_j = c + a_j . lambda (the ones with fractions there) and the
-/// [`KEEP_PER_BIN`] lowest; their indices, in order.
-fn warm_columns(p: &Problem, lambda: &Vector5<f64>) -> Vec<usize> {
-    let mut keep = Vec::new();
-    let mut q: Vec<(f64, usize)> = Vec::new();
+/// [`KEEP_PER_BIN`] lowest; their indices, in order, written into `keep` (`q` holds a bin's
+/// reduced costs).
+///
+/// The cut is the bin's [`KEEP_PER_BIN`]-th lowest reduced cost in `total_cmp`'s order
+/// (an order statistic, the same whichever way it is found), here by insertion into the
+/// sorted list of the lowest so far; the columns at or below it are then read in order, so
+/// that no sort is needed (the bins are in order too).
+fn warm_columns(p: &Problem, lambda: &Vector5<f64>, keep: &mut Vec<usize>, q: &mut Vec<f64>) {
+    keep.clear();
     for &(s, e, _) in p.bins {
         q.clear();
-        q.extend((s..e).map(|j| (p.c + dot(&p.a[j], lambda), j)));
+        q.extend((s..e).map(|j| p.c + dot(&p.a[j], lambda)));
         if q.len() > KEEP_PER_BIN {
-            q.select_nth_unstable_by(KEEP_PER_BIN - 1, |a, b| a.0.total_cmp(&b.0));
-            let cut = q[KEEP_PER_BIN - 1].0;
+            let mut low = [f64::INFINITY; KEEP_PER_BIN];
+            let mut n_low = 0;
+            for &v in q.iter() {
+                if n_low == KEEP_PER_BIN && v.total_cmp(&low[KEEP_PER_BIN - 1]).is_ge() {
+                    continue;
+                }
+                // Insert v into low[..n_low] (sorted), dropping the largest when full.
+                let mut i = n_low.min(KEEP_PER_BIN - 1);
+                while i > 0 && v.total_cmp(&low[i - 1]).is_lt() {
+                    low[i] = low[i - 1];
+                    i -= 1;
+                }
+                low[i] = v;
+                n_low = (n_low + 1).min(KEEP_PER_BIN);
+            }
+            let cut = low[KEEP_PER_BIN - 1];
             keep.extend(
                 q.iter()
-                    .filter(|(v, _)| *v <= cut || *v < 0.0)
-                    .map(|(_, j)| *j),
+                    .zip(s..e)
+                    .filter(|(v, _)| **v <= cut || **v < 0.0)
+                    .map(|(_, j)| j),
             );
         } else {
-            keep.extend(q.iter().map(|(_, j)| *j));
+            keep.extend(s..e);
         }
     }
-    keep.sort_unstable();
-    keep
 }
 
 /// The fractions minimising the problem, and the multipliers at the optimum; None if
@@ -363,10 +469,13 @@ fn warm_columns(p: &Problem, lambda: &Vector5<f64>) -> Vec<usize> {
 pub(crate) fn solve(p: &Problem, warm: Option<[f64; 5]>) -> Option<(Vec<f64>, [f64; 5])> {
     let n = p.a.len();
     let mut x = vec![0.0; n];
-    let mut trial = vec![0.0; n];
+    // Newton's trial points over every column, needed only when the restricted solve below
+    // does not settle the problem (made then).
+    let mut trial = Vec::new();
     let mut work = Work {
         v: Vec::with_capacity(64),
         full: Vec::with_capacity(p.bins.len()),
+        vr: Vec::with_capacity(64),
     };
     let bv = Vector5::from(p.b);
     // The fractions move by (change of lambda) / delta, so at double precision the gradient
@@ -379,7 +488,8 @@ pub(crate) fn solve(p: &Problem, warm: Option<[f64; 5]>) -> Option<(Vec<f64>, [f
         if w.iter().all(|v| v.is_finite()) {
             let mut start = w;
             if n > 2 * KEEP_PER_BIN * p.bins.len() {
-                let keep = warm_columns(p, &w);
+                let mut keep = Vec::with_capacity(n);
+                warm_columns(p, &w, &mut keep, &mut work.v);
                 let a: Vec<[f64; 5]> = keep.iter().map(|&j| p.a[j]).collect();
                 let mut bins = Vec::with_capacity(p.bins.len());
                 let mut k = 0;
@@ -411,6 +521,7 @@ pub(crate) fn solve(p: &Problem, warm: Option<[f64; 5]>) -> Option<(Vec<f64>, [f
                     start = l;
                 }
             }
+            trial.resize(n, 0.0);
             for (delta, max_iter) in [(DELTA, WARM_ITER), (1e3 * DELTA, MAX_ITER)] {
                 if let Some(l) = continuation(
                     p, start, delta, max_iter, tol, &mut x, &mut trial, &mut work,
@@ -420,6 +531,7 @@ pub(crate) fn solve(p: &Problem, warm: Option<[f64; 5]>) -> Option<(Vec<f64>, [f
             }
         }
     }
+    trial.resize(n, 0.0);
     let l = continuation(p, -bv, 1.0, MAX_ITER, tol, &mut x, &mut trial, &mut work)?;
     Some((x, l.into()))
 }
@@ -476,6 +588,54 @@ mod tests {
             assert_eq!(hessian(&p, DELTA, &x, &work.full), h, "{k}");
         }
         assert!(full_seen && free_seen, "{full_seen} {free_seen}");
+    }
+
+    /// The first breakpoint along a line ([`first_breakpoint`]) against the projection
+    /// itself ([`evaluate`], which the line search steps with): which columns have a
+    /// fraction and which bins are full must be as at t = 0 just before the breakpoint
+    /// (at t_b (1 - 1e-8)) and differ just after it (at t_b (1 + 1e-6)), on deterministic
+    /// pseudo-random problems of 5 bins of 12 columns at multipliers that leave some bins
+    /// full and some not, along random directions; and with no breakpoint (infinity) the
+    /// pattern holds out to a far step.
+    #[test]
+    fn the_first_breakpoint_is_where_the_projection_changes() {
+        let mut rnd = crate::control::test_uniform(99);
+        let a: Vec<[f64; 5]> = (0..60).map(|_| std::array::from_fn(|_| rnd())).collect();
+        let bins: Vec<(usize, usize, f64)> = (0..5)
+            .map(|k| (12 * k, 12 * (k + 1), [20.0, 0.5, 100.0, 2.0, 1e3][k]))
+            .collect();
+        let p = Problem {
+            a: &a,
+            bins: &bins,
+            b: [0.3, -0.2, 0.1, 0.4, 0.0],
+            c: 1e-12,
+        };
+        let mut work = Work::default();
+        let mut x = vec![0.0; 60];
+        let mut pattern = |l: &Vector5<f64>, work: &mut Work| -> (Vec<bool>, Vec<bool>) {
+            evaluate(&p, DELTA, l, &mut x, work, None);
+            (x.iter().map(|v| *v > 0.0).collect(), work.full.clone())
+        };
+        let (mut finite, mut full_seen) = (0, false);
+        for k in 0..200 {
+            let lambda = Vector5::from_fn(|_, _| 1e-9 * rnd() * (k % 4 + 1) as f64);
+            let d = Vector5::from_fn(|_, _| 1e-9 * rnd());
+            let at0 = pattern(&lambda, &mut work);
+            full_seen |= at0.1.iter().any(|f| *f);
+            let mut x0 = vec![0.0; 60];
+            evaluate(&p, DELTA, &lambda, &mut x0, &mut work, None);
+            let t_b = first_breakpoint(&p, DELTA, &lambda, &d, &x0, &mut work);
+            if t_b.is_finite() {
+                finite += 1;
+                let before = pattern(&(lambda + d * (t_b * (1.0 - 1e-8))), &mut work);
+                let after = pattern(&(lambda + d * (t_b * (1.0 + 1e-6))), &mut work);
+                assert_eq!(before, at0, "{k}: changed before t_b = {t_b}");
+                assert_ne!(after, at0, "{k}: unchanged after t_b = {t_b}");
+            } else {
+                assert_eq!(pattern(&(lambda + d * 1e3), &mut work), at0, "{k}");
+            }
+        }
+        assert!(finite > 150 && full_seen, "{finite} {full_seen}");
     }
 
     /// A brute-force check on a tiny problem: two bins of two columns in 5 rows; the optimum
@@ -562,6 +722,68 @@ mod tests {
         }
     }
 
+    /// The kept columns ([`warm_columns`]: the cut found by insertion, the columns read in
+    /// order) against the code it replaced (each bin's reduced costs partitioned by
+    /// `select_nth_unstable_by`, the cut read at the K-th place, the kept indices sorted),
+    /// on deterministic pseudo-random bins of 1 to 70 columns whose reduced costs repeat
+    /// (ties at the cut), change sign and include -0.0 and +0.0: the same indices.
+    #[test]
+    fn the_kept_columns_are_the_replaced_selections() {
+        let reference = |p: &Problem, lambda: &Vector5<f64>| -> Vec<usize> {
+            let mut keep = Vec::new();
+            let mut q: Vec<(f64, usize)> = Vec::new();
+            for &(s, e, _) in p.bins {
+                q.clear();
+                q.extend((s..e).map(|j| (p.c + dot(&p.a[j], lambda), j)));
+                if q.len() > KEEP_PER_BIN {
+                    q.select_nth_unstable_by(KEEP_PER_BIN - 1, |a, b| a.0.total_cmp(&b.0));
+                    let cut = q[KEEP_PER_BIN - 1].0;
+                    keep.extend(
+                        q.iter()
+                            .filter(|(v, _)| *v <= cut || *v < 0.0)
+                            .map(|(_, j)| *j),
+                    );
+                } else {
+                    keep.extend(q.iter().map(|(_, j)| *j));
+                }
+            }
+            keep.sort_unstable();
+            keep
+        };
+        let mut rnd = crate::control::test_uniform(11);
+        let (mut keep, mut q) = (Vec::new(), Vec::new());
+        for case in 0..200 {
+            let nb = 1 + case % 5;
+            let mut bins = Vec::new();
+            let mut a: Vec<[f64; 5]> = Vec::new();
+            for _ in 0..nb {
+                let len = 1 + ((rnd() + 1.0) * 35.0) as usize;
+                let s = a.len();
+                for _ in 0..len {
+                    // A few distinct values (ties), zeros of both signs, and both signs.
+                    let v = match ((rnd() + 1.0) * 6.0) as usize {
+                        0 => 0.0,
+                        1 => -0.0,
+                        k => (k as f64 - 3.5) * 0.25,
+                    };
+                    // With the other entries -0.0 and a price of -0.0, a column of v = -0.0
+                    // has the reduced cost -0.0 (and one of v = 0.0, +0.0).
+                    a.push([v, -0.0, -0.0, -0.0, -0.0]);
+                }
+                bins.push((s, a.len(), 1.0));
+            }
+            let p = Problem {
+                a: &a,
+                bins: &bins,
+                b: [0.0; 5],
+                c: if case % 3 == 0 { -0.0 } else { 0.1 * rnd() },
+            };
+            let lambda = Vector5::new(1.5 + rnd(), 1.0, 1.0, 1.0, 1.0);
+            warm_columns(&p, &lambda, &mut keep, &mut q);
+            assert_eq!(keep, reference(&p, &lambda), "case {case}");
+        }
+    }
+
     /// A warm start on many columns, which solves first on the columns its multipliers
     /// keep ([`warm_columns`]), against the cold continuation over every column (another
     /// path to the optimum, started from nothing): the same objective and multipliers, on
@@ -611,7 +833,8 @@ mod tests {
                 b,
                 c,
             };
-            let kept = warm_columns(&p, &Vector5::from(warm));
+            let mut kept = Vec::new();
+            warm_columns(&p, &Vector5::from(warm), &mut kept, &mut Vec::new());
             assert!(kept.len() < a.len() / 2, "{} kept", kept.len());
             let (cold, l_cold) = solve(&p, None).unwrap();
             let (hot, l_hot) = solve(&p, Some(warm)).unwrap();
