@@ -13,14 +13,17 @@ use sailform_core::formation::Run;
 /// The fastest the flown normal turns over the run [rad/s], measured on the attitude
 /// history independently of the lay-out: the angle between the flown normals at each
 /// piece's two ends over the integrated time between them. Panics where the normal jumps (two
-/// rows at one time with different angles to the Sun), which no finite rate allows.
+/// rows at one time whose angles to the Sun differ) by more than 1e-6 rad: a revolution that
+/// starts within 1e-6 rad of its profile's cycle joins it at once (docs/method.md, sec. 8.5:
+/// a turn that small would be timed below the rounding of the angle itself), and the sliver
+/// this guards against jumped 2.4 deg.
 fn fastest_flown(run: &Run) -> f64 {
     let h = run.attitude.as_ref().expect("the history is kept");
     for j in 1..h.t.len() {
         if h.t[j] == h.t[j - 1] {
             let (a, b) = (h.sun_angle[j - 1], h.sun_angle[j]);
             assert!(
-                a.is_nan() || b.is_nan() || (a - b).abs() < 1e-9,
+                a.is_nan() || b.is_nan() || (a - b).abs() <= 1e-6,
                 "the normal jumps from {} to {} deg at t = {} s",
                 a.to_degrees(),
                 b.to_degrees(),
@@ -42,7 +45,7 @@ fn fly(rate_deg_s: f64, days: f64) -> Run {
 }
 
 #[test]
-#[ignore = "flies 114 days of the closed loop (about a minute in release)"]
+#[ignore = "flies 114 days of the closed loop (about two minutes in release)"]
 fn the_flown_rate_keeps_the_limit_at_0_1_deg_s_through_day_113() {
     // Before, the integration ended each revolution at its running sum of 2 pi steps, which
     // by day 113 lay tens of ulps past the node as the profile placed it: in that sliver
@@ -56,7 +59,7 @@ fn the_flown_rate_keeps_the_limit_at_0_1_deg_s_through_day_113() {
 }
 
 #[test]
-#[ignore = "flies 199 days of the closed loop (some minutes in release)"]
+#[ignore = "flies 199 days of the closed loop (about three minutes in release)"]
 fn the_flown_rate_keeps_the_limit_at_0_05_deg_s_through_day_199() {
     // Before, the fit could end on a pulse whose squeezed turn in turned at the limit itself
     // in the mean u, and flown, with the time per radian of u 4e-4 short of the mean rate's,
