@@ -422,7 +422,9 @@ fn warm_columns(p: &Problem, lambda: &Vector5<f64>, keep: &mut Vec<usize>, q: &m
         if q.len() > KEEP_PER_BIN {
             let mut low = [f64::INFINITY; KEEP_PER_BIN];
             let mut n_low = 0;
-            for &v in q.iter() {
+            // From the bin's last column: a bin's reduced costs mostly fall along its
+            // candidates, so from that end few of them enter the list.
+            for &v in q.iter().rev() {
                 if n_low == KEEP_PER_BIN && v.total_cmp(&low[KEEP_PER_BIN - 1]).is_ge() {
                     continue;
                 }
