@@ -311,9 +311,9 @@ const T_MIN: f64 = 1e-12;
 ///
 /// Along the line a column's unprojected value is v_j(t) = v_j + t r_j with
 /// v_j = -(c + a_j . lambda) / delta and r_j = -(a_j . d) / delta; a full bin's threshold
-/// over its free columns F is tau(t) = (sum_F v_j(t) - cap) / |F|. Every ratio below is
-/// one of two such quantities, so both are kept multiplied by delta (the ratios are the
-/// same).
+/// over its free columns F is tau(t) = (sum_F v_j(t) - cap) / |F|. Each breakpoint is a
+/// ratio of a difference of such values to a difference of their rates, so both are kept
+/// multiplied by delta (which leaves the ratios as they are).
 fn first_breakpoint(
     p: &Problem,
     delta: f64,
@@ -474,10 +474,13 @@ pub(crate) fn solve(p: &Problem, warm: Option<[f64; 5]>) -> Option<(Vec<f64>, [f
     // Newton's trial points over every column, needed only when the restricted solve below
     // does not settle the problem (made then).
     let mut trial = Vec::new();
+    // The buffers hold one bin's columns at most: made to that size here, so that the
+    // iterations allocate nothing.
+    let widest = p.bins.iter().map(|&(s, e, _)| e - s).max().unwrap_or(0);
     let mut work = Work {
-        v: Vec::with_capacity(64),
+        v: Vec::with_capacity(widest),
         full: Vec::with_capacity(p.bins.len()),
-        vr: Vec::with_capacity(64),
+        vr: Vec::with_capacity(widest),
     };
     let bv = Vector5::from(p.b);
     // The fractions move by (change of lambda) / delta, so at double precision the gradient
