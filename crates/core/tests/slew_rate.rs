@@ -3,7 +3,7 @@
 //! to: day 113.2 at 0.1 deg/s and day 198.8 at 0.05 deg/s.
 //!
 //! Each run flies the year from its start up to those days (the loop's state there is the
-//! year's own), which takes minutes: the tests are ignored by default and run with
+//! year's own), which takes about a minute in release (more in the test profile): the tests are ignored by default and run with
 //! `cargo test --release -p sailform-core --test slew_rate -- --ignored`.
 
 mod common;
@@ -45,7 +45,7 @@ fn fly(rate_deg_s: f64, days: f64) -> Run {
 }
 
 #[test]
-#[ignore = "flies 114 days of the closed loop (about two minutes in release)"]
+#[ignore = "flies 114 days of the closed loop (some 20 s in release)"]
 fn the_flown_rate_keeps_the_limit_at_0_1_deg_s_through_day_113() {
     // Before, the integration ended each revolution at its running sum of 2 pi steps, which
     // by day 113 lay tens of ulps past the node as the profile placed it: in that sliver
@@ -59,7 +59,7 @@ fn the_flown_rate_keeps_the_limit_at_0_1_deg_s_through_day_113() {
 }
 
 #[test]
-#[ignore = "flies 199 days of the closed loop (about three minutes in release)"]
+#[ignore = "flies 199 days of the closed loop (some 50 s in release)"]
 fn the_flown_rate_keeps_the_limit_at_0_05_deg_s_through_day_199() {
     // Before, the fit could end on a pulse whose squeezed turn in turned at the limit itself
     // in the mean u, and flown, with the time per radian of u 4e-4 short of the mean rate's,
