@@ -3,7 +3,8 @@
 //! to: day 113.2 at 0.1 deg/s and day 198.8 at 0.05 deg/s.
 //!
 //! Each run flies the year from its start up to those days (the loop's state there is the
-//! year's own), which takes about a minute in release (more in the test profile): the tests are ignored by default and run with
+//! year's own), which takes about a minute in release (more in the test profile): the tests
+//! are ignored by default and run with
 //! `cargo test --release -p sailform-core --test slew_rate -- --ignored`.
 
 mod common;
