@@ -1264,88 +1264,54 @@ fn fit_pulse(fit: &PulseFit, guess: Option<Pulse>) -> (Pulse, Vec<SlewPiece>, [f
             best = Some((ok, c, of_pulse(&p), (pieces, exact, lag)));
         }
     }
-    let (_, cost, z, flown) = best.expect("starts");
-    // Levenberg-Marquardt from z (its cost and flight given), accepting only steps that keep
-    // the rate.
-    let descend = |mut cost: f64, mut z: Pulse, (mut pieces, mut exact, mut lag): Flown| {
-        let mut lambda = 1e-3;
-        let h = 1e-4;
-        for _ in 0..LM_ITERATIONS {
-            if cost < LM_TOL_M * LM_TOL_M {
-                break;
-            }
-            let r = fit.residual(&exact, lag);
-            let mut jac = nalgebra::SMatrix::<f64, 5, 8>::zeros();
-            for j in 0..8 {
-                let mut q = z;
-                q[j] += h;
-                let (_, ex, lq) = fit.fly(&to_pulse(&q));
-                let rq = fit.residual(&ex, lq);
-                for e in 0..5 {
-                    jac[(e, j)] = (rq[e] - r[e]) / h;
-                }
-            }
-            let rv = nalgebra::SVector::<f64, 5>::from(r);
-            let jtj = jac.transpose() * jac;
-            let g = jac.transpose() * rv;
-            let scale = (0..8).map(|d| jtj[(d, d)]).fold(0.0, f64::max).max(1e-12);
-            let mut improved = false;
-            for _ in 0..8 {
-                let mut a = jtj;
-                for d in 0..8 {
-                    a[(d, d)] += lambda * (jtj[(d, d)] + 1e-6 * scale);
-                }
-                let Some(delta) = a.cholesky().map(|c| c.solve(&(-g))) else {
-                    lambda *= 10.0;
-                    continue;
-                };
-                let mut q = z;
-                for j in 0..8 {
-                    q[j] += delta[j].clamp(-0.5, 0.5);
-                }
-                let (pq, ex, lq) = fit.fly(&to_pulse(&q));
-                let cq = norm2(&fit.residual(&ex, lq));
-                if cq < cost && fits(&pq) {
-                    (cost, z, pieces, exact, lag) = (cq, q, pq, ex, lq);
-                    lambda = (lambda / 5.0).max(1e-9);
-                    improved = true;
-                    break;
-                }
-                lambda *= 5.0;
-            }
-            if !improved {
-                break;
+    let (_, mut cost, mut z, (mut pieces, mut exact, mut lag)) = best.expect("starts");
+    let mut lambda = 1e-3;
+    let h = 1e-4;
+    for _ in 0..LM_ITERATIONS {
+        if cost < LM_TOL_M * LM_TOL_M {
+            break;
+        }
+        let r = fit.residual(&exact, lag);
+        let mut jac = nalgebra::SMatrix::<f64, 5, 8>::zeros();
+        for j in 0..8 {
+            let mut q = z;
+            q[j] += h;
+            let (_, ex, lq) = fit.fly(&to_pulse(&q));
+            let rq = fit.residual(&ex, lq);
+            for e in 0..5 {
+                jac[(e, j)] = (rq[e] - r[e]) / h;
             }
         }
-        (cost, z, (pieces, exact, lag))
-    };
-    let (mut cost, mut z, (mut pieces, mut exact, mut lag)) = descend(cost, z, flown);
-    // Holds that have closed (w = x^2 below the lay-out's floor of 1e-4 rad) are a stationary
-    // point of the search whatever the residual: dw/dx = 2 x is 0 there and the floor makes
-    // the cost flat in x around it, so the fit keeps six numbers, and those could not move
-    // the node and i on the dawn-dusk SSO from day 47 of the 0.05 deg/s year (the residual
-    // orthogonal to the Jacobian's range, |J^T r| some 1e-2 of |r|, by forward and central
-    // differences alike at steps of 1e-6; the cost rises along -J^T r from steps of 1e-6,
-    // and the steps LM tried were refused for their cost, none for the rate). Where the fit stops short of its tolerance with a hold closed, it
-    // is restarted with the closed holds opened (docs/method.md, sec. 8.5), and the better
-    // of the two that keeps the rate is kept.
-    if cost >= LM_TOL_M * LM_TOL_M && (z[1].abs() < 1e-2 || z[2].abs() < 1e-2) {
-        for w in OPENED_HOLDS {
+        let rv = nalgebra::SVector::<f64, 5>::from(r);
+        let jtj = jac.transpose() * jac;
+        let g = jac.transpose() * rv;
+        let scale = (0..8).map(|d| jtj[(d, d)]).fold(0.0, f64::max).max(1e-12);
+        let mut improved = false;
+        for _ in 0..8 {
+            let mut a = jtj;
+            for d in 0..8 {
+                a[(d, d)] += lambda * (jtj[(d, d)] + 1e-6 * scale);
+            }
+            let Some(delta) = a.cholesky().map(|c| c.solve(&(-g))) else {
+                lambda *= 10.0;
+                continue;
+            };
             let mut q = z;
-            for x in &mut q[1..3] {
-                if x.abs() < 1e-2 {
-                    *x = w.sqrt();
-                }
+            for j in 0..8 {
+                q[j] += delta[j].clamp(-0.5, 0.5);
             }
             let (pq, ex, lq) = fit.fly(&to_pulse(&q));
-            if !fits(&pq) {
-                continue;
-            }
             let cq = norm2(&fit.residual(&ex, lq));
-            let (c2, z2, f2) = descend(cq, q, (pq, ex, lq));
-            if c2 < cost {
-                (cost, z, (pieces, exact, lag)) = (c2, z2, f2);
+            if cq < cost && fits(&pq) {
+                (cost, z, pieces, exact, lag) = (cq, q, pq, ex, lq);
+                lambda = (lambda / 5.0).max(1e-9);
+                improved = true;
+                break;
             }
+            lambda *= 5.0;
+        }
+        if !improved {
+            break;
         }
     }
     (to_pulse(&z), pieces, exact, lag)
@@ -1353,9 +1319,6 @@ fn fit_pulse(fit: &PulseFit, guess: Option<Pulse>) -> (Pulse, Vec<SlewPiece>, [f
 
 /// Half the angle [rad] between the turns' axes of [`fit_pulse`]'s split starting pulses.
 const SPLIT: f64 = 0.9;
-
-/// The hold widths [rad of u] a [`fit_pulse`] stopped with closed holds restarts from.
-const OPENED_HOLDS: [f64; 2] = [0.05, 0.2];
 
 /// Most Levenberg-Marquardt iterations of [`fit_pulse`].
 const LM_ITERATIONS: usize = 60;
