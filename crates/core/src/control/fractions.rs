@@ -565,6 +565,19 @@ mod tests {
         }
     }
 
+    /// A bin: its columns' range and its cap.
+    type Bin = (usize, usize, f64);
+
+    /// A deterministic pseudo-random problem's columns and bins for the tests below: 5 bins of
+    /// 12 columns, whose caps range from 0.5 to 1e3 so that some bins fill and some do not.
+    fn five_bins_of_twelve(rnd: &mut impl FnMut() -> f64) -> (Vec<[f64; 5]>, Vec<Bin>) {
+        let a = (0..60).map(|_| std::array::from_fn(|_| rnd())).collect();
+        let bins = (0..5)
+            .map(|k| (12 * k, 12 * (k + 1), [20.0, 0.5, 100.0, 2.0, 1e3][k]))
+            .collect();
+        (a, bins)
+    }
+
     /// The Hessian rebuilt from the fractions and the bins' flags ([`hessian`]) against the
     /// one [`evaluate`] assembles during its projection (the computation it stands in for),
     /// bit for bit, at multipliers that leave some bins full and some not, on deterministic
@@ -572,10 +585,7 @@ mod tests {
     #[test]
     fn the_hessian_from_the_fractions_is_evaluates() {
         let mut rnd = crate::control::test_uniform(7);
-        let a: Vec<[f64; 5]> = (0..60).map(|_| std::array::from_fn(|_| rnd())).collect();
-        let bins: Vec<(usize, usize, f64)> = (0..5)
-            .map(|k| (12 * k, 12 * (k + 1), [20.0, 0.5, 100.0, 2.0, 1e3][k]))
-            .collect();
+        let (a, bins) = five_bins_of_twelve(&mut rnd);
         let p = Problem {
             a: &a,
             bins: &bins,
@@ -605,10 +615,7 @@ mod tests {
     #[test]
     fn the_first_breakpoint_is_where_the_projection_changes() {
         let mut rnd = crate::control::test_uniform(99);
-        let a: Vec<[f64; 5]> = (0..60).map(|_| std::array::from_fn(|_| rnd())).collect();
-        let bins: Vec<(usize, usize, f64)> = (0..5)
-            .map(|k| (12 * k, 12 * (k + 1), [20.0, 0.5, 100.0, 2.0, 1e3][k]))
-            .collect();
+        let (a, bins) = five_bins_of_twelve(&mut rnd);
         let p = Problem {
             a: &a,
             bins: &bins,
