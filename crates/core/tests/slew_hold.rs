@@ -14,8 +14,9 @@ fn the_sso_at_a_finite_slew_rate_holds_its_first_day() {
     // 80.6 m along-track (the first exceedance at day 0.28); it now stays within 35 m
     // (measured 27.5 / 0.1 / 3.6 m; the longer runs: sec. 8.5). The flown normal
     // never turns faster than the limit.
-    let (_, run) =
-        &common::fly_slewed_sso(|s| s.replacen("duration_days = 365", "duration_days = 1", 1));
+    let (_, run) = &common::fly_slewed_sso_at(0.05, |s| {
+        s.replacen("duration_days = 365", "duration_days = 1", 1)
+    });
     let env = &run.metrics.equal_time.deviation_envelope;
     assert!(env.len() >= 13, "{} revolutions", env.len());
     let worst: [f64; 3] = std::array::from_fn(|a| env.iter().map(|e| e[a]).fold(0.0, f64::max));

@@ -46,8 +46,9 @@ fn the_first_slewed_sso_revolutions_do_what_their_plans_say_within_the_rate() {
     // The flown normal (the attitude history sampled by the integration, at every piece
     // edge, against the run's own clock) never turns faster than the limit, and does turn
     // at it.
-    let (formation, run) =
-        &common::fly_slewed_sso(|s| s.replacen("duration_days = 365", "duration_periods = 2.5", 1));
+    let (formation, run) = &common::fly_slewed_sso_at(0.05, |s| {
+        s.replacen("duration_days = 365", "duration_periods = 2.5", 1)
+    });
     let limit = 0.05f64.to_radians();
     let flown = run.attitude.as_ref().unwrap();
     assert!(flown.max_slew_rate() <= limit, "{}", flown.max_slew_rate());

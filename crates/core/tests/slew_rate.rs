@@ -35,14 +35,18 @@ fn fastest_flown(run: &Run) -> f64 {
     h.max_slew_rate()
 }
 
-/// The SSO year at `rate_deg_s` flown up to day `days`.
-fn fly(rate_deg_s: f64, days: f64) -> Run {
+/// The SSO year at `rate_deg_s` [deg/s] flown up to day `days`: the fastest flown rate
+/// must not exceed the limit (the expected value is the limit itself).
+fn assert_flown_within_limit(rate_deg_s: f64, days: f64) {
     let span = |s: &str| s.replacen("duration_days = 365", &format!("duration_days = {days}"), 1);
-    if rate_deg_s == 0.05 {
-        common::fly_slewed_sso(span).1
-    } else {
-        common::fly_slewed_sso_at(rate_deg_s, span).1
-    }
+    let run = common::fly_slewed_sso_at(rate_deg_s, span).1;
+    let flown = fastest_flown(&run);
+    eprintln!("fastest flown rate {} deg/s", flown.to_degrees());
+    assert!(
+        flown <= rate_deg_s.to_radians(),
+        "{} deg/s",
+        flown.to_degrees()
+    );
 }
 
 #[test]
@@ -51,12 +55,8 @@ fn the_flown_rate_keeps_the_limit_at_0_1_deg_s_through_day_113() {
     // Before, the integration ended each revolution at its running sum of 2 pi steps, which
     // by day 113 lay tens of ulps past the node as the profile placed it: in that sliver
     // (6e-11 rad of u, 6e-8 s) the normal jumped to the profile's start (2.4 deg away) and
-    // back, and the history measured 0.100545 deg/s there. The limit is the expected value.
-    let limit = 0.1f64.to_radians();
-    let run = fly(0.1, 114.0);
-    let flown = fastest_flown(&run);
-    eprintln!("fastest flown rate {} deg/s", flown.to_degrees());
-    assert!(flown <= limit, "{} deg/s", flown.to_degrees());
+    // back, and the history measured 0.100545 deg/s there.
+    assert_flown_within_limit(0.1, 114.0);
 }
 
 #[test]
@@ -64,10 +64,6 @@ fn the_flown_rate_keeps_the_limit_at_0_1_deg_s_through_day_113() {
 fn the_flown_rate_keeps_the_limit_at_0_05_deg_s_through_day_199() {
     // Before, the fit could end on a pulse whose squeezed turn in turned at the limit itself
     // in the mean u, and flown, with the time per radian of u 4e-4 short of the mean rate's,
-    // at 0.0500217 deg/s (day 198.8). The limit is the expected value.
-    let limit = 0.05f64.to_radians();
-    let run = fly(0.05, 199.0);
-    let flown = fastest_flown(&run);
-    eprintln!("fastest flown rate {} deg/s", flown.to_degrees());
-    assert!(flown <= limit, "{} deg/s", flown.to_degrees());
+    // at 0.0500217 deg/s (day 198.8).
+    assert_flown_within_limit(0.05, 199.0);
 }

@@ -39,7 +39,7 @@ fn the_sso_near_its_normal_sun_season_hands_over_without_an_alternating_mode() {
         .prepared()
         .direction(0.0);
     let raan = s[1].atan2(s[0]).to_degrees() + 90.0;
-    let (_, run) = &common::fly_slewed_sso(|text| {
+    let (_, run) = &common::fly_slewed_sso_at(0.05, |text| {
         text.replacen(
             "epoch = \"2027-03-20T12:00:00\"",
             &format!("epoch_jd = {jd:?}"),

@@ -1,5 +1,6 @@
 //! What the closed-loop tests at a finite slew rate share: the shipped dawn-dusk SSO with a
-//! reflective sail whose normal turns at most at 0.05 deg/s, flown by the full simulation.
+//! reflective sail whose normal turns at most at a given rate (0.05 deg/s in most), flown by
+//! the full simulation.
 
 use sailform_core::formation::{Formation, Run, simulate_runs};
 use sailform_core::scenario::Scenario;
@@ -8,14 +9,9 @@ use sailform_core::scenario::Scenario;
 pub const SSO: &str = include_str!("../../../../scenarios/maintain-sso.toml");
 
 /// The SSO's closed loop with a reflective sail and the normal turning at most at
-/// 0.05 deg/s (`maintain.max_slew_rate_deg_s`), after `edit` has changed the file's text
+/// `rate_deg_s` [deg/s] (`maintain.max_slew_rate_deg_s`), after `edit` has changed the file's text
 /// (its span, epoch or node), flown by the full simulation with the attitude history kept:
 /// the formation as resolved from the file and its `maintain_reflective` run.
-pub fn fly_slewed_sso(edit: impl FnOnce(&str) -> String) -> (Formation, Run) {
-    fly_slewed_sso_at(0.05, edit)
-}
-
-/// [`fly_slewed_sso`] at the rate limit `rate_deg_s` [deg/s].
 pub fn fly_slewed_sso_at(rate_deg_s: f64, edit: impl FnOnce(&str) -> String) -> (Formation, Run) {
     let text = edit(SSO).replacen(
         "sails = [\"black\", \"reflective\"]",
