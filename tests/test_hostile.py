@@ -542,8 +542,22 @@ def test_interrupted_simulation_exits_130(tmp_path: Path, sig: int) -> None:
 
 
 def test_interrupted_maps_exits_130_without_a_panic(tmp_path: Path) -> None:
+    def mapping_under_way(err: str) -> bool:
+        # The progress bar (a line per tenth on a pipe) past 0 %: the map's linear programmes
+        # are being solved. On one thread they take seconds, so the signal lands among them
+        # and not after the work has ended (which a fixed delay could not promise).
+        return any(
+            line.startswith("mapping") and float(line.split("%")[0].split()[-1]) > 0.0
+            for line in err.splitlines()
+            if "%" in line
+        )
+
     code, err, _ = _interrupt_after(
-        ["maps", "--out", str(tmp_path / "o")], tmp_path, 2.0, signal.SIGINT
+        ["maps", "--out", str(tmp_path / "o"), "--threads", "1"],
+        tmp_path,
+        0.0,
+        signal.SIGINT,
+        ready=mapping_under_way,
     )
     assert code == 130, err
     assert "PanicException" not in err and "Traceback" not in err
